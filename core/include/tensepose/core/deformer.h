@@ -1,0 +1,94 @@
+// Deformer: one posable mesh, the whole method of the paper behind one facade.
+//
+//   rest mesh + skeleton --(bind)--> seed faces, STGM structure (section 2, 3.2)
+//                        --(compute_weights)--> regions, smoothed weights (3.3),
+//                                               joint-local coordinates (3.4, Eqns. 3.4-3.7)
+//   pose (fixed joints) --(solve)--> STGM equilibrium: every joint's frame
+//                        --(deform)--> blended restored positions (Eqn. 3.8)
+//
+// The facade is what the server and the command-line tool use; it owns no threads (weights
+// may use worker threads when asked through WeightOptions::threads). It is not thread-safe:
+// callers serialise access (the server keeps one per session behind a lock).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "tensepose/core/mesh.h"
+#include "tensepose/core/mesh_topology.h"
+#include "tensepose/core/parametrization.h"
+#include "tensepose/core/pose.h"
+#include "tensepose/core/skeleton.h"
+#include "tensepose/core/status.h"
+#include "tensepose/core/stgm_solver.h"
+#include "tensepose/core/stgm_structure.h"
+#include "tensepose/core/weights.h"
+
+namespace tp {
+
+struct DeformerOptions {
+  double stiffness = 1.0;  // c: loop radius r = c * l_s (section 3.2)
+  StgmSolverOptions solver;
+  BlendMode blend = BlendMode::kLinear;
+  // A joint farther than this fraction of the bounding-box diagonal from the surface is refused.
+  double max_joint_distance = 0.25;
+};
+
+// The deformed state of one joint: its hub's rigid transform (rotation relative to rest).
+struct JointState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  bool fixed = false;
+};
+
+class Deformer {
+ public:
+  // Validates the skeleton against the mesh, fills missing seed faces (picking.h) and builds
+  // the STGM. The pose starts with every joint free (the rest state).
+  static Result<Deformer> create(std::shared_ptr<const Mesh> mesh,
+                                 std::shared_ptr<const MeshTopology> topology, Skeleton skeleton,
+                                 const DeformerOptions& options = {});
+
+  const Mesh& mesh() const { return *mesh_; }
+  const MeshTopology& topology() const { return *topology_; }
+  const Skeleton& skeleton() const { return skeleton_; }
+  const DeformerOptions& options() const { return options_; }
+
+  // The inputs compute_weights() needs, so a caller can run it elsewhere (another thread)
+  // and hand the result to set_weights().
+  std::vector<WeightJoint> weight_joints() const;
+  double segment_length() const;  // l_s used by STGM and weights
+  Status compute_weights(WeightOptions options);
+  Status set_weights(WeightResult weights);
+  bool has_weights() const { return weights_.has_value(); }
+  const WeightResult* weights() const { return weights_ ? &*weights_ : nullptr; }
+
+  // Replaces the pose (validated first; nothing changes on error).
+  Status set_pose(const Pose& pose);
+  const Pose& pose() const { return pose_; }
+
+  // Moves the STGM from its current state to the equilibrium of the current pose.
+  StgmSolveReport solve();
+  JointState joint_state(std::int32_t joint) const;
+
+  // Restored and blended positions (#V by 3). Without weights: the rest positions.
+  void deform(Positions& out) const;
+
+ private:
+  Deformer() = default;
+
+  std::shared_ptr<const Mesh> mesh_;
+  std::shared_ptr<const MeshTopology> topology_;
+  Skeleton skeleton_;
+  DeformerOptions options_;
+  std::shared_ptr<const StgmStructure> structure_;
+  StgmState state_;
+  Pose pose_;
+  std::optional<WeightResult> weights_;
+  std::optional<Parametrization> parametrization_;
+};
+
+}  // namespace tp

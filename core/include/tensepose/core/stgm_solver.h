@@ -1,0 +1,73 @@
+// StgmSolver: quasi-static equilibrium of the Skeleton TGM for a pose (STGM.md section 3).
+//
+// Unknowns: the rigid transform of every free hub (position + rotation) and the position of
+// every interior node. Fixed hubs are boundary conditions. Members are springs with their rest
+// lengths: struts stiff, cables soft and tension-only (a slack cable keeps a small fraction of
+// its stiffness so the problem stays well posed). The energy
+//     E = 1/2 sum_m k_m (|x_a - x_b| - L_m)^2
+// is minimised by Levenberg-Marquardt on the member residuals, with a sparse Cholesky whose
+// symbolic analysis is done once per structure. There is no time stepping, hence nothing
+// that can oscillate ("no vibration or divergence", section 4).
+//
+// Large edits have several equilibria; the solver moves the fixed hubs from their current to
+// their target transforms in substeps of bounded rotation and translation, each warm-started
+// from the previous one, so the structure follows the same branch a slow drag would.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "tensepose/core/pose.h"
+#include "tensepose/core/stgm_structure.h"
+
+namespace tp {
+
+struct StgmSolverOptions {
+  double strut_stiffness = 100.0;   // relative to cables
+  double cable_stiffness = 1.0;
+  double slack_fraction = 0.05;     // stiffness kept by a cable shorter than its rest length
+  double max_substep_degrees = 15.0;  // rotation of any fixed hub per substep
+  double max_substep_length = 0.5;    // translation of any fixed hub per substep, times l_s
+  int max_iterations = 60;            // Levenberg-Marquardt iterations per substep
+  double tolerance = 1e-11;           // on the RMS member length error / l_s
+};
+
+// The simulated state: one rigid transform per hub (joint) and the interior nodes.
+struct StgmState {
+  std::vector<Eigen::Vector3d> hub_position;      // world position of the joint
+  std::vector<Eigen::Quaterniond> hub_rotation;   // rotation relative to rest
+  std::vector<Eigen::Vector3d> interior;          // interior node positions
+
+  static StgmState rest(const StgmStructure& structure);
+};
+
+struct StgmSolveReport {
+  int substeps = 0;
+  int iterations = 0;       // total over substeps
+  double residual = 0.0;    // RMS of (length - rest length) / l_s over active members, final
+  bool converged = true;
+  double solve_ms = 0.0;
+};
+
+// World position of node n in `state`.
+Eigen::Vector3d node_position(const StgmStructure& structure, const StgmState& state,
+                              std::int32_t node);
+
+class StgmSolver {
+ public:
+  StgmSolver(std::shared_ptr<const StgmStructure> structure, StgmSolverOptions options);
+  ~StgmSolver();
+  StgmSolver(StgmSolver&&) noexcept;
+  StgmSolver& operator=(StgmSolver&&) noexcept;
+
+  // Solves in place; `pose` must have one target slot per joint (validate_pose).
+  StgmSolveReport solve(StgmState& state, const Pose& pose);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tp

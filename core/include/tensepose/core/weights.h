@@ -1,0 +1,74 @@
+// Weights: which joints move each vertex, and how much (paper section 3.3).
+//
+// (I) Region segmentation (3.3.1): seed potential E_i = 1 - d_i / (alpha_i r_i) (Eqn. 3.1),
+//     seed regions by topological search, island removal by the area-weighted potential
+//     X = sum a_ii E_ii, then simultaneous geodesic growth by G_i = g_i / (g_i + t_i),
+//     g_i = beta_i l_s (Eqn. 3.2). Every vertex ends in exactly one region.
+// (II) Smoothing (3.3.2): wt_k(q) = sum_{j in R_k} a_j D_j / sum_j a_j D_j,
+//     D_j = 1 - t_j / Gamma, Gamma = gamma l_s (Eqn. 3.3), over the vertices q_j within
+//     geodesic distance Gamma of q.
+//
+// Geodesic distance is Dijkstra on the mesh edge graph (paper ref. [11]).
+// Weights are stored sparsely, one row per vertex (CSR), nonzero entries only.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "tensepose/core/mesh.h"
+#include "tensepose/core/mesh_topology.h"
+#include "tensepose/core/status.h"
+
+namespace tp {
+
+struct WeightJoint {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double alpha = 1.0;
+  double beta = 1.0;
+  std::array<std::int32_t, 2> seed_faces = {-1, -1};  // second may be -1 (single hit)
+};
+
+struct WeightOptions {
+  double gamma = 1.5;           // Gamma = gamma * l_s; 0 disables smoothing
+  double segment_length = 0.0;  // l_s; must be > 0
+  int threads = 0;              // worker threads for the smoothing; 0 = hardware concurrency
+  int max_influences = 8;       // keep the largest weights per vertex, renormalised
+  // Called from the calling thread with a fraction in [0, 1], at most ~100 times.
+  std::function<void(double)> progress;
+  // Set to true from another thread to abandon the computation (returns kInvalidArgument
+  // "cancelled").
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+// Sparse per-vertex weights: the joints of vertex v are joint[offsets[v] .. offsets[v+1]),
+// with weight[] alongside; weights are > 0 and sum to 1 for every referenced vertex.
+struct SkinWeights {
+  std::vector<std::int32_t> offsets;  // #V+1
+  std::vector<std::int32_t> joint;
+  std::vector<double> weight;
+
+  std::int64_t nonzeros() const { return static_cast<std::int64_t>(joint.size()); }
+};
+
+struct WeightTimings {
+  double seeds_ms = 0, islands_ms = 0, growth_ms = 0, smoothing_ms = 0, total_ms = 0;
+};
+
+struct WeightResult {
+  std::vector<double> seed_radius;         // r_i per joint (Eqn. 3.1)
+  std::vector<std::int32_t> seed_region;   // #V: joint of the seed region (after island removal) or -1
+  std::vector<std::int32_t> region;        // #V: final region R_i (-1 only for unreferenced vertices)
+  std::int64_t islands_removed = 0;        // vertices dropped from seed regions as islands
+  SkinWeights weights;
+  WeightTimings timings;
+};
+
+Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topology,
+                                     const std::vector<WeightJoint>& joints,
+                                     const WeightOptions& options);
+
+}  // namespace tp
