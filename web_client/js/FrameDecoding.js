@@ -1,0 +1,127 @@
+// FrameDecoding: the frame worker's logic, apart from the Worker global so node can test it.
+// The worker owns the Draco decoder and the rest mesh's triangles; the main thread sends it
+// binary frames (transferred, not copied) and gets back positions, vertex normals and bounds in
+// buffers it hands back for reuse, so steady streaming allocates nothing per frame and the main
+// thread only copies arrays into the existing geometry.
+//
+// Messages in:  {type:'init', decoderPath}          load draco_wasm_wrapper.js + draco_decoder.wasm
+//               {type:'mesh', id, buffer}           the rest mesh (Draco triangle mesh)
+//               {type:'frame', buffer}              a binary WebSocket frame (header + Draco)
+//               {type:'recycle', positions, normals} arrays the main thread is done with
+// Messages out: {type:'ready'} | {type:'failed', message}
+//               {type:'mesh', id, positions, normals, indices, bounds} | {type:'meshError', id, message}
+//               {type:'frame', frame, editSeq, vertexCount, positions, normals, bounds, decodeMs}
+//               {type:'frameError', message}
+
+import { parseFrameHeader } from './FrameHeader.js';
+import { DracoGeometryDecoder } from './DracoGeometry.js';
+import { computeVertexNormals, computeBounds } from './VertexNormals.js';
+
+// Evaluates three's Emscripten wrapper source and instantiates it on the given wasm bytes.
+// `process` and `require` are shadowed so the wrapper takes its web path under node too (the unit
+// tests) instead of reaching for node's fs; it needs no file access once it has the wasm bytes.
+export async function instantiateDraco(wrapperSource, wasmBinary) {
+  const factory = new Function('process', 'require',
+    `${wrapperSource}\n;return DracoDecoderModule;`)(undefined, undefined);
+  return factory({ wasmBinary });
+}
+
+// Fetches the decoder files from `decoderPath` (a URL ending in '/').
+export async function fetchDraco(decoderPath) {
+  const [source, wasm] = await Promise.all([
+    fetch(`${decoderPath}draco_wasm_wrapper.js`).then(checked).then((r) => r.text()),
+    fetch(`${decoderPath}draco_decoder.wasm`).then(checked).then((r) => r.arrayBuffer()),
+  ]);
+  return instantiateDraco(source, wasm);
+}
+
+function checked(response) {
+  if (!response.ok) throw new Error(`${response.url}: HTTP ${response.status}`);
+  return response;
+}
+
+const SPARE_SETS = 2;
+
+export class FrameDecodingCore {
+  #post;
+  #load;
+  #decoder = null;
+  #indices = null;
+  #vertexCount = 0;
+  #spare = [];
+
+  // post(message, transferList) sends to the main thread; load(decoderPath) resolves to an
+  // initialised Draco decoder module.
+  constructor(post, load) {
+    this.#post = post;
+    this.#load = load;
+  }
+
+  async handle(message) {
+    switch (message.type) {
+      case 'init':
+        try {
+          this.#decoder = new DracoGeometryDecoder(await this.#load(message.decoderPath));
+          this.#post({ type: 'ready' }, []);
+        } catch (error) {
+          this.#post({ type: 'failed', message: String(error.message ?? error) }, []);
+        }
+        break;
+      case 'mesh':
+        this.#decodeMesh(message.id, message.buffer);
+        break;
+      case 'frame':
+        this.#decodeFrame(message.buffer);
+        break;
+      case 'recycle':
+        if (this.#spare.length < SPARE_SETS) {
+          this.#spare.push({ positions: message.positions, normals: message.normals });
+        }
+        break;
+      default:
+        this.#post({ type: 'frameError', message: `unknown worker message "${message.type}"` }, []);
+    }
+  }
+
+  #decodeMesh(id, buffer) {
+    try {
+      if (!this.#decoder) throw new Error('mesh before the decoder was ready');
+      const { positions, indices } = this.#decoder.decodeMesh(new Uint8Array(buffer));
+      const normals = computeVertexNormals(positions, indices, new Float32Array(positions.length));
+      this.#indices = indices.slice();
+      this.#vertexCount = positions.length / 3;
+      this.#spare = [];
+      this.#post({ type: 'mesh', id, positions, normals, indices, bounds: computeBounds(positions) },
+        [positions.buffer, normals.buffer, indices.buffer]);
+    } catch (error) {
+      this.#post({ type: 'meshError', id, message: String(error.message ?? error) }, []);
+    }
+  }
+
+  #decodeFrame(buffer) {
+    const started = performance.now();
+    try {
+      if (!this.#decoder) throw new Error('frame before the decoder was ready');
+      if (!this.#indices) throw new Error('frame before the rest mesh');
+      const header = parseFrameHeader(buffer);
+      if (header.vertexCount !== this.#vertexCount) {
+        throw new Error(`frame of ${header.vertexCount} vertices for a mesh of ${this.#vertexCount}`);
+      }
+      const payload = new Uint8Array(buffer, header.payloadOffset, header.payloadLength);
+      const length = header.vertexCount * 3;
+      const index = this.#spare.findIndex((set) => set.positions.length === length);
+      const reuse = index >= 0 ? this.#spare.splice(index, 1)[0] : null;
+      const positions = this.#decoder.decodePositions(payload, header.vertexCount,
+        reuse?.positions);
+      const normals = computeVertexNormals(positions, this.#indices,
+        reuse?.normals ?? new Float32Array(length));
+      this.#post({
+        type: 'frame', frame: header.frame, editSeq: header.editSeq,
+        vertexCount: header.vertexCount, positions, normals, bounds: computeBounds(positions),
+        decodeMs: performance.now() - started,
+      }, [positions.buffer, normals.buffer]);
+    } catch (error) {
+      this.#post({ type: 'frameError', message: String(error.message ?? error) }, []);
+    }
+  }
+}

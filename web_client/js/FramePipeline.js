@@ -1,0 +1,126 @@
+// FramePipeline: the main thread's side of frame decoding. Keeps at most one frame in the worker
+// and one waiting (a newer arrival replaces the waiting one: stale frames are dropped, never
+// queued), drops results older than what is shown, pairs each frame with the `joints` message
+// the server sent right before it, and recycles the typed arrays once the view has copied them.
+
+export class FramePipeline {
+  #worker;
+  #onFrame;
+  #onError;
+  #ready = null;
+  #readyHandlers = null;
+  #meshRequests = new Map();
+  #nextMeshId = 1;
+  #inFlight = false;
+  #pending = null;
+  #lastShown = 0;
+  #joints = new Map();
+  counters = { received: 0, dropped: 0, shown: 0, errors: 0 };
+
+  // worker: {postMessage(message, transfer), onmessage}; onFrame(result, jointsMessage|null) gets
+  // {frame, editSeq, vertexCount, positions, normals, bounds, decodeMs} and must call
+  // recycle(result) when done with its arrays; onError(message) for a frame that failed.
+  constructor(worker, { onFrame, onError }) {
+    this.#worker = worker;
+    this.#onFrame = onFrame;
+    this.#onError = onError;
+    worker.onmessage = (event) => this.#receive(event.data);
+  }
+
+  init(decoderPath) {
+    this.#ready = new Promise((resolve, reject) => {
+      this.#readyHandlers = { resolve, reject };
+    });
+    this.#worker.postMessage({ type: 'init', decoderPath }, []);
+    return this.#ready;
+  }
+
+  // Decodes the rest mesh; resolves to {positions, normals, indices, bounds}.
+  decodeMesh(buffer) {
+    const id = this.#nextMeshId++;
+    return new Promise((resolve, reject) => {
+      this.#meshRequests.set(id, { resolve, reject });
+      this.#worker.postMessage({ type: 'mesh', id, buffer }, [buffer]);
+    });
+  }
+
+  // A new connection (or a restarted server) may number frames from 1 again.
+  resetSequence() {
+    this.#lastShown = 0;
+    this.#joints.clear();
+  }
+
+  pushJoints(message) {
+    this.#joints.set(message.frame, message);
+  }
+
+  pushFrame(buffer) {
+    this.counters.received += 1;
+    if (this.#inFlight) {
+      if (this.#pending) this.counters.dropped += 1;
+      this.#pending = buffer;
+      return;
+    }
+    this.#send(buffer);
+  }
+
+  recycle(result) {
+    this.#worker.postMessage({ type: 'recycle', positions: result.positions,
+      normals: result.normals }, [result.positions.buffer, result.normals.buffer]);
+  }
+
+  #send(buffer) {
+    this.#inFlight = true;
+    this.#worker.postMessage({ type: 'frame', buffer }, [buffer]);
+  }
+
+  #next() {
+    this.#inFlight = false;
+    if (this.#pending) {
+      const buffer = this.#pending;
+      this.#pending = null;
+      this.#send(buffer);
+    }
+  }
+
+  #receive(message) {
+    switch (message.type) {
+      case 'ready':
+        this.#readyHandlers?.resolve();
+        break;
+      case 'failed':
+        this.#readyHandlers?.reject(new Error(`frame decoder failed to load: ${message.message}`));
+        break;
+      case 'mesh':
+      case 'meshError': {
+        const request = this.#meshRequests.get(message.id);
+        this.#meshRequests.delete(message.id);
+        if (message.type === 'mesh') request?.resolve(message);
+        else request?.reject(new Error(`rest mesh: ${message.message}`));
+        break;
+      }
+      case 'frame':
+        this.#next();
+        if (message.frame <= this.#lastShown) {
+          this.counters.dropped += 1;
+          this.recycle(message);
+          break;
+        }
+        this.#lastShown = message.frame;
+        this.counters.shown += 1;
+        this.#onFrame(message, this.#takeJoints(message.frame));
+        break;
+      case 'frameError':
+        this.#next();
+        this.counters.errors += 1;
+        this.#onError(message.message);
+        break;
+    }
+  }
+
+  #takeJoints(frame) {
+    const joints = this.#joints.get(frame) ?? null;
+    for (const key of this.#joints.keys()) if (key <= frame) this.#joints.delete(key);
+    return joints;
+  }
+}

@@ -1,0 +1,98 @@
+// The frame worker's message protocol, driven without a Worker: init, frames decoded and
+// transferred, buffers recycled, errors reported as messages (never thrown into the worker).
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { FrameDecodingCore, instantiateDraco } from '../js/FrameDecoding.js';
+import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm, frameBytes } from '../testkit/helpers.js';
+
+const info = fixtureInfo();
+const count = info.points.positions.length / 3;
+
+async function readyCore() {
+  const sent = [];
+  const core = new FrameDecodingCore((message, transfer) => sent.push({ message, transfer }),
+    async (path) => {
+      assert.equal(path, '/decoder/');
+      return instantiateDraco(dracoWrapperSource(), dracoWasm());
+    });
+  await core.handle({ type: 'init', decoderPath: '/decoder/' });
+  assert.deepEqual(sent.shift().message, { type: 'ready' });
+  await core.handle({ type: 'mesh', id: 1, buffer: fixture(info.grid.file).buffer });
+  assert.equal(sent.shift().message.type, 'mesh');
+  return { core, sent };
+}
+
+function pointsFrame(frame, editSeq) {
+  return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.points.file) });
+}
+
+test('FrameIsDecodedAndItsPositionsTransferred', async () => {
+  const { core, sent } = await readyCore();
+  await core.handle({ type: 'frame', buffer: pointsFrame(7, 3) });
+  const [{ message, transfer }] = sent;
+  assert.equal(message.type, 'frame');
+  assert.equal(message.frame, 7);
+  assert.equal(message.editSeq, 3);
+  assert.equal(message.vertexCount, count);
+  assert.equal(message.positions.length, count * 3);
+  assert.ok(message.decodeMs >= 0);
+  assert.deepEqual(transfer, [message.positions.buffer, message.normals.buffer]);
+  assert.ok(Math.abs(message.positions[4] - info.points.positions[4]) < 1e-3);
+  // The grid's first layer is flat in z up to the small x-dependent tilt: normals near +-z.
+  assert.ok(Math.abs(message.normals[2]) > 0.99, `normal z ${message.normals[2]}`);
+  assert.ok(message.bounds.radius > 0);
+});
+
+test('RecycledBuffersAreReusedForTheNextFrame', async () => {
+  const { core, sent } = await readyCore();
+  const positions = new Float32Array(count * 3);
+  const normals = new Float32Array(count * 3);
+  await core.handle({ type: 'recycle', positions, normals });
+  await core.handle({ type: 'frame', buffer: pointsFrame(1, 1) });
+  assert.equal(sent[0].message.positions, positions);
+  assert.equal(sent[0].message.normals, normals);
+});
+
+test('FrameOfAnotherVertexCountIsRefused', async () => {
+  const { core, sent } = await readyCore();
+  await core.handle({ type: 'frame', buffer: frameBytes({ frame: 1, editSeq: 0, vertexCount: 5,
+    payload: fixture(info.points.file) }) });
+  assert.match(sent[0].message.message, /frame of 5 vertices for a mesh of 24/);
+});
+
+test('BadFrameIsReportedAsAMessage', async () => {
+  const { core, sent } = await readyCore();
+  await core.handle({ type: 'frame', buffer: new ArrayBuffer(10) });
+  assert.equal(sent[0].message.type, 'frameError');
+  assert.match(sent[0].message.message, /shorter than its header/);
+});
+
+test('FrameBeforeInitIsReported', async () => {
+  const sent = [];
+  const core = new FrameDecodingCore((message) => sent.push(message), async () => null);
+  await core.handle({ type: 'frame', buffer: pointsFrame(1, 1) });
+  assert.match(sent[0].message, /before the decoder was ready/);
+});
+
+test('DecoderThatFailsToLoadIsReported', async () => {
+  const sent = [];
+  const core = new FrameDecodingCore((message) => sent.push(message), async () => {
+    throw new Error('HTTP 404');
+  });
+  await core.handle({ type: 'init', decoderPath: '/x/' });
+  assert.deepEqual(sent, [{ type: 'failed', message: 'HTTP 404' }]);
+});
+
+test('RestMeshIsDecodedWithItsRequestId', async () => {
+  const { core, sent } = await readyCore();
+  await core.handle({ type: 'mesh', id: 5, buffer: fixture(info.grid.file).buffer });
+  const { message, transfer } = sent[0];
+  assert.equal(message.type, 'mesh');
+  assert.equal(message.id, 5);
+  assert.deepEqual([...message.indices], info.grid.indices);
+  assert.equal(message.normals.length, message.positions.length);
+  assert.equal(transfer.length, 3);
+  await core.handle({ type: 'mesh', id: 6, buffer: new ArrayBuffer(3) });
+  assert.equal(sent[1].message.type, 'meshError');
+  assert.equal(sent[1].message.id, 6);
+});

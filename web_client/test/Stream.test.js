@@ -1,0 +1,162 @@
+// The stream: hello first, edits numbered above everything the server has seen, frames only
+// after the welcome, reconnect with growing delays after a drop, and no reconnect when the
+// session was deleted or the protocol version was refused.
+import test from 'node:test';
+import assert from 'node:assert/strict';
+import { Stream, StreamState } from '../js/Stream.js';
+
+class FakeSocket {
+  static all = [];
+  constructor(url) {
+    this.url = url;
+    this.sent = [];
+    this.closed = null;
+    FakeSocket.all.push(this);
+  }
+  send(data) { this.sent.push(JSON.parse(data)); }
+  close(code, reason) { this.closed = { code, reason }; }
+  // Server side of the fake:
+  accept() { this.onopen(); }
+  say(message) { this.onmessage({ data: JSON.stringify(message) }); }
+  binary(buffer) { this.onmessage({ data: buffer }); }
+  drop(code = 1006, reason = '') { this.onclose({ code, reason }); }
+}
+
+const welcome = (editSeq = 0) => ({ type: 'welcome', protocol: 1, session: 's', vertices: 3,
+  faces: 1, codec: 1, frame: 1, edit_seq: editSeq, skeleton: true, weights: false,
+  quantization: { bits: 14, origin: [0, 0, 0], range: 1, step: 1e-4, max_error: 5e-5 } });
+
+function harness() {
+  FakeSocket.all = [];
+  const timers = [];
+  const log = { states: [], messages: [], frames: [], invalid: [] };
+  const stream = new Stream('ws://h/s?token=t', {
+    state: (state, detail) => log.states.push([state, detail]),
+    message: (message) => log.messages.push(message),
+    frame: (buffer) => log.frames.push(buffer),
+    invalid: (error) => log.invalid.push(error),
+  }, {
+    WebSocketImpl: FakeSocket,
+    timers: { set: (f, ms) => { timers.push({ f, ms }); return timers.length; }, clear: () => {} },
+    random: () => 1, // no jitter: delays are the upper bound
+  });
+  return { stream, timers, log, socket: () => FakeSocket.all.at(-1) };
+}
+
+test('HelloIsTheFirstMessageAndTheStreamOpensOnWelcome', () => {
+  const { stream, socket, log } = harness();
+  stream.open();
+  assert.equal(socket().url, 'ws://h/s?token=t');
+  assert.equal(socket().binaryType, 'arraybuffer');
+  assert.equal(stream.state, StreamState.CONNECTING);
+  socket().accept();
+  assert.deepEqual(socket().sent, [{ type: 'hello', protocol: 1 }]);
+  assert.equal(stream.sendPose({ joints: [] }), null, 'no edits before the welcome');
+  socket().say(welcome());
+  assert.equal(stream.state, StreamState.OPEN);
+  assert.equal(log.messages[0].type, 'welcome');
+});
+
+test('EditsAreNumberedAboveTheServersEditSeq', () => {
+  const { stream, socket } = harness();
+  stream.open();
+  socket().accept();
+  socket().say(welcome(40));
+  assert.equal(stream.sendPose({ joints: [] }), 41);
+  assert.equal(stream.sendPose({ joints: [] }), 42);
+  stream.noteEditSeq(50); // an HTTP edit in between
+  assert.equal(stream.sendPose({ joints: [{ id: 'a', fixed: false }] }), 51);
+  assert.deepEqual(socket().sent.at(-1),
+    { type: 'pose', seq: 51, pose: { joints: [{ id: 'a', fixed: false }] } });
+});
+
+test('FramesAreHandedOnOnlyOnceOpen', () => {
+  const { stream, socket, log } = harness();
+  stream.open();
+  socket().accept();
+  socket().binary(new ArrayBuffer(4));
+  socket().say(welcome());
+  socket().binary(new ArrayBuffer(8));
+  assert.equal(log.frames.length, 1);
+  assert.equal(log.frames[0].byteLength, 8);
+});
+
+test('DroppedConnectionReconnectsWithGrowingDelaysAndResetsOnWelcome', () => {
+  const { stream, socket, timers } = harness();
+  stream.open();
+  socket().accept();
+  socket().say(welcome());
+  socket().drop();
+  assert.equal(stream.state, StreamState.RECONNECTING);
+  assert.equal(timers.at(-1).ms, 250);
+  timers.at(-1).f();
+  socket().drop(); // the server is still down
+  assert.equal(timers.at(-1).ms, 500);
+  timers.at(-1).f();
+  socket().drop();
+  assert.equal(timers.at(-1).ms, 1000);
+  timers.at(-1).f();
+  socket().accept();
+  socket().say(welcome(7));
+  assert.equal(stream.state, StreamState.OPEN);
+  assert.equal(FakeSocket.all.length, 4);
+  socket().drop();
+  assert.equal(timers.at(-1).ms, 250, 'a welcome resets the backoff');
+});
+
+test('BackoffIsCappedAndJittered', () => {
+  FakeSocket.all = [];
+  const timers = [];
+  const stream = new Stream('ws://x', { state: () => {}, message: () => {}, frame: () => {} }, {
+    WebSocketImpl: FakeSocket,
+    timers: { set: (f, ms) => { timers.push({ f, ms }); return 1; }, clear: () => {} },
+    random: () => 0, // the smallest jitter: half the nominal delay
+  });
+  stream.open();
+  for (let i = 0; i < 12; i++) {
+    FakeSocket.all.at(-1).drop();
+    timers.at(-1).f();
+  }
+  assert.equal(timers[0].ms, 125);
+  assert.equal(Math.max(...timers.map((t) => t.ms)), 4000, 'half the 8 s cap');
+});
+
+test('DeletedSessionOrRefusedVersionStopsReconnecting', () => {
+  const a = harness();
+  a.stream.open();
+  a.socket().accept();
+  a.socket().say(welcome());
+  a.socket().drop(1000, 'deleted');
+  assert.equal(a.stream.state, StreamState.CLOSED);
+  assert.equal(a.timers.length, 0);
+
+  const b = harness();
+  b.stream.open();
+  b.socket().accept();
+  b.socket().say({ type: 'error', error: { code: 'protocol_version', message: 'no', path: '' } });
+  b.socket().drop(1002, '');
+  assert.equal(b.stream.state, StreamState.CLOSED);
+  assert.equal(b.timers.length, 0);
+});
+
+test('CloseByThePageClosesTheSocketAndDoesNotReconnect', () => {
+  const { stream, socket, timers } = harness();
+  stream.open();
+  socket().accept();
+  const first = socket();
+  stream.close();
+  assert.deepEqual(first.closed, { code: 1000, reason: 'client closed' });
+  first.drop(1000, 'client closed');
+  assert.equal(stream.state, StreamState.CLOSED);
+  assert.equal(timers.length, 0);
+});
+
+test('InvalidServerMessageIsReportedAndIgnored', () => {
+  const { stream, socket, log } = harness();
+  stream.open();
+  socket().accept();
+  socket().onmessage({ data: '{"type":"joints","frame":"x"}' });
+  assert.equal(log.invalid.length, 1);
+  assert.equal(log.invalid[0].path, '/frame');
+  assert.equal(log.messages.length, 0);
+});
