@@ -1,0 +1,74 @@
+// Wire errors: a stable code, a human message and the JSON pointer of the bad field
+// (protocol/README.md section 2), and Parsed<T>, the result of reading untrusted input.
+//
+// Only the transport maps codes to HTTP statuses; the codes themselves are transport-neutral
+// so the same Error travels in an HTTP body and in a WebSocket "error" message.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+namespace tp::protocol {
+
+enum class ErrorCode {
+  kParseError,
+  kInvalidField,
+  kUnknownId,
+  kInvalidArgument,
+  kRayMiss,
+  kUnsupportedFormat,
+  kPayloadTooLarge,
+  kLimitExceeded,
+  kTooManySessions,
+  kUnauthorized,
+  kNotFound,
+  kMethodNotAllowed,
+  kConflict,
+  kProtocolVersion,
+  kTimeout,
+  kInternal,
+};
+
+// "parse_error", "invalid_field", ... (the `code` member on the wire).
+const char* to_string(ErrorCode code);
+std::optional<ErrorCode> error_code_from_string(std::string_view name);
+
+struct Error {
+  ErrorCode code = ErrorCode::kInternal;
+  std::string message;
+  std::string path;  // JSON pointer into the request document, "?name" for a query parameter
+};
+
+// {"error":{"code":...,"message":...,"path":...}}
+nlohmann::json to_json(const Error& error);
+// Reads the body above (for clients and tests).
+std::optional<Error> error_from_json(const nlohmann::json& body);
+
+// Either a value read from untrusted input or the Error saying what is wrong with it.
+template <typename T>
+class [[nodiscard]] Parsed {
+ public:
+  Parsed(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
+  Parsed(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
+
+  bool is_ok() const { return std::holds_alternative<T>(v_); }
+  explicit operator bool() const { return is_ok(); }
+  const Error& error() const { return std::get<Error>(v_); }
+  T& value() & { return std::get<T>(v_); }
+  const T& value() const& { return std::get<T>(v_); }
+  T&& value() && { return std::get<T>(std::move(v_)); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+
+ private:
+  std::variant<T, Error> v_;
+};
+
+// Parses JSON text; non-UTF-8 or malformed text is kParseError with path "".
+Parsed<nlohmann::json> parse_json(std::string_view text);
+
+}  // namespace tp::protocol
