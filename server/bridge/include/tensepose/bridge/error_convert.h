@@ -1,0 +1,17 @@
+// Core Status -> wire Error. Core codes map one to one (status.h); the caller adds the path
+// when it knows which field the status is about.
+#pragma once
+
+#include <string>
+
+#include "tensepose/core/status.h"
+#include "tensepose/protocol/error.h"
+
+namespace tp::bridge {
+
+// kInvalidArgument -> invalid_argument, kNotFound -> unknown_id, kParseError -> parse_error,
+// kUnsupported -> unsupported_format, kLimitExceeded -> limit_exceeded, kInternal -> internal.
+protocol::ErrorCode to_error_code(StatusCode code);
+protocol::Error to_error(const Status& status, std::string path = "");
+
+}  // namespace tp::bridge
