@@ -1,0 +1,254 @@
+// Actions: everything a user can ask for, by name, for the toolbar, the panels and the keyboard
+// alike. Each action turns the request into a command (undoable edits), a session call, or a
+// state change, and reports failures as messages.
+
+import { Mode, WeightsStatus, ColorView } from './State.js';
+import { describeError, formatFromFileName } from './Protocol.js';
+import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
+import { PoseEditCommand } from './commands/PoseEditCommand.js';
+import { saveBlob } from './ui/dom.js';
+
+const MAX_ID_BYTES = 64;
+
+export class Actions {
+  #state;
+  #session;
+  #history;
+  #viewport;
+
+  constructor({ state, session, history, viewport }) {
+    this.#state = state;
+    this.#session = session;
+    this.#history = history;
+    this.#viewport = viewport;
+  }
+
+  #fail(prefix) {
+    return (error) => this.#state.notify('error', `${prefix} ${describeError(error)}`);
+  }
+
+  #editSkeleton(label, change) {
+    const before = this.#state.skeleton;
+    const after = structuredClone(before);
+    if (change(after) === false) return Promise.resolve(false);
+    return this.#history.execute(new SkeletonEditCommand(this.#session, label, before, after))
+      .catch(this.#fail(`${label} failed.`));
+  }
+
+  #editPose(label, ids, after) {
+    const before = this.#session.poseEntries(ids);
+    return this.#history.execute(new PoseEditCommand(this.#session, this.#state, label, before, after))
+      .catch(this.#fail(`${label} failed.`));
+  }
+
+  // ---- models and files ----------------------------------------------------------------------
+
+  openSample(name) {
+    return this.#session.loadSample(name);
+  }
+
+  // A dropped or chosen file: a mesh, or a session file saved by "Save session".
+  async openFile(file) {
+    if (/\.(json|tpsession)$/i.test(file.name)) return this.#session.loadSessionFile(file);
+    const format = formatFromFileName(file.name);
+    if (!format) {
+      this.#state.notify('error', `${file.name}: unknown file type. Use OBJ, OFF, PLY, STL, DRC or GLB, or a saved session (.json).`);
+      return undefined;
+    }
+    return this.#session.loadFile(file, format);
+  }
+
+  async exportMesh(format) {
+    try {
+      saveBlob(await this.#session.exportMesh(format), `tensepose-pose.${format}`);
+    } catch (error) {
+      this.#fail('Export failed.')(error);
+    }
+  }
+
+  async saveSession() {
+    try {
+      const doc = await this.#session.sessionDocument();
+      saveBlob(new Blob([JSON.stringify(doc)], { type: 'application/json' }),
+        'tensepose-session.json');
+    } catch (error) {
+      this.#fail('Saving the session failed.')(error);
+    }
+  }
+
+  frameModel() {
+    if (this.#state.session) this.#viewport.frame(this.#state.session.bbox);
+  }
+
+  // ---- steps ---------------------------------------------------------------------------------
+
+  async enterMode(mode) {
+    const state = this.#state;
+    if (!state.session) return;
+    state.setMode(mode);
+    if (mode !== Mode.POSE) return;
+    if (state.weights !== WeightsStatus.READY) {
+      if (state.skeleton.segments.length === 0) {
+        state.notify('error', 'Build a skeleton first: place joints and link them (step 1).');
+        state.setMode(Mode.SKELETON);
+        return;
+      }
+      if (!(await this.computeWeights())) return;
+    }
+    if (![...state.jointStates.values()].some((joint) => joint.fixed)) {
+      const entries = this.#session.pinEndsEntries();
+      if (entries.length > 0) {
+        await this.#editPose('Pin end joints', entries.map((e) => e.id), entries);
+        state.notify('info', `Pinned the ${entries.length} end joints (red) so the model holds still. Drag one, or pin others with P.`);
+      }
+    }
+  }
+
+  undo() {
+    return this.#history.undo().catch(this.#fail('Undo failed.'));
+  }
+
+  redo() {
+    return this.#history.redo().catch(this.#fail('Redo failed.'));
+  }
+
+  // ---- skeleton ------------------------------------------------------------------------------
+
+  deleteSelection() {
+    const selection = this.#state.selection;
+    if (this.#state.mode !== Mode.SKELETON || !selection) return undefined;
+    if (selection.kind === 'joint') {
+      const id = selection.id;
+      return this.#editSkeleton(`Delete ${id}`, (skeleton) => {
+        skeleton.joints = skeleton.joints.filter((joint) => joint.id !== id);
+        skeleton.segments = skeleton.segments.filter(([a, b]) => a !== id && b !== id);
+      });
+    }
+    if (selection.kind === 'segment') {
+      const [a, b] = selection.pair;
+      const index = this.#state.segmentIndex(selection.pair);
+      return this.#editSkeleton(`Unlink ${a}-${b}`, (skeleton) => {
+        skeleton.segments.splice(index, 1);
+      });
+    }
+    return undefined;
+  }
+
+  async renameJoint(id, name) {
+    const newId = name.trim();
+    if (newId === id) return;
+    if (!newId || new TextEncoder().encode(newId).length > MAX_ID_BYTES) {
+      this.#state.notify('error', `A joint name needs 1 to ${MAX_ID_BYTES} bytes.`);
+      return;
+    }
+    if (this.#state.joint(newId)) {
+      this.#state.notify('error', `There is a joint named "${newId}" already.`);
+      return;
+    }
+    await this.#editSkeleton(`Rename ${id} to ${newId}`, (skeleton) => {
+      skeleton.joints.find((joint) => joint.id === id).id = newId;
+      skeleton.segments = skeleton.segments.map((pair) => pair.map((x) => (x === id ? newId : x)));
+    });
+    if (this.#state.joint(newId)) this.#state.select({ kind: 'joint', id: newId });
+  }
+
+  clearSkeleton() {
+    return this.#editSkeleton('Clear skeleton', (skeleton) => {
+      if (skeleton.joints.length === 0) return false;
+      skeleton.joints = [];
+      skeleton.segments = [];
+      return true;
+    });
+  }
+
+  setStiffness(value) {
+    if (!(value > 0)) return undefined;
+    return this.#editSkeleton(`Stiffness ${value}`, (skeleton) => {
+      skeleton.stiffness = value;
+    });
+  }
+
+  // ---- weights -------------------------------------------------------------------------------
+
+  // alpha, beta and gamma go to the server with the next weights computation (they are stored in
+  // the skeleton there): changing them marks the weights out of date.
+  setWeightParameter(key, value, jointId = null) {
+    const state = this.#state;
+    if (!(value > 0) && !(key === 'gamma' && value === 0)) return;
+    const skeleton = structuredClone(state.skeleton);
+    if (jointId) skeleton.joints.find((joint) => joint.id === jointId)[key] = value;
+    else skeleton[key] = value;
+    state.setSkeleton(skeleton);
+    if (state.weights === WeightsStatus.READY) state.setWeights(WeightsStatus.STALE);
+  }
+
+  async computeWeights() {
+    this.#state.regions = null;
+    this.#state.heat = null;
+    return this.#session.computeWeights();
+  }
+
+  setColorView(view) {
+    this.#state.setColorView(view);
+    if (view !== ColorView.SHADED) this.#session.refreshColors();
+  }
+
+  // ---- pose ----------------------------------------------------------------------------------
+
+  setTransformMode(mode) {
+    this.#state.setTransformMode(mode);
+  }
+
+  // Pins (fixed where they are now) or frees the selected joints.
+  setPinned(pinned) {
+    const ids = this.#state.selectedJointIds();
+    if (this.#state.mode !== Mode.POSE || ids.length === 0) return undefined;
+    const after = ids.map((id) => {
+      if (!pinned) return { id, fixed: false };
+      const solved = this.#state.jointStates.get(id);
+      return { id, fixed: true, position: [...(solved?.position ?? this.#state.joint(id).position)],
+        rotation: [...(solved?.rotation ?? [0, 0, 0, 1])] };
+    });
+    return this.#editPose(pinned ? 'Pin' : 'Unpin', ids, after);
+  }
+
+  togglePinned() {
+    const ids = this.#state.selectedJointIds();
+    if (ids.length === 0) return undefined;
+    return this.setPinned(!ids.every((id) => this.#state.jointStates.get(id)?.fixed));
+  }
+
+  // Selects the next branch through the selected joint (or the branch of the selected segment).
+  selectBranch() {
+    const state = this.#state;
+    const selection = state.selection;
+    if (!selection) return;
+    if (selection.kind === 'segment') {
+      const index = state.segmentIndex(selection.pair);
+      state.select({ kind: 'branch', index: state.branches.findIndex((b) => b.segments.includes(index)) });
+      return;
+    }
+    const id = selection.kind === 'joint' ? selection.id : state.branches[selection.index].joints[0];
+    const candidates = state.branches.map((b, i) => (b.joints.includes(id) ? i : -1)).filter((i) => i >= 0);
+    if (candidates.length === 0) return;
+    const current = selection.kind === 'branch' ? candidates.indexOf(selection.index) : -1;
+    state.select({ kind: 'branch', index: candidates[(current + 1) % candidates.length] });
+  }
+
+  resetPose() {
+    const entries = this.#session.resetEntries();
+    if (entries.length === 0) return undefined;
+    return this.#editPose('Reset to rest', entries.map((e) => e.id), entries);
+  }
+
+  pinEnds() {
+    const entries = this.#session.pinEndsEntries();
+    return this.#editPose('Pin end joints', entries.map((e) => e.id), entries);
+  }
+
+  unpinAll() {
+    const ids = [...this.#state.jointStates.values()].filter((j) => j.fixed).map((j) => j.id);
+    if (ids.length === 0) return undefined;
+    return this.#editPose('Unpin all', ids, ids.map((id) => ({ id, fixed: false })));
+  }
+}

@@ -1,0 +1,146 @@
+// Interaction: what a click on the canvas means in each step. A click is a press and release
+// that barely moved (a drag orbits the camera, or moves the gizmo). Joints and segments are
+// picked first (they are drawn over the mesh), then the mesh itself, raycast against the shape
+// on screen (rest or posed).
+//   Skeleton: click the model -> new joint, placed by the server inside the shape along the ray,
+//             linked to the selected joint; click a joint -> select; Shift+click a joint -> link
+//             it to the selected one; click a segment -> select it; click empty space -> deselect.
+//   Weights:  click a joint or the model -> select that joint (its weights show as a heat map).
+//   Pose:     click a joint -> select; click a segment -> select its branch; click the model ->
+//             select the joint whose region was hit.
+
+import { Mode } from './State.js';
+import { describeError } from './Protocol.js';
+import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
+
+const CLICK_SLOP_PX = 5;
+
+export class Interaction {
+  #state;
+  #session;
+  #history;
+  #viewport;
+  #meshView;
+  #skeletonView;
+  #gizmo;
+  #down = null;
+  #placing = false;
+
+  constructor({ state, session, history, viewport, meshView, skeletonView, gizmo }) {
+    this.#state = state;
+    this.#session = session;
+    this.#history = history;
+    this.#viewport = viewport;
+    this.#meshView = meshView;
+    this.#skeletonView = skeletonView;
+    this.#gizmo = gizmo;
+    const canvas = viewport.canvas;
+    canvas.addEventListener('pointerdown', (event) => {
+      // The gizmo handles a press on one of its axes.
+      this.#down = viewport.gizmo.axis ? null
+        : { x: event.clientX, y: event.clientY, button: event.button };
+    });
+    canvas.addEventListener('pointerup', (event) => {
+      const down = this.#down;
+      this.#down = null;
+      if (!down || down.button !== 0 || this.#gizmo.dragging) return;
+      if (Math.hypot(event.clientX - down.x, event.clientY - down.y) > CLICK_SLOP_PX) return;
+      this.#click(event).catch((error) => state.notify('error', describeError(error)));
+    });
+  }
+
+  async #click(event) {
+    if (!this.#state.session) return;
+    const raycaster = this.#viewport.raycasterAt(event.clientX, event.clientY);
+    const jointHit = raycaster.intersectObjects(this.#skeletonView.jointObjects(), false)[0];
+    const segmentHit = jointHit ? null
+      : raycaster.intersectObjects(this.#skeletonView.segmentObjects(), false)[0];
+    const meshHit = this.#meshView.mesh
+      ? raycaster.intersectObject(this.#meshView.mesh, false)[0] : null;
+    const jointId = jointHit?.object.userData.jointId ?? null;
+    switch (this.#state.mode) {
+      case Mode.SKELETON:
+        if (jointId) return this.#skeletonJointClick(jointId, event.shiftKey);
+        if (segmentHit) {
+          const [a, b] = this.#state.skeleton.segments[segmentHit.object.userData.segmentIndex];
+          return this.#state.select({ kind: 'segment', pair: [a, b] });
+        }
+        if (meshHit) return this.#addJoint(raycaster.ray);
+        return this.#state.select(null);
+      case Mode.WEIGHTS:
+        return this.#state.select(jointId ? { kind: 'joint', id: jointId } : this.#regionJoint(meshHit));
+      case Mode.POSE:
+        if (jointId) return this.#state.select({ kind: 'joint', id: jointId });
+        if (segmentHit) {
+          const index = segmentHit.object.userData.segmentIndex;
+          const branch = this.#state.branches.findIndex((b) => b.segments.includes(index));
+          return this.#state.select(branch >= 0 ? { kind: 'branch', index: branch } : null);
+        }
+        return this.#state.select(this.#regionJoint(meshHit));
+      default:
+        return undefined;
+    }
+  }
+
+  // The joint whose weight region holds the hit face's first vertex.
+  #regionJoint(meshHit) {
+    const regions = this.#state.regions;
+    if (!meshHit || !regions) return null;
+    const region = regions.regions[meshHit.face.a];
+    return region >= 0 ? { kind: 'joint', id: regions.joints[region] } : null;
+  }
+
+  #skeletonJointClick(id, link) {
+    const selected = this.#state.selectedJoint();
+    if (!link || !selected || selected.id === id) {
+      this.#state.select({ kind: 'joint', id });
+      return undefined;
+    }
+    return this.link(selected.id, id);
+  }
+
+  // Links two joints by a segment (an undoable skeleton edit) and selects the second.
+  async link(a, b) {
+    const state = this.#state;
+    if (state.segmentIndex([a, b]) >= 0) {
+      state.notify('info', `${a} and ${b} are linked already.`);
+      return;
+    }
+    const before = state.skeleton;
+    const after = structuredClone(before);
+    after.segments.push([a, b]);
+    await this.#history.execute(new SkeletonEditCommand(this.#session, `Link ${a}-${b}`, before, after));
+    state.select({ kind: 'joint', id: b });
+  }
+
+  async #addJoint(ray) {
+    if (this.#placing) return; // one placement at a time: the next id depends on this one
+    this.#placing = true;
+    try {
+      const state = this.#state;
+      const origin = ray.origin.toArray();
+      const direction = ray.direction.toArray();
+      const placed = await this.#session.pick(origin, direction);
+      const before = state.skeleton;
+      const after = structuredClone(before);
+      const id = nextJointId(after.joints);
+      after.joints.push({ id, position: placed.position, alpha: 1, beta: 1,
+        seedFaces: placed.seedFaces });
+      const previous = state.selectedJoint();
+      if (previous) after.segments.push([previous.id, id]);
+      await this.#history.execute(new SkeletonEditCommand(this.#session,
+        previous ? `Add ${id} linked to ${previous.id}` : `Add ${id}`, before, after));
+      state.select({ kind: 'joint', id });
+    } finally {
+      this.#placing = false;
+    }
+  }
+}
+
+// "joint1", "joint2", ...: the first number not taken.
+export function nextJointId(joints) {
+  const taken = new Set(joints.map((joint) => joint.id));
+  let n = 1;
+  while (taken.has(`joint${n}`)) n += 1;
+  return `joint${n}`;
+}

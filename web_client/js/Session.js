@@ -1,0 +1,272 @@
+// Session: the page's use case layer. Opens a model (sample, mesh file or session file), keeps the
+// state hub in step with the server through Api (HTTP) and Stream (WebSocket), routes frames
+// through the FramePipeline into the mesh view, and measures what the status bar shows. Commands
+// and panels call these methods; none of them talks to the network directly.
+
+import { Stream } from './Stream.js';
+import {
+  ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
+} from './Protocol.js';
+import { Mode, WeightsStatus, ColorView } from './State.js';
+
+const FPS_WINDOW_MS = 1000;
+
+export class Session {
+  #state;
+  #api;
+  #pipeline;
+  #meshView;
+  #stream = null;
+  #sendTimes = new Map();
+  #shownTimes = [];
+  #loadTicket = 0;
+
+  constructor(state, api, pipeline, meshView) {
+    this.#state = state;
+    this.#api = api;
+    this.#pipeline = pipeline;
+    this.#meshView = meshView;
+  }
+
+  get api() {
+    return this.#api;
+  }
+
+  // ---- opening a model -----------------------------------------------------------------------
+
+  async loadSample(name) {
+    await this.#load(`Opening sample "${name}"`, () => this.#api.createFromSample(name));
+  }
+
+  async loadFile(file, format) {
+    await this.#load(`Uploading ${file.name}`, () => this.#api.createFromFile(file, format,
+      (fraction) => this.#state.setProgress({ label: `Uploading ${file.name}`, fraction })));
+  }
+
+  // A session file saved by saveDocument: its mesh creates the session, the document fills it.
+  async loadSessionFile(file) {
+    await this.#load(`Opening ${file.name}`, async () => {
+      let doc;
+      try {
+        doc = JSON.parse(await file.text());
+      } catch {
+        throw new ApiError({ code: 'parse_error', message: `${file.name} is not a session file (not JSON)` });
+      }
+      const mesh = sessionDocumentMesh(doc);
+      const session = await this.#api.createFromFile(mesh, 'drc');
+      const summary = await this.#api.putDocument(doc); // a failure deletes the new session
+      return { ...session, hasSkeleton: summary.skeleton === true, hasWeights: summary.weights === true };
+    });
+  }
+
+  // Creates the new session first, so a model that fails to open leaves the current one as it
+  // was; only then is the previous session closed and deleted.
+  async #load(label, create) {
+    const ticket = ++this.#loadTicket;
+    const previous = this.#api.session;
+    this.#state.setProgress({ label, fraction: null });
+    try {
+      const session = await create();
+      if (ticket !== this.#loadTicket) return;
+      this.#state.setProgress({ label: 'Loading the mesh', fraction: null });
+      const info = await this.#api.info();
+      const skeleton = session.hasSkeleton ? await this.#api.skeleton()
+        : { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+      const meshBytes = await this.#api.restMesh();
+      this.#stream?.close(); // the worker is about to take the new mesh: no more old frames
+      this.#stream = null;
+      const rest = await this.#pipeline.decodeMesh(meshBytes);
+      if (previous) this.#api.deleteSession(previous);
+      this.#meshView.setRest(rest);
+      this.#state.setSession({ ...session, quantization: info.quantization });
+      this.#state.setSkeleton(skeleton);
+      this.#state.setWeights(session.hasWeights ? WeightsStatus.READY : WeightsStatus.NONE);
+      this.#state.setMode(Mode.SKELETON);
+      if (session.hasWeights) await this.refreshColors();
+      this.#openStream(session);
+      this.#state.notify('info', `Loaded: ${session.vertices.toLocaleString()} vertices, ` +
+        `${session.faces.toLocaleString()} faces.`);
+    } catch (error) {
+      const created = this.#api.session;
+      if (created && created !== previous) await this.#api.deleteSession(created);
+      this.#api.session = previous;
+      this.#state.notify('error', `Could not open the model. ${describeError(error)}`);
+    } finally {
+      if (ticket === this.#loadTicket) this.#state.setProgress(null);
+    }
+  }
+
+  #openStream(session) {
+    this.#stream = new Stream(streamUrl(session.stream, session.token), {
+      state: (state, detail) => this.#state.setConnection(state, detail),
+      message: (message) => this.#onMessage(message),
+      frame: (buffer) => this.#pipeline.pushFrame(buffer),
+      invalid: (error) => this.#state.notify('error', `Bad message from the server: ${error.message}`),
+    });
+    this.#stream.open();
+  }
+
+  #onMessage(message) {
+    switch (message.type) {
+      case 'welcome':
+        this.#pipeline.resetSequence();
+        this.#sendTimes.clear();
+        break;
+      case 'joints':
+        this.#pipeline.pushJoints(message);
+        break;
+      case 'progress':
+        this.#state.setProgress({ label: `Computing ${message.task}`, fraction: message.fraction });
+        break;
+      case 'error':
+        this.#state.notify('error', describeError(new ApiError(message.error)));
+        break;
+      case 'stats':
+        this.#state.updateStats({ solveMs: message.solveMs, blendMs: message.blendMs,
+          encodeMs: message.encodeMs, serverLatencyMs: message.editToFrameMs,
+          serverDropped: message.dropped, coalesced: message.coalesced });
+        break;
+      default:
+        break; // skeleton: this page is the one that changed it and has the bound answer
+    }
+  }
+
+  // Called by the pipeline for every frame that is newer than the one shown.
+  showFrame(result, joints) {
+    this.#meshView.applyFrame(result);
+    this.#pipeline.recycle(result);
+    if (joints) this.#state.setJointStates(joints.joints);
+    const now = performance.now();
+    this.#shownTimes.push(now);
+    while (this.#shownTimes[0] < now - FPS_WINDOW_MS) this.#shownTimes.shift();
+    const stats = { frame: result.frame, editSeq: result.editSeq, decodeMs: result.decodeMs,
+      fps: this.#shownTimes.length, dropped: this.#pipeline.counters.dropped };
+    for (const [seq, sent] of this.#sendTimes) {
+      if (seq > result.editSeq) continue;
+      if (seq === result.editSeq) stats.latencyMs = now - sent;
+      this.#sendTimes.delete(seq);
+    }
+    this.#state.updateStats(stats);
+  }
+
+  frameFailed(message) {
+    this.#state.notify('error', `A frame could not be decoded: ${message}`);
+  }
+
+  // ---- skeleton ------------------------------------------------------------------------------
+
+  async pick(origin, direction) {
+    return this.#api.pick(origin, direction);
+  }
+
+  // Sends the whole skeleton (the server needs one joint at least) and adopts the bound answer.
+  // The server drops the weights and frees every joint, so the page does the same.
+  async commitSkeleton(skeleton) {
+    const bound = skeleton.joints.length > 0 ? await this.#api.putSkeleton(skeleton) : skeleton;
+    this.#state.jointStates = new Map();
+    this.#state.setSkeleton(bound);
+    this.#state.setWeights(WeightsStatus.NONE);
+  }
+
+  // ---- weights -------------------------------------------------------------------------------
+
+  async computeWeights() {
+    const { skeleton } = this.#state;
+    if (skeleton.segments.length === 0) {
+      this.#state.notify('error', 'Link at least two joints by a segment before computing weights.');
+      return false;
+    }
+    this.#state.setWeights(WeightsStatus.COMPUTING);
+    this.#state.setProgress({ label: 'Computing weights', fraction: 0 });
+    try {
+      const result = await this.#api.computeWeights({ gamma: skeleton.gamma,
+        joints: skeleton.joints.map(({ id, alpha, beta }) => ({ id, alpha, beta })) });
+      this.#state.setWeights(WeightsStatus.READY);
+      await this.refreshColors();
+      this.#state.notify('info', `Weights computed in ${Math.round(result.ms)} ms.`);
+      return true;
+    } catch (error) {
+      this.#state.setWeights(WeightsStatus.NONE);
+      this.#state.notify('error', `Weights failed. ${describeError(error)}`);
+      return false;
+    } finally {
+      this.#state.setProgress(null);
+    }
+  }
+
+  // Fetches what the colour view needs: regions, and the selected joint's weights for the heat map.
+  async refreshColors() {
+    const state = this.#state;
+    if (state.weights !== WeightsStatus.READY && state.weights !== WeightsStatus.STALE) return;
+    try {
+      if (!state.regions) state.setRegions(await this.#api.regions());
+      const joint = state.selectedJoint();
+      if (state.colorView === ColorView.HEAT && joint && state.heat?.joint !== joint.id) {
+        state.setHeat(await this.#api.jointWeights(joint.id));
+      }
+    } catch (error) {
+      state.notify('error', `Could not fetch the weights. ${describeError(error)}`);
+    }
+  }
+
+  // ---- pose ----------------------------------------------------------------------------------
+
+  // entries: [{id, fixed, position?, rotation?}]; over the stream when it is open, else HTTP.
+  async sendPose(entries, replace = false) {
+    const doc = poseDocument(entries, replace);
+    const seq = this.#stream?.sendPose(doc) ?? null;
+    if (seq !== null) {
+      this.#sendTimes.set(seq, performance.now());
+      this.#state.updateStats({ lastSentSeq: seq });
+      return;
+    }
+    const answer = await this.#api.putPose(doc);
+    this.#stream?.noteEditSeq(answer.editSeq);
+    this.#state.setJointStates(answer.joints);
+    this.#state.updateStats({ lastSentSeq: answer.editSeq });
+  }
+
+  // The pose entries that put `ids` back where they are now (for undo).
+  poseEntries(ids) {
+    return ids.map((id) => {
+      const joint = this.#state.jointStates.get(id);
+      return joint?.fixed ? { id, fixed: true, position: [...joint.position],
+        rotation: [...joint.rotation] } : { id, fixed: false };
+    });
+  }
+
+  // Entries that move every fixed joint back to its rest position and orientation; the free
+  // joints follow, so the server solves to the rest mesh.
+  resetEntries() {
+    return this.#state.skeleton.joints
+      .filter((joint) => this.#state.jointStates.get(joint.id)?.fixed)
+      .map((joint) => ({ id: joint.id, fixed: true, position: [...joint.position],
+        rotation: [0, 0, 0, 1] }));
+  }
+
+  // Entries that pin the skeleton's end joints (degree 0 or 1) where they are: a first pose for
+  // someone who does not know yet that free joints follow the fixed ones.
+  pinEndsEntries() {
+    const degree = new Map(this.#state.skeleton.joints.map((joint) => [joint.id, 0]));
+    for (const [a, b] of this.#state.skeleton.segments) {
+      degree.set(a, degree.get(a) + 1);
+      degree.set(b, degree.get(b) + 1);
+    }
+    return this.#state.skeleton.joints.filter((joint) => degree.get(joint.id) <= 1)
+      .map((joint) => {
+        const solved = this.#state.jointStates.get(joint.id);
+        return { id: joint.id, fixed: true, position: [...(solved?.position ?? joint.position)],
+          rotation: [...(solved?.rotation ?? [0, 0, 0, 1])] };
+      });
+  }
+
+  // ---- keeping -------------------------------------------------------------------------------
+
+  async exportMesh(format) {
+    return this.#api.exportBlob(format);
+  }
+
+  async sessionDocument() {
+    return this.#api.document();
+  }
+}

@@ -1,0 +1,158 @@
+// State: the page's one state hub (three.js editor pattern). Holds what the user is working on
+// (session, skeleton, mode, selection, solved joints, weights, connection, statistics) and
+// announces each change through its own named signal; views listen, nobody polls. Setters
+// here change state only; talking to the server is Session's job.
+
+import { Signal } from './Signal.js';
+import { computeBranches } from './Branches.js';
+
+export const Mode = Object.freeze({ SKELETON: 'skeleton', WEIGHTS: 'weights', POSE: 'pose' });
+export const WeightsStatus = Object.freeze({
+  NONE: 'none', COMPUTING: 'computing', READY: 'ready', STALE: 'stale',
+});
+export const ColorView = Object.freeze({ SHADED: 'shaded', REGIONS: 'regions', HEAT: 'heat' });
+
+export class State {
+  signals = {
+    sessionChanged: new Signal(),
+    modeChanged: new Signal(),
+    skeletonChanged: new Signal(),
+    selectionChanged: new Signal(),
+    jointStatesChanged: new Signal(),
+    weightsChanged: new Signal(),
+    colorViewChanged: new Signal(),
+    transformModeChanged: new Signal(),
+    progressChanged: new Signal(),
+    connectionChanged: new Signal(),
+    statsChanged: new Signal(),
+    historyChanged: new Signal(),
+    message: new Signal(),
+  };
+
+  session = null; // {id, vertices, faces, bbox, quantization}
+  mode = Mode.SKELETON;
+  skeleton = { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+  branches = [];
+  selection = null; // {kind: 'joint', id} | {kind: 'segment', pair: [a, b]} | {kind: 'branch', index}
+  jointStates = new Map(); // id -> {position, rotation, fixed}, as the last shown frame has them
+  weights = WeightsStatus.NONE;
+  regions = null; // {joints, regions: Int32Array}
+  heat = null; // {joint, weights: Float32Array}
+  colorView = ColorView.SHADED;
+  transformMode = 'translate'; // the gizmo's: 'translate' | 'rotate'
+  progress = null; // {label, fraction} while a long task runs
+  connection = { state: 'closed', detail: 'no model loaded' };
+  stats = {};
+
+  setSession(session) {
+    this.session = session;
+    this.selection = null;
+    this.jointStates = new Map();
+    this.regions = null;
+    this.heat = null;
+    this.signals.sessionChanged.dispatch(session);
+  }
+
+  setMode(mode) {
+    if (mode === this.mode) return;
+    this.mode = mode;
+    this.signals.modeChanged.dispatch(mode);
+  }
+
+  setSkeleton(skeleton) {
+    this.skeleton = skeleton;
+    this.branches = computeBranches(skeleton.joints.map((joint) => joint.id), skeleton.segments);
+    const ids = new Set(skeleton.joints.map((joint) => joint.id));
+    for (const id of [...this.jointStates.keys()]) if (!ids.has(id)) this.jointStates.delete(id);
+    this.signals.skeletonChanged.dispatch(skeleton);
+    if (!this.#selectionValid()) this.select(null);
+  }
+
+  joint(id) {
+    return this.skeleton.joints.find((joint) => joint.id === id) ?? null;
+  }
+
+  select(selection) {
+    this.selection = selection;
+    this.signals.selectionChanged.dispatch(selection);
+  }
+
+  selectedJoint() {
+    return this.selection?.kind === 'joint' ? this.joint(this.selection.id) : null;
+  }
+
+  // Joint ids the selection moves as one in pose mode.
+  selectedJointIds() {
+    if (!this.selection) return [];
+    if (this.selection.kind === 'joint') return [this.selection.id];
+    if (this.selection.kind === 'branch') return [...this.branches[this.selection.index].joints];
+    return [];
+  }
+
+  setJointStates(states) {
+    for (const state of states) this.jointStates.set(state.id, state);
+    this.signals.jointStatesChanged.dispatch(this.jointStates);
+  }
+
+  setWeights(status) {
+    this.weights = status;
+    if (status === WeightsStatus.NONE) {
+      this.regions = null;
+      this.heat = null;
+    }
+    this.signals.weightsChanged.dispatch(status);
+  }
+
+  setRegions(regions) {
+    this.regions = regions;
+    this.signals.weightsChanged.dispatch(this.weights);
+  }
+
+  setHeat(heat) {
+    this.heat = heat;
+    this.signals.weightsChanged.dispatch(this.weights);
+  }
+
+  setColorView(view) {
+    this.colorView = view;
+    this.signals.colorViewChanged.dispatch(view);
+  }
+
+  setTransformMode(mode) {
+    this.transformMode = mode;
+    this.signals.transformModeChanged.dispatch(mode);
+  }
+
+  setProgress(progress) {
+    this.progress = progress;
+    this.signals.progressChanged.dispatch(progress);
+  }
+
+  setConnection(state, detail) {
+    this.connection = { state, detail };
+    this.signals.connectionChanged.dispatch(this.connection);
+  }
+
+  updateStats(values) {
+    Object.assign(this.stats, values);
+    this.signals.statsChanged.dispatch(this.stats);
+  }
+
+  // level: 'info' | 'error'
+  notify(level, text) {
+    this.signals.message.dispatch({ level, text });
+  }
+
+  #selectionValid() {
+    const s = this.selection;
+    if (!s) return true;
+    if (s.kind === 'joint') return this.joint(s.id) !== null;
+    if (s.kind === 'segment') return this.segmentIndex(s.pair) >= 0;
+    return false; // branches are renumbered whenever segments change
+  }
+
+  // Index of the segment joining the two ids (either order), or -1.
+  segmentIndex([a, b]) {
+    return this.skeleton.segments.findIndex(([x, y]) => (x === a && y === b) || (x === b && y === a));
+  }
+}

@@ -1,0 +1,81 @@
+// main: builds the page. Creates the state hub, the network layer (Api, frame worker pipeline,
+// Session), the viewport and its views, the history, and mounts every panel; then waits for the
+// user to open a model. In the page, `window.tensepose` exposes these parts to the end-to-end
+// tests (they read the vertex buffer on screen and project joints to click on them).
+
+import { State, Mode } from './State.js';
+import { Api } from './Api.js';
+import { FramePipeline } from './FramePipeline.js';
+import { Session } from './Session.js';
+import { History } from './History.js';
+import { Viewport } from './Viewport.js';
+import { MeshView } from './MeshView.js';
+import { SkeletonView } from './SkeletonView.js';
+import { JointGizmo } from './JointGizmo.js';
+import { Interaction } from './Interaction.js';
+import { Actions } from './Actions.js';
+import { mountMeshAppearance } from './MeshAppearance.js';
+import { mountToolbar } from './ui/Toolbar.js';
+import { mountStartOverlay } from './ui/StartOverlay.js';
+import { mountSkeletonPanel } from './ui/SkeletonPanel.js';
+import { mountWeightsPanel } from './ui/WeightsPanel.js';
+import { mountPosePanel } from './ui/PosePanel.js';
+import { mountStatusBar } from './ui/StatusBar.js';
+import { mountProgress } from './ui/ProgressView.js';
+import { mountHints } from './ui/Hints.js';
+import { mountToasts } from './ui/Toasts.js';
+import { mountKeyboard } from './ui/Keyboard.js';
+
+const DRACO_PATH = new URL('../node_modules/three/examples/jsm/libs/draco/', import.meta.url).href;
+
+const $ = (selector) => document.querySelector(selector);
+
+const state = new State();
+const api = new Api();
+const viewport = new Viewport($('#viewport'));
+const render = () => viewport.requestRender();
+const meshView = new MeshView(viewport.scene, render);
+const skeletonView = new SkeletonView(viewport.scene, state, render);
+
+const worker = new Worker(new URL('./frameWorker.js', import.meta.url), { type: 'module' });
+let session = null;
+const pipeline = new FramePipeline(worker, {
+  onFrame: (result, joints) => session.showFrame(result, joints),
+  onError: (message) => session.frameFailed(message),
+});
+session = new Session(state, api, pipeline, meshView);
+const history = new History(() => state.signals.historyChanged.dispatch());
+const gizmo = new JointGizmo(state, session, history, viewport, skeletonView);
+const actions = new Actions({ state, session, history, viewport });
+new Interaction({ state, session, history, viewport, meshView, skeletonView, gizmo });
+
+mountMeshAppearance(state, meshView, session);
+mountToasts($('#toasts'), state);
+mountStatusBar($('#status'), state);
+mountProgress($('#progress'), state);
+mountHints($('#hint'), state);
+mountSkeletonPanel($('[data-panel=skeleton]'), state, actions);
+mountWeightsPanel($('[data-panel=weights]'), state, actions);
+mountPosePanel($('[data-panel=pose]'), state, actions);
+const start = mountStartOverlay($('#start'), state, actions, api);
+mountToolbar($('#topbar'), state, actions, history, start.show);
+mountKeyboard(state, actions);
+
+const showPanel = () => {
+  for (const panel of document.querySelectorAll('[data-panel]')) {
+    panel.hidden = panel.dataset.panel !== state.mode;
+  }
+};
+state.signals.modeChanged.add(showPanel);
+showPanel();
+state.signals.sessionChanged.add((current) => {
+  history.clear();
+  if (current) {
+    viewport.frame(current.bbox);
+    start.hide();
+  }
+});
+
+pipeline.init(DRACO_PATH).catch((error) => state.notify('error', error.message));
+
+window.tensepose = { state, session, actions, viewport, meshView, skeletonView, history, Mode };

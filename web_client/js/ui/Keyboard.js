@@ -1,0 +1,47 @@
+// Keyboard: the shortcuts. Ctrl+Z undo, Ctrl+Shift+Z or Ctrl+Y redo, 1/2/3 the steps, Del delete,
+// Esc deselect (and start a new chain), F frame the model, W/E move/turn, P pin, B branch,
+// R reset to rest. Keys typed into a field are left alone.
+
+import { Mode } from '../State.js';
+
+export function mountKeyboard(state, actions) {
+  window.addEventListener('keydown', (event) => {
+    const target = event.target;
+    if (target instanceof HTMLInputElement || target instanceof HTMLSelectElement
+      || target instanceof HTMLTextAreaElement) return;
+    const ctrl = event.ctrlKey || event.metaKey;
+    const key = event.key.toLowerCase();
+    if (ctrl && key === 'z') {
+      event.preventDefault();
+      if (event.shiftKey) actions.redo();
+      else actions.undo();
+      return;
+    }
+    if (ctrl && key === 'y') {
+      event.preventDefault();
+      actions.redo();
+      return;
+    }
+    if (ctrl || event.altKey) return;
+    const pose = state.mode === Mode.POSE;
+    const handlers = {
+      1: () => actions.enterMode(Mode.SKELETON),
+      2: () => actions.enterMode(Mode.WEIGHTS),
+      3: () => actions.enterMode(Mode.POSE),
+      delete: () => actions.deleteSelection(),
+      backspace: () => actions.deleteSelection(),
+      escape: () => state.select(null),
+      f: () => actions.frameModel(),
+      w: () => pose && actions.setTransformMode('translate'),
+      e: () => pose && actions.setTransformMode('rotate'),
+      p: () => pose && actions.togglePinned(),
+      b: () => pose && actions.selectBranch(),
+      r: () => pose && actions.resetPose(),
+    };
+    const handler = handlers[key];
+    if (handler) {
+      event.preventDefault();
+      handler();
+    }
+  });
+}

@@ -1,0 +1,80 @@
+// WeightsPanel: step 2, the relationship between skeleton and mesh. Global smoothing gamma,
+// the selected joint's alpha (seed range) and beta (growth power), "Compute weights", and the
+// colour view: plain, regions (one colour per joint) or the selected joint's weight.
+
+import { el } from './dom.js';
+import { ColorView, WeightsStatus } from '../State.js';
+import { regionCss, heatCssGradient } from '../Colors.js';
+
+const STATUS = {
+  [WeightsStatus.NONE]: 'Not computed yet.',
+  [WeightsStatus.COMPUTING]: 'Computing…',
+  [WeightsStatus.READY]: 'Up to date.',
+  [WeightsStatus.STALE]: 'Parameters changed: compute again to apply them.',
+};
+
+function numberInput(attributes, onChange) {
+  const input = el('input', { type: 'number', ...attributes });
+  input.addEventListener('change', () => onChange(Number(input.value)));
+  input.addEventListener('keydown', (event) => event.stopPropagation());
+  return input;
+}
+
+export function mountWeightsPanel(container, state, actions) {
+  const status = el('p', { class: 'summary', 'data-testid': 'weights-status' });
+  const gamma = numberInput({ min: '0', max: '5', step: '0.1',
+    title: 'Smoothing range: Γ = γ × average segment length; 0 = hard region borders' },
+  (value) => actions.setWeightParameter('gamma', value));
+  const jointBox = el('div', { class: 'detail' });
+  const compute = el('button', { class: 'primary', 'data-testid': 'compute-weights',
+    onclick: () => actions.computeWeights() }, 'Compute weights');
+  const views = [[ColorView.SHADED, 'Plain'], [ColorView.REGIONS, 'Regions'],
+    [ColorView.HEAT, 'Selected joint']].map(([view, label]) => el('label', { class: 'radio' },
+    el('input', { type: 'radio', name: 'color-view', value: view,
+      onchange: () => actions.setColorView(view) }), label));
+  const legend = el('div', { class: 'legend' });
+  container.append(
+    el('h2', {}, '2 · Weights'),
+    el('p', { class: 'help' }, 'Each joint moves a region of the mesh; borders are blended smoothly.'),
+    status,
+    el('label', { class: 'row' }, 'Smoothing γ', gamma),
+    jointBox,
+    el('div', { class: 'buttons' }, compute),
+    el('fieldset', { class: 'views' }, el('legend', {}, 'Show'), ...views),
+    legend);
+
+  const render = () => {
+    status.textContent = STATUS[state.weights];
+    compute.disabled = state.weights === WeightsStatus.COMPUTING;
+    gamma.value = String(state.skeleton.gamma);
+    for (const label of views) {
+      const input = label.querySelector('input');
+      input.checked = input.value === state.colorView;
+    }
+    const joint = state.selectedJoint();
+    jointBox.replaceChildren();
+    if (joint) {
+      jointBox.append(el('p', {}, `Joint ${joint.id}`),
+        el('label', { class: 'row' }, 'Seed range α', numberInput({ min: '0.1', max: '10',
+          step: '0.1', value: String(joint.alpha), title: 'How far the seed region reaches from the joint' },
+        (value) => actions.setWeightParameter('alpha', value, joint.id))),
+        el('label', { class: 'row' }, 'Growth β', numberInput({ min: '0.1', max: '10', step: '0.1',
+          value: String(joint.beta), title: 'How strongly the region grows against its neighbours' },
+        (value) => actions.setWeightParameter('beta', value, joint.id))));
+    } else {
+      jointBox.append(el('p', { class: 'muted' }, 'Select a joint to tune its α and β.'));
+    }
+    legend.replaceChildren();
+    if (state.colorView === ColorView.REGIONS && state.regions) {
+      legend.append(...state.regions.joints.map((id, i) => el('span', { class: 'swatch' },
+        el('i', { style: { background: regionCss(i) } }), id)));
+    } else if (state.colorView === ColorView.HEAT) {
+      legend.append(el('div', { class: 'ramp', style: { background: heatCssGradient() } }),
+        el('div', { class: 'ramp-labels' }, el('span', {}, '0'), el('span', {}, '1')));
+    }
+  };
+  for (const name of ['weightsChanged', 'skeletonChanged', 'selectionChanged', 'colorViewChanged']) {
+    state.signals[name].add(render);
+  }
+  render();
+}
