@@ -35,6 +35,8 @@ struct DeformerOptions {
   BlendMode blend = BlendMode::kLinear;
   // A joint farther than this fraction of the bounding-box diagonal from the surface is refused.
   double max_joint_distance = 0.25;
+  // Largest skeleton accepted (kLimitExceeded beyond).
+  std::size_t max_joints = 512;
 };
 
 // The deformed state of one joint: its hub's rigid transform (rotation relative to rest).
@@ -57,10 +59,17 @@ class Deformer {
   const Skeleton& skeleton() const { return skeleton_; }
   const DeformerOptions& options() const { return options_; }
 
+  // The deformer is move-only (it owns the solver's factorisation).
+  Deformer(Deformer&&) noexcept;
+  Deformer& operator=(Deformer&&) noexcept;
+  ~Deformer();
+
   // The inputs compute_weights() needs, so a caller can run it elsewhere (another thread)
   // and hand the result to set_weights().
   std::vector<WeightJoint> weight_joints() const;
-  double segment_length() const;  // l_s used by STGM and weights
+  // l_s used by STGM and weights: the mean segment length, or a quarter of the bounding-box
+  // diagonal for a skeleton without segments.
+  double segment_length() const;
   Status compute_weights(WeightOptions options);
   Status set_weights(WeightResult weights);
   bool has_weights() const { return weights_.has_value(); }
@@ -73,6 +82,10 @@ class Deformer {
   // Moves the STGM from its current state to the equilibrium of the current pose.
   StgmSolveReport solve();
   JointState joint_state(std::int32_t joint) const;
+  const StgmStructure& structure() const { return *structure_; }
+  const StgmState& state() const { return state_; }
+  // Frames of every joint in the current state (Eqns. 3.5-3.7 on the deformed hub ends).
+  std::vector<JointFrame> joint_frames() const;
 
   // Restored and blended positions (#V by 3). Without weights: the rest positions.
   void deform(Positions& out) const;
@@ -85,6 +98,7 @@ class Deformer {
   Skeleton skeleton_;
   DeformerOptions options_;
   std::shared_ptr<const StgmStructure> structure_;
+  std::unique_ptr<StgmSolver> solver_;
   StgmState state_;
   Pose pose_;
   std::optional<WeightResult> weights_;

@@ -25,13 +25,18 @@
 namespace tp {
 
 struct StgmSolverOptions {
-  double strut_stiffness = 100.0;   // relative to cables
+  // Struts 10x stiffer than cables and slack cables at 5%: with these, a 90 degree twist of a
+  // 6-segment bar distributes linearly (15, 30, 45, 60, 75 degrees; tests/core).
+  double strut_stiffness = 10.0;    // relative to cables
   double cable_stiffness = 1.0;
   double slack_fraction = 0.05;     // stiffness kept by a cable shorter than its rest length
   double max_substep_degrees = 15.0;  // rotation of any fixed hub per substep
   double max_substep_length = 0.5;    // translation of any fixed hub per substep, times l_s
-  int max_iterations = 60;            // Levenberg-Marquardt iterations per substep
-  double tolerance = 1e-11;           // on the RMS member length error / l_s
+  int max_iterations = 200;           // Levenberg-Marquardt iterations per substep (bound)
+  double tolerance = 1e-11;           // stop when RMS member length error / l_s is below
+  // Stop when a step moves nothing more than this (times l_s, or radians) or lowers the
+  // energy by less than this fraction: the equilibrium is reached to that precision.
+  double step_tolerance = 1e-9;
 };
 
 // The simulated state: one rigid transform per hub (joint) and the interior nodes.

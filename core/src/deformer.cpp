@@ -1,0 +1,133 @@
+// The Deformer facade: binding, weights, pose, solve, restore (see deformer.h).
+#include "tensepose/core/deformer.h"
+
+#include <string>
+
+#include "tensepose/core/picking.h"
+
+namespace tp {
+
+Deformer::Deformer(Deformer&&) noexcept = default;
+Deformer& Deformer::operator=(Deformer&&) noexcept = default;
+Deformer::~Deformer() = default;
+
+Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
+                                  std::shared_ptr<const MeshTopology> topology, Skeleton skeleton,
+                                  const DeformerOptions& options) {
+  if (!mesh || !topology || mesh->num_faces() == 0) return invalid_argument("the mesh has no faces");
+  if (skeleton.joints.empty()) return invalid_argument("the skeleton has no joints");
+  if (skeleton.joints.size() > options.max_joints) {
+    return limit_exceeded("the skeleton has " + std::to_string(skeleton.joints.size()) +
+                          " joints; at most " + std::to_string(options.max_joints) + " are allowed");
+  }
+  if (Status s = validate_skeleton(skeleton); !s) return s;
+  const double diagonal = bounding_box(*mesh).diagonal();
+  for (Joint& joint : skeleton.joints) {
+    const std::string where = "joint \"" + joint.name + "\"";
+    for (std::int32_t f : joint.seed_faces) {
+      if (f < -1 || f >= mesh->num_faces()) return invalid_argument(where + ": seed face out of range");
+    }
+    const NearestFace nearest = nearest_face(*mesh, joint.rest_position);
+    if (nearest.distance > options.max_joint_distance * diagonal) {
+      return invalid_argument(where + " is far outside the mesh (" +
+                              std::to_string(nearest.distance) + " from the surface, bounding box diagonal " +
+                              std::to_string(diagonal) + ")");
+    }
+    if (joint.seed_faces[0] < 0) {
+      Result<JointPlacement> placed = place_joint_from_position(*mesh, joint.rest_position);
+      if (!placed) return placed.status();
+      joint.seed_faces = placed->seed_faces;
+    }
+  }
+  Result<StgmStructure> structure = build_stgm(skeleton, options.stiffness);
+  if (!structure) return structure.status();
+
+  Deformer d;
+  d.mesh_ = std::move(mesh);
+  d.topology_ = std::move(topology);
+  d.skeleton_ = std::move(skeleton);
+  d.options_ = options;
+  d.structure_ = std::make_shared<const StgmStructure>(std::move(structure).value());
+  d.solver_ = std::make_unique<StgmSolver>(d.structure_, options.solver);
+  d.state_ = StgmState::rest(*d.structure_);
+  d.pose_ = Pose::all_free(d.skeleton_);
+  return d;
+}
+
+std::vector<WeightJoint> Deformer::weight_joints() const {
+  std::vector<WeightJoint> joints;
+  for (const Joint& j : skeleton_.joints) joints.push_back({j.rest_position, j.alpha, j.beta, j.seed_faces});
+  return joints;
+}
+
+double Deformer::segment_length() const {
+  const double ls = skeleton_.mean_segment_length();
+  return ls > 0 ? ls : 0.25 * bounding_box(*mesh_).diagonal();
+}
+
+Status Deformer::compute_weights(WeightOptions options) {
+  options.segment_length = segment_length();
+  Result<WeightResult> result = tp::compute_weights(*mesh_, *topology_, weight_joints(), options);
+  if (!result) return result.status();
+  return set_weights(std::move(result).value());
+}
+
+Status Deformer::set_weights(WeightResult weights) {
+  const auto nv = static_cast<std::size_t>(mesh_->num_vertices());
+  const SkinWeights& w = weights.weights;
+  if (w.offsets.size() != nv + 1 || w.joint.size() != w.weight.size() ||
+      static_cast<std::size_t>(w.offsets.back()) != w.joint.size()) {
+    return invalid_argument("weights do not match the mesh");
+  }
+  for (std::int32_t j : w.joint) {
+    if (j < 0 || static_cast<std::size_t>(j) >= skeleton_.joints.size()) {
+      return invalid_argument("weights refer to a joint that does not exist");
+    }
+  }
+  std::vector<JointFrame> rest_frames;
+  for (const StgmHub& hub : structure_->hubs) {
+    rest_frames.push_back(joint_frame(hub.rest_center, hub.rest_frame_end1, hub.rest_frame_end2));
+  }
+  parametrization_ = parametrize(mesh_->positions, w, std::move(rest_frames));
+  weights_ = std::move(weights);
+  return Status::ok();
+}
+
+Status Deformer::set_pose(const Pose& pose) {
+  if (Status s = validate_pose(pose, skeleton_); !s) return s;
+  pose_ = pose;
+  for (auto& target : pose_.targets) {
+    if (target) target->rotation.normalize();
+  }
+  return Status::ok();
+}
+
+StgmSolveReport Deformer::solve() { return solver_->solve(state_, pose_); }
+
+JointState Deformer::joint_state(std::int32_t joint) const {
+  const auto j = static_cast<std::size_t>(joint);
+  return {state_.hub_position[j], state_.hub_rotation[j], pose_.targets[j].has_value()};
+}
+
+std::vector<JointFrame> Deformer::joint_frames() const {
+  std::vector<JointFrame> frames;
+  frames.reserve(structure_->hubs.size());
+  for (std::size_t j = 0; j < structure_->hubs.size(); ++j) {
+    const StgmHub& hub = structure_->hubs[j];
+    const Eigen::Vector3d& p = state_.hub_position[j];
+    const Eigen::Quaterniond& q = state_.hub_rotation[j];
+    frames.push_back(joint_frame(p, p + q * (hub.rest_frame_end1 - hub.rest_center),
+                                 p + q * (hub.rest_frame_end2 - hub.rest_center)));
+  }
+  return frames;
+}
+
+void Deformer::deform(Positions& out) const {
+  if (!parametrization_) {
+    out = mesh_->positions;
+    return;
+  }
+  restore(*parametrization_, joint_frames(), options_.blend, mesh_->positions, out);
+}
+
+}  // namespace tp

@@ -1,0 +1,494 @@
+// Quasi-static STGM solver: Levenberg-Marquardt over hub rigid transforms and interior nodes
+// (see stgm_solver.h). The sparsity pattern of the normal equations depends only on the
+// structure, so it is built and analysed once; each iteration refills values in place.
+#include "tensepose/core/stgm_solver.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+namespace tp {
+
+StgmState StgmState::rest(const StgmStructure& structure) {
+  StgmState state;
+  for (const StgmHub& hub : structure.hubs) {
+    state.hub_position.push_back(hub.rest_center);
+    state.hub_rotation.push_back(Eigen::Quaterniond::Identity());
+  }
+  state.interior.resize(static_cast<std::size_t>(structure.num_interior));
+  for (const StgmNode& node : structure.nodes) {
+    if (node.interior >= 0) state.interior[static_cast<std::size_t>(node.interior)] = node.rest;
+  }
+  return state;
+}
+
+Eigen::Vector3d node_position(const StgmStructure& structure, const StgmState& state,
+                              std::int32_t node) {
+  const StgmNode& n = structure.nodes[static_cast<std::size_t>(node)];
+  if (n.interior >= 0) return state.interior[static_cast<std::size_t>(n.interior)];
+  const auto h = static_cast<std::size_t>(n.hub);
+  return state.hub_position[h] +
+         state.hub_rotation[h] * (n.rest - structure.hubs[h].rest_center);
+}
+
+struct StgmSolver::Impl {
+  using SpMat = Eigen::SparseMatrix<double>;
+
+  std::shared_ptr<const StgmStructure> st;
+  StgmSolverOptions opt;
+
+  // Unknown blocks: 6 per hub that owns loop ends (position, rotation), 3 per interior node.
+  std::vector<int> hub_block;       // per hub, -1 when the hub has no ends (isolated joint)
+  std::vector<int> interior_block;  // per interior node
+  std::vector<int> block_offset, block_size, block_hub;
+  std::vector<int> node_block;      // per node
+  int n_vars = 0;
+
+  struct MemberSlots {
+    std::int32_t member;
+    int ba, bb;      // blocks of the two nodes
+    int aa, bbp, ab, ba_pair;  // indices into pair_slots
+  };
+  std::vector<MemberSlots> active;
+  std::vector<std::vector<int>> pair_slots;  // value indices in H for an ordered block pair
+  std::vector<int> diagonal_slot;            // value index of H(i, i)
+  SpMat H;
+  Eigen::SimplicialLDLT<SpMat> ldlt;
+  bool analysed = false;
+
+  // Scratch.
+  std::vector<Eigen::Vector3d> node_world;
+  std::vector<Eigen::Matrix3d> hub_matrix;
+  Eigen::VectorXd gradient, step;
+  std::vector<char> block_fixed;
+
+  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o)
+      : st(std::move(s)), opt(o) {
+    build_blocks();
+    build_pattern();
+  }
+
+  void add_block(int size, int hub) {
+    block_offset.push_back(n_vars);
+    block_size.push_back(size);
+    block_hub.push_back(hub);
+    n_vars += size;
+  }
+
+  void build_blocks() {
+    hub_block.assign(st->hubs.size(), -1);
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (st->hubs[h].ends.empty()) continue;
+      hub_block[h] = static_cast<int>(block_size.size());
+      add_block(6, static_cast<int>(h));
+    }
+    interior_block.assign(static_cast<std::size_t>(st->num_interior), -1);
+    for (int i = 0; i < st->num_interior; ++i) {
+      interior_block[static_cast<std::size_t>(i)] = static_cast<int>(block_size.size());
+      add_block(3, -1);
+    }
+    node_block.resize(st->nodes.size());
+    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+      const StgmNode& node = st->nodes[n];
+      node_block[n] = node.interior >= 0 ? interior_block[static_cast<std::size_t>(node.interior)]
+                                         : hub_block[static_cast<std::size_t>(node.hub)];
+    }
+  }
+
+  void build_pattern() {
+    std::map<std::pair<int, int>, int> pair_index;
+    std::vector<std::pair<int, int>> pairs;
+    auto pair_of = [&](int i, int j) {
+      auto [it, inserted] = pair_index.try_emplace({i, j}, static_cast<int>(pairs.size()));
+      if (inserted) pairs.emplace_back(i, j);
+      return it->second;
+    };
+    for (int b = 0; b < static_cast<int>(block_size.size()); ++b) pair_of(b, b);
+    for (std::size_t m = 0; m < st->members.size(); ++m) {
+      const StgmMember& member = st->members[m];
+      if (!member.active) continue;
+      MemberSlots ms{};
+      ms.member = static_cast<std::int32_t>(m);
+      ms.ba = node_block[static_cast<std::size_t>(member.a)];
+      ms.bb = node_block[static_cast<std::size_t>(member.b)];
+      ms.aa = pair_of(ms.ba, ms.ba);
+      ms.bbp = pair_of(ms.bb, ms.bb);
+      ms.ab = pair_of(ms.ba, ms.bb);
+      ms.ba_pair = pair_of(ms.bb, ms.ba);
+      active.push_back(ms);
+    }
+    std::vector<Eigen::Triplet<double>> triplets;
+    for (const auto& [i, j] : pairs) {
+      for (int r = 0; r < block_size[static_cast<std::size_t>(i)]; ++r) {
+        for (int c = 0; c < block_size[static_cast<std::size_t>(j)]; ++c) {
+          triplets.emplace_back(block_offset[static_cast<std::size_t>(i)] + r,
+                                block_offset[static_cast<std::size_t>(j)] + c, 0.0);
+        }
+      }
+    }
+    H.resize(n_vars, n_vars);
+    H.setFromTriplets(triplets.begin(), triplets.end());
+    H.makeCompressed();
+    auto slot = [&](int row, int col) {
+      const int* begin = H.innerIndexPtr() + H.outerIndexPtr()[col];
+      const int* end = H.innerIndexPtr() + H.outerIndexPtr()[col + 1];
+      return static_cast<int>(std::lower_bound(begin, end, row) - H.innerIndexPtr());
+    };
+    pair_slots.resize(pairs.size());
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const auto [i, j] = pairs[p];
+      const int si = block_size[static_cast<std::size_t>(i)], sj = block_size[static_cast<std::size_t>(j)];
+      pair_slots[p].resize(static_cast<std::size_t>(si * sj));
+      for (int r = 0; r < si; ++r) {
+        for (int c = 0; c < sj; ++c) {
+          pair_slots[p][static_cast<std::size_t>(r * sj + c)] =
+              slot(block_offset[static_cast<std::size_t>(i)] + r, block_offset[static_cast<std::size_t>(j)] + c);
+        }
+      }
+    }
+    diagonal_slot.resize(static_cast<std::size_t>(n_vars));
+    for (int v = 0; v < n_vars; ++v) diagonal_slot[static_cast<std::size_t>(v)] = slot(v, v);
+    gradient.resize(n_vars);
+    step.resize(n_vars);
+    node_world.resize(st->nodes.size());
+    hub_matrix.resize(st->hubs.size());
+  }
+
+  void update_world(const StgmState& s) {
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
+    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+      const StgmNode& node = st->nodes[n];
+      if (node.interior >= 0) {
+        node_world[n] = s.interior[static_cast<std::size_t>(node.interior)];
+      } else {
+        const auto h = static_cast<std::size_t>(node.hub);
+        node_world[n] = s.hub_position[h] + hub_matrix[h] * (node.rest - st->hubs[h].rest_center);
+      }
+    }
+  }
+
+  double stiffness(const StgmMember& m, double length) const {
+    if (m.kind == MemberKind::kStrut) return opt.strut_stiffness;
+    return length < m.rest_length ? opt.cable_stiffness * opt.slack_fraction : opt.cable_stiffness;
+  }
+
+  // Energy 1/2 sum k (l - L)^2 and the sum of squared relative length errors, at node_world.
+  std::pair<double, double> energy() const {
+    double e = 0.0, rel = 0.0;
+    for (const MemberSlots& ms : active) {
+      const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
+      const double l = (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)]).norm();
+      const double r = l - m.rest_length;
+      e += 0.5 * stiffness(m, l) * r * r;
+      rel += r * r;
+    }
+    return {e, rel};
+  }
+
+  using Jac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 6>;
+  using Blk = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+
+  // Jacobian of a node's world position with respect to its block: I for an interior node,
+  // [I, -[q]x] for a hub end (x = c + R o, rotation perturbed on the left, q = R o).
+  Jac node_jacobian(std::int32_t node, const StgmState& s, Eigen::Vector3d& q) const {
+    const StgmNode& nd = st->nodes[static_cast<std::size_t>(node)];
+    if (nd.interior >= 0) return Eigen::Matrix3d::Identity();
+    q = node_world[static_cast<std::size_t>(node)] - s.hub_position[static_cast<std::size_t>(nd.hub)];
+    Jac J(3, 6);
+    J.leftCols<3>().setIdentity();
+    J.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
+    return J;
+  }
+
+  void add_block(int pair, const Blk& block) {
+    double* values = H.valuePtr();
+    const std::vector<int>& slots = pair_slots[static_cast<std::size_t>(pair)];
+    const auto cols = block.cols();
+    for (Eigen::Index r = 0; r < block.rows(); ++r) {
+      for (Eigen::Index c = 0; c < cols; ++c) values[slots[static_cast<std::size_t>(r * cols + c)]] += block(r, c);
+    }
+  }
+
+  // Newton system of E = 1/2 sum k (l - L)^2. The geometric stiffness k (l - L) d2l is kept
+  // only for members in tension, where it is positive semidefinite; compressed members
+  // contribute their Gauss-Newton term only, so the matrix stays positive definite.
+  void assemble(const StgmState& s) {
+    std::fill(H.valuePtr(), H.valuePtr() + H.nonZeros(), 0.0);
+    gradient.setZero();
+    Eigen::Vector3d qa = Eigen::Vector3d::Zero(), qb = Eigen::Vector3d::Zero();
+    for (const MemberSlots& ms : active) {
+      const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
+      const Eigen::Vector3d d = node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
+      const double l = d.norm();
+      if (l < 1e-300) continue;
+      const Eigen::Vector3d n = d / l;
+      const double k = stiffness(m, l), r = l - m.rest_length;
+      const bool fa = block_fixed[static_cast<std::size_t>(ms.ba)] != 0;
+      const bool fb = block_fixed[static_cast<std::size_t>(ms.bb)] != 0;
+      const Jac Ja = node_jacobian(m.a, s, qa);
+      const Jac Jb = node_jacobian(m.b, s, qb);
+      const Eigen::VectorXd ga = Ja.transpose() * n, gb = -(Jb.transpose() * n);
+      const double tension = k * r;
+      const bool geometric = true;
+      const Eigen::Matrix3d G = geometric ? Eigen::Matrix3d(tension / l * (Eigen::Matrix3d::Identity() - n * n.transpose()))
+                                          : Eigen::Matrix3d::Zero();
+      // Second-order term of the exponential map at a hub end, contracted with the force f:
+      // d2(f . x)/dtheta2 = sym(f q^T) - (f . q) I.
+      // Only its positive semidefinite part is kept (eigenvalues clamped at zero).
+      auto rotation_term = [&](Blk& block, const Eigen::Vector3d& f, const Eigen::Vector3d& q) {
+        if (block.rows() < 6) return;
+        const Eigen::Matrix3d T = 0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(T);
+        block.bottomRightCorner<3, 3>() += T;
+      };
+      if (!fa) {
+        Blk haa = k * ga * ga.transpose() + Ja.transpose() * G * Ja;
+        rotation_term(haa, tension * n, qa);
+        add_block(ms.aa, haa);
+        gradient.segment(block_offset[static_cast<std::size_t>(ms.ba)], ga.size()) += tension * ga;
+      }
+      if (!fb) {
+        Blk hbb = k * gb * gb.transpose() + Jb.transpose() * G * Jb;
+        rotation_term(hbb, -tension * n, qb);
+        add_block(ms.bbp, hbb);
+        gradient.segment(block_offset[static_cast<std::size_t>(ms.bb)], gb.size()) += tension * gb;
+      }
+      if (!fa && !fb) {
+        const Blk hab = k * ga * gb.transpose() - Ja.transpose() * G * Jb;
+        add_block(ms.ab, hab);
+        add_block(ms.ba_pair, hab.transpose());
+      }
+    }
+  }
+
+  void apply_step(const StgmState& from, StgmState& to) const {
+    to = from;
+    for (std::size_t h = 0; h < hub_block.size(); ++h) {
+      const int b = hub_block[h];
+      if (b < 0 || block_fixed[static_cast<std::size_t>(b)]) continue;
+      const int off = block_offset[static_cast<std::size_t>(b)];
+      to.hub_position[h] += step.segment<3>(off);
+      const Eigen::Vector3d w = step.segment<3>(off + 3);
+      const double angle = w.norm();
+      if (angle > 0) {
+        to.hub_rotation[h] =
+            (Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle)) * from.hub_rotation[h])
+                .normalized();
+      }
+    }
+    for (std::size_t i = 0; i < interior_block.size(); ++i) {
+      const auto b = static_cast<std::size_t>(interior_block[i]);
+      to.interior[i] += step.segment<3>(block_offset[b]);
+    }
+  }
+
+  // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
+  int relax(StgmState& s, bool& converged) {
+    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+    const double n_active = std::max<double>(1.0, static_cast<double>(active.size()));
+    update_world(s);
+    auto [e, rel] = energy();
+    double lambda = 1e-9;
+    StgmState trial;
+    converged = false;
+    int it = 0;
+    for (; it < opt.max_iterations; ++it) {
+      if (std::sqrt(rel / n_active) / ls < opt.tolerance) {
+        converged = true;
+        break;
+      }
+      assemble(s);
+      double mean_diag = 0.0;
+      for (int v = 0; v < n_vars; ++v) mean_diag += H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
+      mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
+      Eigen::VectorXd diag(n_vars);
+      for (int v = 0; v < n_vars; ++v) diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
+      bool accepted = false;
+      double max_step = 0.0;
+      while (!accepted) {
+        for (std::size_t b = 0; b < block_size.size(); ++b) {
+          for (int i = 0; i < block_size[b]; ++i) {
+            const int v = block_offset[b] + i;
+            H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]] =
+                block_fixed[b] ? 1.0 : diag[v] + lambda * mean_diag;
+          }
+        }
+        if (!analysed) {
+          ldlt.analyzePattern(H);
+          analysed = true;
+        }
+        ldlt.factorize(H);
+        step = ldlt.solve(-gradient);
+        apply_step(s, trial);
+        update_world(trial);
+        auto [et, relt] = energy();
+        const bool definite = ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 0;
+        if (definite && et <= e) {
+          accepted = true;
+          max_step = 0.0;
+          for (std::size_t b = 0; b < block_size.size(); ++b) {
+            const int off = block_offset[b];
+            max_step = std::max(max_step, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
+            if (block_size[b] == 6) max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
+          }
+          s = trial;
+          const double decrease = e - et;
+          e = et;
+          rel = relt;
+          lambda = std::max(lambda / 10.0, 1e-14);
+          if (max_step < opt.step_tolerance || decrease <= opt.step_tolerance * std::max(e, 1e-300)) converged = true;
+        } else {
+          lambda *= 10.0;
+          if (lambda > 1e12) {
+            // No descent direction left: a stationary point to machine precision.
+            update_world(s);
+            converged = true;
+            break;
+          }
+        }
+      }
+      if (converged) {
+        ++it;
+        break;
+      }
+    }
+    return it;
+  }
+
+  // Best-fit rigid motion (Kabsch) taking the fixed hubs from their current to their target
+  // transforms; each hub contributes its centre and two points one l_s away along its axes,
+  // so a single fixed hub determines the motion completely.
+  struct Rigid {
+    Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d from_centroid = Eigen::Vector3d::Zero(), to_centroid = Eigen::Vector3d::Zero();
+    // The motion at fraction f of the way (rotation slerped about the source centroid).
+    Eigen::Vector3d apply(double f, const Eigen::Vector3d& x) const {
+      return Eigen::Quaterniond::Identity().slerp(f, rotation) * (x - from_centroid) + from_centroid +
+             f * (to_centroid - from_centroid);
+    }
+    Eigen::Quaterniond turn(double f) const { return Eigen::Quaterniond::Identity().slerp(f, rotation); }
+  };
+
+  Rigid fit_rigid(const StgmState& state, const Pose& pose, double ls) const {
+    std::vector<Eigen::Vector3d> from, to;
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (!pose.targets[h]) continue;
+      const JointTarget& t = *pose.targets[h];
+      for (int axis = -1; axis < 2; ++axis) {
+        const Eigen::Vector3d offset = axis < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(ls * Eigen::Vector3d::Unit(axis));
+        from.push_back(state.hub_position[h] + state.hub_rotation[h] * offset);
+        to.push_back(t.position + t.rotation * offset);
+      }
+    }
+    Rigid rigid;
+    if (from.empty()) return rigid;
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      rigid.from_centroid += from[i] / static_cast<double>(from.size());
+      rigid.to_centroid += to[i] / static_cast<double>(to.size());
+    }
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      cov += (to[i] - rigid.to_centroid) * (from[i] - rigid.from_centroid).transpose();
+    }
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    rigid.rotation = Eigen::Quaterniond(svd.matrixU() * d * svd.matrixV().transpose()).normalized();
+    return rigid;
+  }
+
+  // Substeps needed for what `rigid` leaves of the fixed hubs' motion.
+  int substeps_for(const StgmState& state, const Pose& pose, const Rigid& rigid, double ls) const {
+    int substeps = 1;
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (!pose.targets[h]) continue;
+      const JointTarget& t = *pose.targets[h];
+      const Eigen::Vector3d offset = t.position - rigid.apply(1.0, state.hub_position[h]);
+      const Eigen::Quaterniond turn = t.rotation * (rigid.rotation * state.hub_rotation[h]).conjugate();
+      const double angle = turn.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / std::numbers::pi;
+      substeps = std::max({substeps, static_cast<int>(std::ceil(angle / opt.max_substep_degrees)),
+                           static_cast<int>(std::ceil(offset.norm() / ls / opt.max_substep_length))});
+    }
+    return substeps;
+  }
+
+  // Moves the fixed hubs from their current to their target transforms: the best-fit rigid
+  // part of that motion is applied to the whole structure (exact: rigid motions cost no
+  // energy), the non-rigid remainder in substeps of bounded rotation and translation, each
+  // relaxed by Levenberg-Marquardt from the previous one.
+  StgmSolveReport solve(StgmState& state, const Pose& pose) {
+    const auto t0 = std::chrono::steady_clock::now();
+    StgmSolveReport report;
+    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+    block_fixed.assign(block_size.size(), 0);
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (pose.targets[h] && hub_block[h] >= 0) block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
+    }
+
+    // The rigid part is used only when it explains the motion of the fixed hubs (what is left
+    // fits in one substep): when the hubs move against each other (a twist, a stretch), a
+    // best-fit rigid motion would throw the free joints onto another branch of equilibria.
+    Rigid rigid = fit_rigid(state, pose, ls);
+    if (substeps_for(state, pose, rigid, ls) > 1) rigid = Rigid{};
+    const StgmState start = state;
+    // Remainder per fixed hub: target relative to the rigidly moved current transform.
+    std::vector<Eigen::Vector3d> rest_offset(st->hubs.size(), Eigen::Vector3d::Zero());
+    std::vector<Eigen::Quaterniond> rest_turn(st->hubs.size(), Eigen::Quaterniond::Identity());
+    const int substeps = substeps_for(start, pose, rigid, ls);
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (!pose.targets[h]) continue;
+      const JointTarget& t = *pose.targets[h];
+      rest_offset[h] = t.position - rigid.apply(1.0, start.hub_position[h]);
+      rest_turn[h] = (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
+    }
+    for (int k = 1; k <= substeps; ++k) {
+      const double f = static_cast<double>(k) / substeps;
+      // Predictor: the free unknowns follow the rigid part exactly.
+      const Eigen::Quaterniond turn = rigid.turn(f);
+      for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+        if (pose.targets[h]) {
+          state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset[h];
+          state.hub_rotation[h] = (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h]).normalized();
+        } else {
+          state.hub_position[h] = rigid.apply(f, rigid_inverse(rigid, (k - 1.0) / substeps, state.hub_position[h]));
+          state.hub_rotation[h] = (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h]).normalized();
+        }
+      }
+      for (Eigen::Vector3d& x : state.interior) {
+        x = rigid.apply(f, rigid_inverse(rigid, (k - 1.0) / substeps, x));
+      }
+      bool converged = false;
+      report.iterations += relax(state, converged);
+      report.converged = report.converged && converged;
+    }
+    report.substeps = substeps;
+    update_world(state);
+    const double rel = energy().second;
+    report.residual = std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;
+    report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return report;
+  }
+
+  static Eigen::Vector3d rigid_inverse(const Rigid& rigid, double f, const Eigen::Vector3d& y) {
+    return rigid.turn(f).conjugate() * (y - rigid.from_centroid - f * (rigid.to_centroid - rigid.from_centroid)) +
+           rigid.from_centroid;
+  }
+};
+
+StgmSolver::StgmSolver(std::shared_ptr<const StgmStructure> structure, StgmSolverOptions options)
+    : impl_(std::make_unique<Impl>(std::move(structure), options)) {}
+StgmSolver::~StgmSolver() = default;
+StgmSolver::StgmSolver(StgmSolver&&) noexcept = default;
+StgmSolver& StgmSolver::operator=(StgmSolver&&) noexcept = default;
+
+StgmSolveReport StgmSolver::solve(StgmState& state, const Pose& pose) {
+  return impl_->solve(state, pose);
+}
+
+}  // namespace tp
