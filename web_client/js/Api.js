@@ -5,7 +5,7 @@
 
 import {
   API_BASE, ApiError, errorFromResponse, parseJointStates, parseJointWeights, parsePick,
-  parseRegions, parseSamples, parseSessionCreated, parseSkeleton, skeletonDocument,
+  parseRegions, parseSamples, parseSessionCreated, parseSessionInfo, parseSkeleton, skeletonDocument,
 } from './Protocol.js';
 
 export class Api {
@@ -95,7 +95,7 @@ export class Api {
   }
 
   async info() {
-    return this.#json('GET', '');
+    return parseSessionInfo(await this.#json('GET', ''));
   }
 
   // Deletes a session of this page (the one replaced by a newly opened model).

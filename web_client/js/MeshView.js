@@ -90,6 +90,10 @@ export class MeshView {
     return this.geometry ? this.geometry.attributes.position.array : new Float32Array();
   }
 
+  restPositions() {
+    return this.#rest ? [...this.#rest.position.array] : [];
+  }
+
   paintUniform() {
     this.#paint(() => BASE_COLOR);
   }

@@ -150,6 +150,17 @@ export function parseSessionCreated(body) {
   };
 }
 
+// GET /sessions/{id}: the parts the page uses.
+export function parseSessionInfo(body) {
+  object(body, '');
+  return {
+    id: string(body.id, '/id'),
+    quantization: quantization(body.quantization, '/quantization'),
+    hasSkeleton: boolean(body.skeleton, '/skeleton'),
+    hasWeights: boolean(body.weights, '/weights'),
+  };
+}
+
 // The WebSocket URL with the token, as the server gave it (it already carries ?token=).
 export function streamUrl(stream, token) {
   return /[?&]token=/.test(stream) ? stream

@@ -3,13 +3,14 @@
 // through the FramePipeline into the mesh view, and measures what the status bar shows. Commands
 // and panels call these methods; none of them talks to the network directly.
 
-import { Stream } from './Stream.js';
+import { Stream, StreamState } from './Stream.js';
 import {
   ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
 } from './Protocol.js';
 import { Mode, WeightsStatus, ColorView } from './State.js';
 
 const FPS_WINDOW_MS = 1000;
+const PROBE_AFTER_ATTEMPTS = 3;
 
 export class Session {
   #state;
@@ -97,13 +98,35 @@ export class Session {
   }
 
   #openStream(session) {
-    this.#stream = new Stream(streamUrl(session.stream, session.token), {
-      state: (state, detail) => this.#state.setConnection(state, detail),
+    let probed = false;
+    const stream = new Stream(streamUrl(session.stream, session.token), {
+      state: (state, detail, attempt) => {
+        this.#state.setConnection(state, detail);
+        if (state === StreamState.OPEN) probed = false;
+        if (state === StreamState.RECONNECTING && attempt >= PROBE_AFTER_ATTEMPTS && !probed) {
+          probed = true;
+          this.#probeSession(stream);
+        }
+      },
       message: (message) => this.#onMessage(message),
       frame: (buffer) => this.#pipeline.pushFrame(buffer),
       invalid: (error) => this.#state.notify('error', `Bad message from the server: ${error.message}`),
     });
-    this.#stream.open();
+    this.#stream = stream;
+    stream.open();
+  }
+
+  // A browser cannot see why a WebSocket upgrade failed; after a few failed reconnects, ask over
+  // HTTP whether the session still exists, and stop retrying when the server says it does not.
+  async #probeSession(stream) {
+    try {
+      await this.#api.info();
+    } catch (error) {
+      if (error.code !== 'not_found' || stream !== this.#stream) return;
+      stream.close();
+      this.#state.setConnection(StreamState.CLOSED, 'the session no longer exists');
+      this.#state.notify('error', describeError(error));
+    }
   }
 
   #onMessage(message) {

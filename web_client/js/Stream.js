@@ -30,7 +30,8 @@ export class Stream {
   #nextSeq = 1;
   #final = false;
 
-  // handlers: {state(state, detail), message(parsed), frame(ArrayBuffer), invalid(error)}
+  // handlers: {state(state, detail, attempt), message(parsed), frame(ArrayBuffer), invalid(error)};
+  // attempt counts the reconnects since the last welcome.
   constructor(url, handlers, { WebSocketImpl = globalThis.WebSocket,
     timers = { set: (f, ms) => setTimeout(f, ms), clear: (id) => clearTimeout(id) },
     random = Math.random } = {}) {
@@ -140,6 +141,6 @@ export class Stream {
 
   #setState(state, detail) {
     this.#state = state;
-    this.#handlers.state(state, detail);
+    this.#handlers.state(state, detail, this.#attempt);
   }
 }
