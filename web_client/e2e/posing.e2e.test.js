@@ -25,7 +25,9 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
   const problems = [];
   page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
   page.on('console', (message) => {
-    if (message.type() === 'error' && !/status of 4\d\d/.test(message.text())) {
+    // HTTP errors the test provokes, and the refused reconnects while the server restarts.
+    if (message.type() === 'error'
+      && !/status of 4\d\d|WebSocket connection to .* failed|ERR_CONNECTION_REFUSED/.test(message.text())) {
       problems.push(`console: ${message.text()}`);
     }
   });
@@ -39,6 +41,14 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
     const { viewport, skeletonView } = window.tensepose;
     return viewport.project(skeletonView.displayPosition(joint));
   }, id);
+  // A GET of the page's session, straight from the test.
+  const serverGet = async (path) => {
+    const { id, token } = await app(() => window.tensepose.session.api.session);
+    const response = await fetch(`${server.base}/api/v1/sessions/${id}${path}`,
+      { headers: { Authorization: `Bearer ${token}` } });
+    assert.equal(response.status, 200, `GET ${path}`);
+    return path.startsWith('/export') ? response.text() : response.json();
+  };
   // The frame on screen reflects the last edit the page sent.
   const caughtUp = () => waitFor(() => {
     const { stats } = window.tensepose.state;
@@ -101,6 +111,8 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
       await waitFor(() => window.tensepose.state.skeleton.segments.length === 2);
       assert.equal(await page.textContent('[data-testid=skeleton-summary]'),
         '3 joints · 2 segments · 1 branches');
+      const onServer = await serverGet('/skeleton');
+      assert.deepEqual(onServer.segments, [[ids[0], ids[1]], [ids[1], ids[2]]]);
       await shot('04-joints-linked');
     });
 
@@ -142,15 +154,12 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
     });
 
     await t.test('the mesh on screen is the server export of the same pose', async () => {
-      const { positions, token, id, maxError } = await app(() => {
-        const { meshView, state, session } = window.tensepose;
-        return { positions: [...meshView.shownPositions()], token: session.api.session.token,
-          id: state.session.id, maxError: state.session.quantization.maxError };
+      const { positions, maxError } = await app(() => {
+        const { meshView, state } = window.tensepose;
+        return { positions: [...meshView.shownPositions()],
+          maxError: state.session.quantization.maxError };
       });
-      const response = await fetch(`${server.base}/api/v1/sessions/${id}/export?format=obj`,
-        { headers: { Authorization: `Bearer ${token}` } });
-      assert.equal(response.status, 200);
-      const exported = objVertices(await response.text());
+      const exported = objVertices(await serverGet('/export?format=obj'));
       assert.equal(positions.length, exported.length);
       // A frame coordinate is within max_error of the server's (protocol section 7), plus float32
       // rounding of the decoded value and the OBJ's printed digits.
@@ -185,12 +194,14 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
 
     await t.test('the page reconnects by itself after a server restart', async () => {
       const { dataDir, ports } = server;
+      const skeleton = await serverGet('/skeleton');
       await server.stop({ keepData: true });
       await waitFor(() => window.tensepose.state.connection.state !== 'open');
       await shot('10-server-down');
       server = await startServer({ dataDir, ports, logName: 'server-restarted.log' });
       await waitFor(() => window.tensepose.state.connection.state === 'open');
-      // The session is intact: a pose edit still streams frames.
+      // The session is intact: same skeleton, and a pose edit still streams frames.
+      assert.deepEqual(await serverGet('/skeleton'), skeleton);
       await page.keyboard.press('r');
       await caughtUp();
       await shot('11-reconnected-reset');
