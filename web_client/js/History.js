@@ -28,7 +28,7 @@ export class History {
     return this.#redo.at(-1)?.label ?? null;
   }
 
-  // Runs the command and records it; resolves to true when it succeeded.
+  // Runs the command and records it; rejects with its error (recording nothing) when it fails.
   execute(command) {
     return this.#enqueue(async () => {
       await command.execute();

@@ -7,6 +7,7 @@
 
 import * as THREE from 'three';
 import { Mode } from './State.js';
+import { describeError } from './Protocol.js';
 import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
 import { PoseEditCommand } from './commands/PoseEditCommand.js';
 
@@ -127,7 +128,7 @@ export class JointGizmo {
 
   #send(entries) {
     this.#session.sendPose(entries).catch((error) =>
-      this.#state.notify('error', `The pose edit failed. ${error.message}`));
+      this.#state.notify('error', `The pose edit failed. ${describeError(error)}`));
   }
 
   #end() {
@@ -142,7 +143,7 @@ export class JointGizmo {
       const command = new SkeletonEditCommand(this.#session, 'Move joint', drag.skeleton, after);
       this.#history.execute(command).catch((error) => {
         this.#state.setSkeleton(drag.skeleton);
-        this.#state.notify('error', `The joint cannot go there. ${error.message}`);
+        this.#state.notify('error', `The joint cannot go there. ${describeError(error)}`);
       });
       return;
     }
