@@ -120,12 +120,19 @@ export class Interaction {
       const state = this.#state;
       const origin = ray.origin.toArray();
       const direction = ray.direction.toArray();
-      const placed = await this.#session.pick(origin, direction);
       const before = state.skeleton;
       const after = structuredClone(before);
       const id = nextJointId(after.joints);
-      after.joints.push({ id, position: placed.position, alpha: 1, beta: 1,
-        seedFaces: placed.seedFaces });
+      try {
+        const placed = await this.#session.pick(origin, direction);
+        after.joints.push({ id, position: placed.position, alpha: 1, beta: 1,
+          seedFaces: placed.seedFaces });
+      } catch (error) {
+        // A server that picks only for a session with a skeleton places the joint from the ray
+        // itself when the skeleton arrives.
+        if (error.code !== 'conflict') throw error;
+        after.joints.push({ id, ray: { origin, direction }, alpha: 1, beta: 1 });
+      }
       const previous = state.selectedJoint();
       if (previous) after.segments.push([previous.id, id]);
       await this.#history.execute(new SkeletonEditCommand(this.#session,

@@ -183,13 +183,20 @@ export function parseSamples(body) {
 // ---- skeleton --------------------------------------------------------------------------------
 
 // Local skeleton: {joints: [{id, position, alpha, beta, seedFaces}], segments: [[a, b]],
-// stiffness, gamma}. Wire: the skeleton document of protocol section 3.1.
+// stiffness, gamma}; a joint not placed yet has `ray: {origin, direction}` instead of a
+// position, and the server places it. Wire: the skeleton document of protocol section 3.1.
 export function skeletonDocument(skeleton) {
   return {
     joints: skeleton.joints.map((joint) => {
-      const wire = { id: joint.id, position: [...joint.position], alpha: joint.alpha,
-        beta: joint.beta };
-      if (joint.seedFaces) wire.seed_faces = [...joint.seedFaces];
+      const wire = { id: joint.id };
+      if (joint.ray) {
+        wire.ray = { origin: [...joint.ray.origin], direction: [...joint.ray.direction] };
+      } else {
+        wire.position = [...joint.position];
+        if (joint.seedFaces) wire.seed_faces = [...joint.seedFaces];
+      }
+      wire.alpha = joint.alpha;
+      wire.beta = joint.beta;
       return wire;
     }),
     segments: skeleton.segments.map(([a, b]) => [a, b]),

@@ -169,3 +169,10 @@ test('SessionFileIsCheckedAndItsMeshBytesExtracted', () => {
   assert.throws(() => sessionDocumentMesh({ ...doc, mesh: { encoding: 'draco', data: '%%%' } }),
     (e) => e.path === '/mesh/data');
 });
+
+test('JointNotPlacedYetIsSentAsARay', () => {
+  const doc = skeletonDocument({ joints: [{ id: 'a', ray: { origin: [0, 0, 5], direction: [0, 0, -1] },
+    alpha: 1, beta: 1 }], segments: [], stiffness: 1, gamma: 1.5 });
+  assert.deepEqual(doc.joints[0], { id: 'a', ray: { origin: [0, 0, 5], direction: [0, 0, -1] },
+    alpha: 1, beta: 1 });
+});
