@@ -28,11 +28,8 @@ export class Actions {
   }
 
   #editSkeleton(label, change) {
-    const before = this.#state.skeleton;
-    const after = structuredClone(before);
-    if (change(after) === false) return Promise.resolve(false);
-    return this.#history.execute(new SkeletonEditCommand(this.#session, label, before, after))
-      .catch(this.#fail(`${label} failed.`));
+    return this.#history.execute(new SkeletonEditCommand(this.#session, label,
+      { state: this.#state, change })).catch(this.#fail(`${label} failed.`));
   }
 
   #editPose(label, ids, after) {
@@ -126,9 +123,9 @@ export class Actions {
     }
     if (selection.kind === 'segment') {
       const [a, b] = selection.pair;
-      const index = this.#state.segmentIndex(selection.pair);
       return this.#editSkeleton(`Unlink ${a}-${b}`, (skeleton) => {
-        skeleton.segments.splice(index, 1);
+        skeleton.segments = skeleton.segments.filter(([x, y]) =>
+          !((x === a && y === b) || (x === b && y === a)));
       });
     }
     return undefined;
@@ -146,18 +143,18 @@ export class Actions {
       return;
     }
     await this.#editSkeleton(`Rename ${id} to ${newId}`, (skeleton) => {
-      skeleton.joints.find((joint) => joint.id === id).id = newId;
+      const joint = skeleton.joints.find((j) => j.id === id);
+      if (joint) joint.id = newId;
       skeleton.segments = skeleton.segments.map((pair) => pair.map((x) => (x === id ? newId : x)));
     });
     if (this.#state.joint(newId)) this.#state.select({ kind: 'joint', id: newId });
   }
 
   clearSkeleton() {
+    if (this.#state.skeleton.joints.length === 0) return undefined;
     return this.#editSkeleton('Clear skeleton', (skeleton) => {
-      if (skeleton.joints.length === 0) return false;
       skeleton.joints = [];
       skeleton.segments = [];
-      return true;
     });
   }
 

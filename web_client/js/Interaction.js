@@ -106,10 +106,13 @@ export class Interaction {
       state.notify('info', `${a} and ${b} are linked already.`);
       return;
     }
-    const before = state.skeleton;
-    const after = structuredClone(before);
-    after.segments.push([a, b]);
-    await this.#history.execute(new SkeletonEditCommand(this.#session, `Link ${a}-${b}`, before, after));
+    await this.#history.execute(new SkeletonEditCommand(this.#session, `Link ${a}-${b}`, {
+      state,
+      change: (skeleton) => {
+        const linked = skeleton.segments.some(([x, y]) => (x === a && y === b) || (x === b && y === a));
+        if (!linked) skeleton.segments.push([a, b]);
+      },
+    }));
     state.select({ kind: 'joint', id: b });
   }
 
@@ -120,23 +123,29 @@ export class Interaction {
       const state = this.#state;
       const origin = ray.origin.toArray();
       const direction = ray.direction.toArray();
-      const before = state.skeleton;
-      const after = structuredClone(before);
-      const id = nextJointId(after.joints);
+      const previous = state.selectedJoint()?.id ?? null;
+      let placement;
       try {
         const placed = await this.#session.pick(origin, direction);
-        after.joints.push({ id, position: placed.position, alpha: 1, beta: 1,
-          seedFaces: placed.seedFaces });
+        placement = { position: placed.position, seedFaces: placed.seedFaces };
       } catch (error) {
         // A server that picks only for a session with a skeleton places the joint from the ray
         // itself when the skeleton arrives.
         if (error.code !== 'conflict') throw error;
-        after.joints.push({ id, ray: { origin, direction }, alpha: 1, beta: 1 });
+        placement = { ray: { origin, direction } };
       }
-      const previous = state.selectedJoint();
-      if (previous) after.segments.push([previous.id, id]);
+      let id = null;
       await this.#history.execute(new SkeletonEditCommand(this.#session,
-        previous ? `Add ${id} linked to ${previous.id}` : `Add ${id}`, before, after));
+        previous ? `Add a joint linked to ${previous}` : 'Add a joint', {
+          state,
+          change: (skeleton) => {
+            id = nextJointId(skeleton.joints);
+            skeleton.joints.push({ id, alpha: 1, beta: 1, ...placement });
+            if (previous && skeleton.joints.some((joint) => joint.id === previous)) {
+              skeleton.segments.push([previous, id]);
+            }
+          },
+        }));
       state.select({ kind: 'joint', id });
     } finally {
       this.#placing = false;

@@ -140,7 +140,8 @@ export class JointGizmo {
     }
     if (drag.mode === Mode.SKELETON) {
       const after = structuredClone(this.#state.skeleton);
-      const command = new SkeletonEditCommand(this.#session, 'Move joint', drag.skeleton, after);
+      const command = new SkeletonEditCommand(this.#session, 'Move joint',
+        { before: drag.skeleton, after });
       this.#history.execute(command).catch((error) => {
         this.#state.setSkeleton(drag.skeleton);
         this.#state.notify('error', `The joint cannot go there. ${describeError(error)}`);

@@ -72,12 +72,31 @@ test('SkeletonEditSendsTheWholeSkeletonBeforeAndAfter', async () => {
   const before = { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
   const after = { joints: [{ id: 'a', position: [0, 0, 0], alpha: 1, beta: 1, seedFaces: null }],
     segments: [], stiffness: 1, gamma: 1.5 };
-  const command = new SkeletonEditCommand(session, 'Add a', before, after);
+  const command = new SkeletonEditCommand(session, 'Add a', { before, after });
   after.joints[0].id = 'mutated later';
   await command.execute();
   await command.undo();
   assert.equal(sent[0].joints[0].id, 'a', 'the command keeps its own copy');
   assert.deepEqual(sent[1], before);
+});
+
+test('SkeletonChangeBuildsOnTheSkeletonCurrentWhenItRuns', async () => {
+  // Two links clicked quickly: the second must not be computed from the skeleton before the first.
+  const state = { skeleton: { joints: [], segments: [], stiffness: 1, gamma: 1.5 } };
+  const session = { commitSkeleton: async (skeleton) => {
+    await new Promise((r) => setTimeout(r, 5)); // the server's round trip
+    state.skeleton = skeleton;
+  } };
+  const history = new History(() => {});
+  const link = (a, b) => new SkeletonEditCommand(session, `Link ${a}-${b}`,
+    { state, change: (skeleton) => skeleton.segments.push([a, b]) });
+  history.execute(link('a', 'b'));
+  await history.execute(link('b', 'c'));
+  assert.deepEqual(state.skeleton.segments, [['a', 'b'], ['b', 'c']]);
+  await history.undo();
+  assert.deepEqual(state.skeleton.segments, [['a', 'b']]);
+  await history.redo();
+  assert.deepEqual(state.skeleton.segments, [['a', 'b'], ['b', 'c']]);
 });
 
 test('PoseUndoSkipsJointsTheSkeletonNoLongerHas', async () => {
