@@ -3,9 +3,31 @@
 // applied).
 //
 // Loading validates and either repairs (with a count in the LoadReport) or refuses with a
-// clear Status: empty mesh, non-finite coordinates, out-of-range indices, degenerate faces,
-// non-manifold configurations. The input vertex order is kept: vertex i of the result is the
-// i-th vertex of the file (repairs that must add vertices append them after the input's).
+// clear Status. The input vertex order is kept: vertex i of the result is the i-th vertex of the
+// file (repairs that must add vertices append them after the input's). The decisions:
+// - refused: no vertices found (kParseError), no faces, a non-finite coordinate (names the
+//   vertex), an out-of-range index (names the face) (kInvalidArgument); more than max_faces
+//   triangles (kLimitExceeded); unparsable, truncated or header-inconsistent data
+//   (kParseError); unknown formats, glTF text from memory, GLB files that refer to external
+//   files (kUnsupported);
+// - repaired: polygons fan-triangulated; faces with a repeated corner or zero area removed;
+//   duplicate faces (same three vertices in any order) removed; non-manifold edges (more than
+//   two faces) cut open and non-manifold vertices (several fans of faces) split, one copy per
+//   extra fan appended after the input vertices (nonmanifold_vertices_split counts the copies);
+//   a mesh still non-manifold after that is refused (kInvalidArgument);
+// - kept: unreferenced vertices (counted); components and boundary edges are counted after
+//   the repairs.
+// Vertex order per format: OBJ, OFF, PLY and DRC keep the file's order exactly, unreferenced
+// vertices included. STL has no vertex list: vertices are numbered by first appearance, equal
+// positions merged. glTF/GLB: Draco 1.5.5 numbers vertices by first reference in the index
+// buffers, merges identical vertices and drops unreferenced ones. So a mesh round trips in order
+// through every format when its vertices are distinct, all referenced and first referenced in
+// index order; through OBJ, OFF, PLY and DRC it always does.
+// Precision: OpenMesh parses coordinates into float32; PLY, STL, DRC (sequential encoding, no
+// quantization: lossless float32) and GLB store float32; OBJ and OFF are written with 9
+// significant digits, which round trips float32 exactly.
+// From memory: OpenMesh formats are read from an in-memory stream; GLB goes through a private
+// temporary file (Debian's Draco lacks the header needed to decode glTF from a buffer).
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,26 @@
+// Checks of a mesh file against its own header, for what OpenMesh's permissive readers let
+// through: a truncated OFF or PLY is read as if complete (missing values become zeros or stale
+// corners), and an OBJ vertex line with "nan" or a typo is silently skipped, shifting every
+// later vertex. These checks look at the raw bytes; everything else is mesh_repair's job.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "tensepose/core/mesh_io.h"
+
+namespace tp::detail {
+
+// Binary STL: 80-byte header, triangle count, 50 bytes per triangle, and nothing else.
+bool is_binary_stl(std::span<const std::uint8_t> bytes);
+
+// Before reading: every OBJ "v" line has three finite numbers (kInvalidArgument naming the
+// vertex and line otherwise). No-op for the other formats.
+Status check_obj_vertex_lines(std::span<const std::uint8_t> bytes);
+
+// After reading: the vertex and face counts the reader reported match the OFF / PLY header
+// (and an ASCII OFF has a line for each), else kParseError. No-op for OBJ and STL.
+Status check_reader_counts(std::span<const std::uint8_t> bytes, MeshFormat format,
+                           std::int64_t vertices_read, std::int64_t polygons_read);
+
+}  // namespace tp::detail
