@@ -1,6 +1,8 @@
 // Ray casting and nearest-face queries for joint placement (see picking.h).
 #include "tensepose/core/picking.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>

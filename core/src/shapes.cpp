@@ -1,6 +1,8 @@
 // Generated shapes: a capped bar and a four-legged creature (see shapes.h).
 #include "tensepose/core/shapes.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -3,7 +3,6 @@
 // structure, so it is built and analysed once; each iteration refills values in place.
 #include "tensepose/core/stgm_solver.h"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -215,9 +214,10 @@ struct StgmSolver::Impl {
     }
   }
 
-  // Newton system of E = 1/2 sum k (l - L)^2. The geometric stiffness k (l - L) d2l is kept
-  // only for members in tension, where it is positive semidefinite; compressed members
-  // contribute their Gauss-Newton term only, so the matrix stays positive definite.
+  // Newton system of E = 1/2 sum k (l - L)^2, with the full second-order terms (geometric
+  // stiffness k (l - L) d2l, and the exponential map's curvature at hub ends). It may be
+  // indefinite away from equilibrium (compressed struts); the Levenberg damping in relax()
+  // is raised until the factorisation is positive definite.
   void assemble(const StgmState& s) {
     std::fill(H.valuePtr(), H.valuePtr() + H.nonZeros(), 0.0);
     gradient.setZero();
@@ -235,17 +235,13 @@ struct StgmSolver::Impl {
       const Jac Jb = node_jacobian(m.b, s, qb);
       const Eigen::VectorXd ga = Ja.transpose() * n, gb = -(Jb.transpose() * n);
       const double tension = k * r;
-      const bool geometric = true;
-      const Eigen::Matrix3d G = geometric ? Eigen::Matrix3d(tension / l * (Eigen::Matrix3d::Identity() - n * n.transpose()))
-                                          : Eigen::Matrix3d::Zero();
+      const Eigen::Matrix3d G = tension / l * (Eigen::Matrix3d::Identity() - n * n.transpose());
       // Second-order term of the exponential map at a hub end, contracted with the force f:
       // d2(f . x)/dtheta2 = sym(f q^T) - (f . q) I.
-      // Only its positive semidefinite part is kept (eigenvalues clamped at zero).
       auto rotation_term = [&](Blk& block, const Eigen::Vector3d& f, const Eigen::Vector3d& q) {
         if (block.rows() < 6) return;
-        const Eigen::Matrix3d T = 0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(T);
-        block.bottomRightCorner<3, 3>() += T;
+        block.bottomRightCorner<3, 3>() +=
+            0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
       };
       if (!fa) {
         Blk haa = k * ga * ga.transpose() + Ja.transpose() * G * Ja;

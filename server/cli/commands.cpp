@@ -1,0 +1,292 @@
+// The subcommands of `tensepose` (see commands.h).
+#include "commands.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "tensepose/bridge/error_convert.h"
+#include "tensepose/bridge/pose_convert.h"
+#include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/core/deformer.h"
+#include "tensepose/core/mesh_io.h"
+#include "tensepose/core/tgf.h"
+#include "tensepose/protocol/pose_doc.h"
+#include "tensepose/protocol/skeleton_doc.h"
+
+namespace tp::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "tensepose: %s\n", message.c_str());
+  return 1;
+}
+
+// One positional argument (the mesh) and --name value options; --stats is a flag.
+struct Parsed {
+  std::string mesh;
+  std::map<std::string, std::string> options;
+  bool stats = false;
+  std::string error;
+};
+
+Parsed parse(const Args& args, std::initializer_list<const char*> allowed) {
+  Parsed p;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--stats") {
+      p.stats = true;
+    } else if (a.rfind("-", 0) == 0) {
+      const std::string name = a == "-o" ? "--output" : a;
+      bool known = false;
+      for (const char* k : allowed) known = known || name == k;
+      if (!known) {
+        p.error = "unknown option " + a;
+        return p;
+      }
+      if (i + 1 >= args.size()) {
+        p.error = "option " + a + " needs a value";
+        return p;
+      }
+      p.options[name] = args[++i];
+    } else if (p.mesh.empty()) {
+      p.mesh = a;
+    } else {
+      p.error = "unexpected argument " + a;
+      return p;
+    }
+  }
+  if (p.mesh.empty()) p.error = "missing MESH argument";
+  return p;
+}
+
+std::optional<double> number(const Parsed& p, const std::string& name, std::string& error) {
+  auto it = p.options.find(name);
+  if (it == p.options.end()) return std::nullopt;
+  try {
+    std::size_t used = 0;
+    const double v = std::stod(it->second, &used);
+    if (used == it->second.size() && std::isfinite(v)) return v;
+  } catch (const std::exception&) {
+  }
+  error = name + " expects a number, got '" + it->second + "'";
+  return std::nullopt;
+}
+
+std::optional<std::string> read_file(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return std::nullopt;
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+std::string describe(const protocol::Error& e, const std::string& file) {
+  return file + ": " + e.message + (e.path.empty() ? "" : " (at " + e.path + ")");
+}
+
+struct LoadedSkeleton {
+  Skeleton skeleton;
+  double stiffness = 1.0;
+  double gamma = 1.5;
+};
+
+// A .tgf file, or the skeleton JSON document of protocol/README.md.
+std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh& mesh, std::string& error) {
+  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".tgf") == 0) {
+    Result<Skeleton> s = load_tgf_file(path);
+    if (!s) {
+      error = path + ": " + s.status().message();
+      return std::nullopt;
+    }
+    return LoadedSkeleton{std::move(s).value()};
+  }
+  const std::optional<std::string> text = read_file(path);
+  if (!text) {
+    error = "cannot read " + path;
+    return std::nullopt;
+  }
+  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
+  if (!json) {
+    error = describe(json.error(), path);
+    return std::nullopt;
+  }
+  protocol::Parsed<protocol::SkeletonDoc> doc = protocol::skeleton_from_json(json.value());
+  if (!doc) {
+    error = describe(doc.error(), path);
+    return std::nullopt;
+  }
+  protocol::Parsed<Skeleton> skeleton = bridge::to_core(doc.value(), mesh);
+  if (!skeleton) {
+    error = describe(skeleton.error(), path);
+    return std::nullopt;
+  }
+  return LoadedSkeleton{std::move(skeleton).value(), doc->stiffness, doc->gamma};
+}
+
+// Mesh + skeleton + weights, shared by `deform` and `weights`.
+struct Session {
+  std::shared_ptr<const Mesh> mesh;
+  std::optional<Deformer> deformer;
+  double weights_ms = 0, build_ms = 0;
+};
+
+std::optional<Session> open_session(const Parsed& p, std::string& error) {
+  Result<LoadedMesh> loaded = load_mesh_file(p.mesh);
+  if (!loaded) {
+    error = p.mesh + ": " + loaded.status().message();
+    return std::nullopt;
+  }
+  auto sk = p.options.find("--skeleton");
+  if (sk == p.options.end()) {
+    error = "missing --skeleton";
+    return std::nullopt;
+  }
+  Session s;
+  s.mesh = std::make_shared<const Mesh>(std::move(loaded->mesh));
+  std::optional<LoadedSkeleton> skeleton = load_skeleton(sk->second, *s.mesh, error);
+  if (!skeleton) return std::nullopt;
+  const std::optional<double> gamma = number(p, "--gamma", error);
+  const std::optional<double> stiffness = number(p, "--stiffness", error);
+  if (!error.empty()) return std::nullopt;
+
+  const auto t0 = Clock::now();
+  DeformerOptions options;
+  options.stiffness = stiffness.value_or(skeleton->stiffness);
+  if (auto blend = p.options.find("--blend"); blend != p.options.end()) {
+    if (blend->second != "linear" && blend->second != "dq") {
+      error = "--blend expects linear or dq";
+      return std::nullopt;
+    }
+    options.blend = blend->second == "dq" ? BlendMode::kDualQuaternion : BlendMode::kLinear;
+  }
+  auto topology = std::make_shared<const MeshTopology>(build_topology(*s.mesh));
+  Result<Deformer> deformer = Deformer::create(s.mesh, topology, std::move(skeleton->skeleton), options);
+  if (!deformer) {
+    error = sk->second + ": " + deformer.status().message();
+    return std::nullopt;
+  }
+  s.build_ms = ms_since(t0);
+  const auto t1 = Clock::now();
+  WeightOptions wo;
+  wo.gamma = gamma.value_or(skeleton->gamma);
+  if (Status st = deformer->compute_weights(wo); !st) {
+    error = "weights: " + st.message();
+    return std::nullopt;
+  }
+  s.weights_ms = ms_since(t1);
+  s.deformer = std::move(deformer).value();
+  return s;
+}
+
+}  // namespace
+
+int deform(const Args& args) {
+  const Parsed p = parse(args, {"--skeleton", "--pose", "--output", "--gamma", "--stiffness", "--blend"});
+  if (!p.error.empty()) return fail(p.error);
+  if (!p.options.count("--pose")) return fail("missing --pose");
+  if (!p.options.count("--output")) return fail("missing -o OUT");
+  const std::string out_path = p.options.at("--output");
+  if (Result<MeshFormat> f = mesh_format_from_path(out_path); !f) return fail(out_path + ": " + f.status().message());
+
+  std::string error;
+  std::optional<Session> s = open_session(p, error);
+  if (!s) return fail(error);
+  Deformer& d = *s->deformer;
+
+  const std::string pose_path = p.options.at("--pose");
+  const std::optional<std::string> text = read_file(pose_path);
+  if (!text) return fail("cannot read " + pose_path);
+  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
+  if (!json) return fail(describe(json.error(), pose_path));
+  protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(json.value());
+  if (!doc) return fail(describe(doc.error(), pose_path));
+  protocol::Parsed<Pose> pose = bridge::to_core(doc.value(), d.skeleton(), Pose::all_free(d.skeleton()));
+  if (!pose) return fail(describe(pose.error(), pose_path));
+  if (Status st = d.set_pose(pose.value()); !st) return fail(pose_path + ": " + st.message());
+
+  const StgmSolveReport report = d.solve();
+  const auto t0 = Clock::now();
+  Positions deformed;
+  d.deform(deformed);
+  const double blend_ms = ms_since(t0);
+  if (Status st = save_mesh_file(out_path, d.mesh(), deformed); !st) return fail(out_path + ": " + st.message());
+  if (!report.converged) std::fprintf(stderr, "tensepose: warning: the STGM solver did not converge\n");
+  if (p.stats) {
+    const nlohmann::json stats = {
+        {"vertices", d.mesh().num_vertices()}, {"faces", d.mesh().num_faces()},
+        {"weights_ms", s->weights_ms},         {"build_ms", s->build_ms},
+        {"solve_ms", report.solve_ms},         {"blend_ms", blend_ms},
+        {"solver_iterations", report.iterations}, {"solver_substeps", report.substeps},
+        {"residual", report.residual},         {"converged", report.converged}};
+    std::printf("%s\n", stats.dump().c_str());
+  }
+  return 0;
+}
+
+int weights(const Args& args) {
+  const Parsed p = parse(args, {"--skeleton", "--output", "--gamma"});
+  if (!p.error.empty()) return fail(p.error);
+  if (!p.options.count("--output")) return fail("missing -o W.csv");
+  std::string error;
+  std::optional<Session> s = open_session(p, error);
+  if (!s) return fail(error);
+  const std::string out_path = p.options.at("--output");
+  std::ofstream out(out_path);
+  if (!out) return fail("cannot write " + out_path);
+  const SkinWeights& w = s->deformer->weights()->weights;
+  const Skeleton& skeleton = s->deformer->skeleton();
+  out << "vertex,joint,weight\n";
+  char number_text[32];
+  for (std::size_t v = 0; v + 1 < w.offsets.size(); ++v) {
+    for (auto e = static_cast<std::size_t>(w.offsets[v]); e < static_cast<std::size_t>(w.offsets[v + 1]); ++e) {
+      std::snprintf(number_text, sizeof number_text, "%.9g", w.weight[e]);
+      out << v << ',' << skeleton.joints[static_cast<std::size_t>(w.joint[e])].name << ',' << number_text << '\n';
+    }
+  }
+  return out ? 0 : fail("error writing " + out_path);
+}
+
+int info(const Args& args) {
+  const Parsed p = parse(args, {});
+  if (!p.error.empty()) return fail(p.error);
+  Result<LoadedMesh> loaded = load_mesh_file(p.mesh);
+  if (!loaded) return fail(p.mesh + ": " + loaded.status().message());
+  const Mesh& mesh = loaded->mesh;
+  const MeshTopology topology = build_topology(mesh);
+  const BoundingBox box = bounding_box(mesh);
+  const LoadReport& r = loaded->report;
+  const nlohmann::json report = {
+      {"file", p.mesh},
+      {"vertices", mesh.num_vertices()},
+      {"faces", mesh.num_faces()},
+      {"bbox", {{"min", {box.min.x(), box.min.y(), box.min.z()}}, {"max", {box.max.x(), box.max.y(), box.max.z()}}}},
+      {"diagonal", box.diagonal()},
+      {"components", topology.num_components},
+      {"boundary_edges", topology.boundary_edges},
+      {"mean_edge_length", topology.mean_edge_length},
+      {"area", topology.total_area},
+      {"load_report",
+       {{"input_vertices", r.input_vertices},
+        {"input_faces", r.input_faces},
+        {"triangulated_polygons", r.triangulated_polygons},
+        {"degenerate_faces_removed", r.degenerate_faces_removed},
+        {"duplicate_faces_removed", r.duplicate_faces_removed},
+        {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
+        {"unreferenced_vertices", r.unreferenced_vertices},
+        {"notes", r.notes}}}};
+  std::printf("%s\n", report.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace tp::cli

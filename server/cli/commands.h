@@ -1,0 +1,20 @@
+// The subcommands of the `tensepose` tool. Each takes its arguments after the subcommand name
+// and returns the process exit code; errors are printed to stderr.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace tp::cli {
+
+using Args = std::vector<std::string>;
+
+// tensepose deform MESH --skeleton S.json|S.tgf --pose P.json -o OUT [--gamma G]
+//                       [--stiffness C] [--blend linear|dq] [--stats]
+int deform(const Args& args);
+// tensepose weights MESH --skeleton S.json|S.tgf -o W.csv [--gamma G]
+int weights(const Args& args);
+// tensepose info MESH
+int info(const Args& args);
+
+}  // namespace tp::cli

@@ -1,0 +1,35 @@
+// `tensepose`: the Skeleton TGM method on files, without a server.
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage:\n"
+    "  tensepose deform MESH --skeleton S.json|S.tgf --pose P.json -o OUT.{obj,ply,off,stl,drc,glb}\n"
+    "                   [--gamma G] [--stiffness C] [--blend linear|dq] [--stats]\n"
+    "  tensepose weights MESH --skeleton S.json|S.tgf -o W.csv [--gamma G]\n"
+    "  tensepose info MESH\n"
+    "Meshes: obj, off, ply, stl, drc, glb, gltf. The output keeps the input's vertex order.\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  const tp::cli::Args args(argv + 2, argv + argc);
+  if (command == "deform") return tp::cli::deform(args);
+  if (command == "weights") return tp::cli::weights(args);
+  if (command == "info") return tp::cli::info(args);
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::fputs(kUsage, stdout);
+    return 0;
+  }
+  std::fprintf(stderr, "tensepose: unknown command '%s'\n%s", command.c_str(), kUsage);
+  return 2;
+}

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The whole test suite, as the README gives it and CI runs it: builds the release preset with
+# warnings as errors, runs every C++ test (CTest), the web client's unit tests (node) and its
+# end-to-end browser tests (headless Debian chromium), then the address/undefined-behaviour
+# sanitizer build of the C++ tests. Ends with one PASS/FAIL line per stage.
+#
+#   tests/run_all.sh            everything
+#   TENSEPOSE_SKIP_ASAN=1 ...   skip the sanitizer stage (faster local runs)
+set -uo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+jobs="$(nproc)"
+declare -a summary=()
+status=0
+
+stage() {
+  local name="$1"; shift
+  echo "==== $name"
+  local start=$SECONDS
+  if "$@"; then
+    summary+=("PASS  $name ($((SECONDS - start)) s)")
+  else
+    summary+=("FAIL  $name ($((SECONDS - start)) s)")
+    status=1
+  fi
+}
+
+build() {
+  cmake --preset "$1" -DTENSEPOSE_WERROR=ON >/dev/null && cmake --build --preset "$1" -j "$jobs"
+}
+
+layering() {
+  # core and protocol know nothing of each other or of transports (ARCHITECTURE.md).
+  ! grep -rnE '#include *[<"](httplib\.h|nlohmann/|boost/beast|boost/asio|tensepose/protocol/|tensepose/bridge/)' core &&
+  ! grep -rnE '#include *[<"](httplib\.h|boost/beast|boost/asio|tensepose/core/|tensepose/bridge/)' protocol
+}
+
+stage "layering: core and protocol stay independent" layering
+stage "format: clang-format" bash -c "git ls-files '*.h' '*.cpp' | xargs clang-format --dry-run --Werror"
+stage "build: release, -Werror" build ci
+stage "tests: C++ (ctest)" ctest --preset ci -j "$jobs" --timeout 600
+stage "tests: web client units (node)" bash -c "cd web_client && npm test --silent"
+if [ -d web_client/e2e ]; then
+  stage "tests: web end-to-end (chromium)" bash -c \
+    "cd web_client && TENSEPOSE_SERVER=\$PWD/../build/ci/bin/tensepose-server npm run e2e --silent"
+fi
+if [ -z "${TENSEPOSE_SKIP_ASAN:-}" ]; then
+  stage "build: asan + ubsan" build asan
+  stage "tests: C++ under asan + ubsan" ctest --preset asan -j "$jobs" --timeout 900 -LE slow
+fi
+
+echo
+echo "==== summary"
+printf '%s\n' "${summary[@]}"
+if [ "$status" -eq 0 ]; then echo "ALL PASSED"; else echo "SOME STAGES FAILED"; fi
+exit "$status"
