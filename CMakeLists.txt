@@ -41,3 +41,6 @@ add_subdirectory(server)
 
 enable_testing()
 add_subdirectory(tests)
+if(TENSEPOSE_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

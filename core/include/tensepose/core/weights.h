@@ -37,6 +37,10 @@ struct WeightOptions {
   double segment_length = 0.0;  // l_s; must be > 0
   int threads = 0;              // worker threads for the smoothing; 0 = hardware concurrency
   int max_influences = 8;       // keep the largest weights per vertex, renormalised
+  // Smoothing (Eqn. 3.3) is exact per vertex when that fits an internal visit budget, else
+  // evaluated exactly at sampling centres h apart and interpolated (core/src/weight_smoothing.h).
+  // 0 = automatic; > 0 forces the sampled method with h = smoothing_spacing * Gamma.
+  double smoothing_spacing = 0.0;
   // Called from the calling thread with a fraction in [0, 1], at most ~100 times.
   std::function<void(double)> progress;
   // Set to true from another thread to abandon the computation (returns kInvalidArgument
@@ -63,6 +67,8 @@ struct WeightResult {
   std::vector<std::int32_t> seed_region;   // #V: joint of the seed region (after island removal) or -1
   std::vector<std::int32_t> region;        // #V: final region R_i (-1 only for unreferenced vertices)
   std::int64_t islands_removed = 0;        // vertices dropped from seed regions as islands
+  std::int64_t smoothing_centres = 0;      // sampling centres used; 0 = exact per vertex
+  double smoothing_spacing = 0.0;          // centre spacing h (world units) when sampled
   SkinWeights weights;
   WeightTimings timings;
 };

@@ -1,0 +1,14 @@
+# Benchmarks: one Google Benchmark executable per bench/*_bench.cpp (built with
+# TENSEPOSE_BENCHMARKS=ON). Meshes from ../shared/meshes are used when present.
+find_package(benchmark REQUIRED)
+set(TENSEPOSE_BENCH_MESHES "${PROJECT_SOURCE_DIR}/../shared/meshes" CACHE PATH
+    "Folder of the shared meshes used by the benchmarks")
+file(GLOB TENSEPOSE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${TENSEPOSE_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE tensepose::core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    TENSEPOSE_SHARED_MESHES="${TENSEPOSE_BENCH_MESHES}")
+  tensepose_warnings(${name})
+endforeach()
