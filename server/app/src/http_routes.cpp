@@ -1,0 +1,417 @@
+// HTTP routes (protocol/README.md section 4).
+#include "http_routes.h"
+
+#include <httplib.h>
+
+#include <algorithm>
+#include <cctype>
+
+#include "log.h"
+#include "tensepose/protocol/messages.h"
+#include "tensepose/protocol/version.h"
+
+namespace tp::server {
+namespace {
+
+using nlohmann::json;
+using protocol::Error;
+using protocol::ErrorCode;
+using Request = httplib::Request;
+using Response = httplib::Response;
+
+const std::string kSession = R"(/api/v1/sessions/([^/]+))";
+
+struct Routes {
+  Service& service;
+  Metrics& metrics;
+  const ServerOptions& options;
+
+  void send_error(Response& res, const Error& error) const {
+    metrics.count_error(error.code);
+    res.status = http_status(error.code);
+    res.set_content(protocol::to_json(error).dump(), "application/json");
+  }
+
+  static void send_json(Response& res, const json& body, int status = 200) {
+    res.status = status;
+    res.set_content(body.dump(), "application/json");
+  }
+
+  // The session of /sessions/{id}..., or nullptr after answering 401/404.
+  std::shared_ptr<Session> authenticate(const Request& req, Response& res) const {
+    const std::string header = req.get_header_value("Authorization");
+    static const std::string kBearer = "Bearer ";
+    if (header.size() <= kBearer.size() || header.compare(0, kBearer.size(), kBearer) != 0) {
+      send_error(res, {ErrorCode::kUnauthorized, "an Authorization: Bearer token is required", ""});
+      return nullptr;
+    }
+    auto session = service.find(req.matches[1].str(), header.substr(kBearer.size()));
+    if (!session) send_error(res, {ErrorCode::kNotFound, "no such session", ""});
+    return session;
+  }
+
+  std::optional<json> body_json(const Request& req, Response& res) const {
+    auto parsed = protocol::parse_json(req.body);
+    if (!parsed) {
+      send_error(res, parsed.error());
+      return std::nullopt;
+    }
+    return std::move(parsed.value());
+  }
+
+  std::string stream_url(const Request& req, const Session& session) const {
+    const std::string tail = std::string(protocol::kApiBase) + "/sessions/" + session.id() +
+                             "/stream?token=" + session.token();
+    if (!options.public_stream_url.empty()) {
+      std::string base = options.public_stream_url;
+      while (!base.empty() && base.back() == '/') base.pop_back();
+      return base + tail;
+    }
+    std::string host = req.get_header_value("Host");
+    if (!host.empty() && host[0] == '[') {
+      host = host.substr(0, host.find(']') + 1);
+    } else {
+      host = host.substr(0, host.find(':'));
+    }
+    if (host.empty()) host = options.host;
+    return "ws://" + host + ":" + std::to_string(options.ws_port) + tail;
+  }
+
+  static json load_report(const LoadReport& r) {
+    return {{"input_vertices", r.input_vertices},
+            {"input_faces", r.input_faces},
+            {"triangulated_polygons", r.triangulated_polygons},
+            {"degenerate_faces_removed", r.degenerate_faces_removed},
+            {"duplicate_faces_removed", r.duplicate_faces_removed},
+            {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
+            {"unreferenced_vertices", r.unreferenced_vertices},
+            {"components", r.components},
+            {"boundary_edges", r.boundary_edges},
+            {"notes", r.notes}};
+  }
+
+  static std::optional<MeshFormat> format_of_content_type(std::string type) {
+    type = type.substr(0, type.find(';'));
+    std::transform(type.begin(), type.end(), type.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    static const std::pair<const char*, MeshFormat> kTypes[] = {
+        {"model/obj", MeshFormat::kObj},           {"model/x-off", MeshFormat::kOff},
+        {"model/ply", MeshFormat::kPly},           {"application/x-ply", MeshFormat::kPly},
+        {"model/stl", MeshFormat::kStl},           {"application/sla", MeshFormat::kStl},
+        {"application/x-draco", MeshFormat::kDrc}, {"model/gltf-binary", MeshFormat::kGlb},
+        {"model/gltf+json", MeshFormat::kGltf}};
+    for (const auto& [name, format] : kTypes) {
+      if (type == name) return format;
+    }
+    return std::nullopt;
+  }
+
+  void create_session(const Request& req, Response& res) const {
+    Expected<std::shared_ptr<Session>> created = Error{ErrorCode::kInternal, "", ""};
+    const std::string type = req.get_header_value("Content-Type");
+    if (req.has_param("format")) {
+      auto format = mesh_format_from_name(req.get_param_value("format"));
+      if (!format.is_ok()) {
+        return send_error(res,
+                          {ErrorCode::kUnsupportedFormat, format.status().message(), "?format"});
+      }
+      created = service.create_from_bytes(
+          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()},
+          format.value());
+    } else if (type.rfind("application/json", 0) == 0) {
+      auto body = body_json(req, res);
+      if (!body) return;
+      auto sample = protocol::sample_request_from_json(*body);
+      if (!sample) return send_error(res, sample.error());
+      created = service.create_from_sample(sample.value());
+    } else if (auto format = format_of_content_type(type)) {
+      created = service.create_from_bytes(
+          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()}, *format);
+    } else {
+      return send_error(
+          res, {ErrorCode::kUnsupportedFormat,
+                "give ?format=obj|off|ply|stl|drc|glb|gltf or a mesh Content-Type", "?format"});
+    }
+    if (!created) return send_error(res, created.error());
+    const Session& s = *created.value();
+    json summary = s.summary();
+    send_json(res,
+              {{"id", s.id()},
+               {"token", s.token()},
+               {"vertices", summary["vertices"]},
+               {"faces", summary["faces"]},
+               {"bbox", summary["bbox"]},
+               {"stream", stream_url(req, s)},
+               {"skeleton", summary["skeleton"]},
+               {"weights", summary["weights"]},
+               {"load_report", load_report(s.load_report())}},
+              201);
+  }
+
+  void put_pose(Session& session, const Request& req, Response& res) const {
+    auto body = body_json(req, res);
+    if (!body) return;
+    auto doc = protocol::pose_from_json(*body);
+    if (!doc) return send_error(res, doc.error());
+    auto ticket = session.apply_edit(doc.value(), std::nullopt);
+    if (!ticket) return send_error(res, ticket.error());
+    FramePtr frame = session.wait_for_frame(ticket.value(), std::chrono::seconds(30));
+    if (!frame)
+      return send_error(res, {ErrorCode::kInternal, "the frame was not computed in time", ""});
+    if (req.get_header_value("Accept").find("application/octet-stream") != std::string::npos) {
+      res.set_content(reinterpret_cast<const char*>(frame->bytes.data()), frame->bytes.size(),
+                      "application/octet-stream");
+      return;
+    }
+    send_json(res, {{"edit_seq", ticket->edit_seq},
+                    {"frame", frame->number},
+                    {"joints", protocol::to_json(frame->joints)}});
+  }
+
+  void export_mesh(Session& session, const Request& req, Response& res) const {
+    const std::string name = req.has_param("format") ? req.get_param_value("format") : "obj";
+    auto format = mesh_format_from_name(name);
+    if (!format.is_ok() || format.value() == MeshFormat::kGltf) {
+      return send_error(res, {ErrorCode::kUnsupportedFormat,
+                              "export formats: obj, off, ply, stl, drc, glb", "?format"});
+    }
+    auto bytes = session.export_mesh(format.value());
+    if (!bytes) return send_error(res, bytes.error());
+    static const std::pair<MeshFormat, const char*> kTypes[] = {
+        {MeshFormat::kObj, "model/obj"},           {MeshFormat::kOff, "model/x-off"},
+        {MeshFormat::kPly, "model/ply"},           {MeshFormat::kStl, "model/stl"},
+        {MeshFormat::kDrc, "application/x-draco"}, {MeshFormat::kGlb, "model/gltf-binary"}};
+    const char* type = "application/octet-stream";
+    for (const auto& [f, t] : kTypes) {
+      if (f == format.value()) type = t;
+    }
+    res.set_header("Content-Disposition", "attachment; filename=\"tensepose-" +
+                                              session.id().substr(0, 8) + "." +
+                                              mesh_format_name(format.value()) + "\"");
+    res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(), type);
+  }
+
+  // Registers `handler` for an authenticated session route.
+  template <typename F>
+  httplib::Server::Handler session_route(F handler) const {
+    return [this, handler](const Request& req, Response& res) {
+      if (auto session = authenticate(req, res)) handler(*this, session, req, res);
+    };
+  }
+};
+
+using SessionPtr = std::shared_ptr<Session>;
+
+}  // namespace
+
+int http_status(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kParseError:
+    case ErrorCode::kInvalidField:
+    case ErrorCode::kProtocolVersion:
+      return 400;
+    case ErrorCode::kUnauthorized:
+      return 401;
+    case ErrorCode::kNotFound:
+      return 404;
+    case ErrorCode::kMethodNotAllowed:
+      return 405;
+    case ErrorCode::kTimeout:
+      return 408;
+    case ErrorCode::kConflict:
+      return 409;
+    case ErrorCode::kPayloadTooLarge:
+      return 413;
+    case ErrorCode::kUnsupportedFormat:
+      return 415;
+    case ErrorCode::kUnknownId:
+    case ErrorCode::kInvalidArgument:
+    case ErrorCode::kRayMiss:
+    case ErrorCode::kLimitExceeded:
+      return 422;
+    case ErrorCode::kTooManySessions:
+      return 503;
+    case ErrorCode::kInternal:
+      return 500;
+  }
+  return 500;
+}
+
+void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
+                    const ServerOptions& options) {
+  auto routes = std::make_shared<Routes>(Routes{service, metrics, options});
+  const int threads = options.http_threads;
+  http.new_task_queue = [threads] {
+    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
+  };
+  http.set_tcp_nodelay(true);
+  http.set_payload_max_length(options.max_body_bytes);
+  http.set_read_timeout(options.read_timeout_s, 0);
+  http.set_write_timeout(options.write_timeout_s, 0);
+  http.set_keep_alive_timeout(5);
+  http.set_keep_alive_max_count(1000);
+
+  const Routes& r = *routes;
+  http.Get("/api/v1/health", [](const Request&, Response& res) {
+    Routes::send_json(res, {{"status", "ok"},
+                            {"version", TENSEPOSE_VERSION},
+                            {"protocol", protocol::kProtocolVersion}});
+  });
+  http.Get("/api/v1/metrics", [&metrics](const Request&, Response& res) {
+    res.set_content(metrics.render(), "text/plain; version=0.0.4");
+  });
+  http.Get("/api/v1/samples", [&service](const Request&, Response& res) {
+    Routes::send_json(res, service.samples());
+  });
+  http.Post("/api/v1/sessions",
+            [routes](const Request& req, Response& res) { routes->create_session(req, res); });
+
+  http.Get(kSession, r.session_route([](const Routes&, const SessionPtr& s, const Request&,
+                                        Response& res) { Routes::send_json(res, s->summary()); }));
+  http.Delete(kSession, r.session_route([](const Routes& self, const SessionPtr& s, const Request&,
+                                           Response& res) {
+    self.service.remove(s);
+    res.status = 204;
+  }));
+  http.Get(kSession + "/mesh",
+           r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
+             auto bytes = s->mesh_draco();
+             res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(),
+                             "application/x-draco");
+           }));
+  http.Post(kSession + "/pick", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                   const Request& req, Response& res) {
+    auto body = self.body_json(req, res);
+    if (!body) return;
+    auto ray = protocol::pick_request_from_json(*body);
+    if (!ray) return self.send_error(res, ray.error());
+    auto picked = s->pick(ray.value());
+    if (!picked) return self.send_error(res, picked.error());
+    Routes::send_json(res, picked.value());
+  }));
+  http.Get(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request&, Response& res) {
+    auto doc = s->skeleton_doc();
+    if (!doc)
+      return self.send_error(res, {ErrorCode::kConflict, "the session has no skeleton", ""});
+    Routes::send_json(res, protocol::to_json(*doc));
+  }));
+  http.Put(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
+    auto body = self.body_json(req, res);
+    if (!body) return;
+    auto doc = protocol::skeleton_from_json(*body);
+    if (!doc) return self.send_error(res, doc.error());
+    auto result = s->set_skeleton(doc.value());
+    if (!result) return self.send_error(res, result.error());
+    self.service.persist(*s);
+    Routes::send_json(res, result.value());
+  }));
+  http.Post(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
+    protocol::WeightsRequest request;
+    if (!req.body.empty()) {
+      auto body = self.body_json(req, res);
+      if (!body) return;
+      auto parsed = protocol::weights_request_from_json(*body);
+      if (!parsed) return self.send_error(res, parsed.error());
+      request = std::move(parsed.value());
+    }
+    auto result = s->compute_weights(request);
+    if (!result) return self.send_error(res, result.error());
+    self.service.persist(*s);
+    Routes::send_json(res, result.value());
+  }));
+  http.Get(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                     const Request& req, Response& res) {
+    std::optional<std::string> joint;
+    if (req.has_param("joint")) joint = req.get_param_value("joint");
+    auto result = s->weights_json(joint);
+    if (!result) return self.send_error(res, result.error());
+    Routes::send_json(res, result.value());
+  }));
+  http.Get(kSession + "/pose",
+           r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
+             Routes::send_json(res, s->pose_json());
+           }));
+  http.Put(kSession + "/pose",
+           r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                              Response& res) { self.put_pose(*s, req, res); }));
+  http.Get(kSession + "/export",
+           r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                              Response& res) { self.export_mesh(*s, req, res); }));
+  http.Get(kSession + "/document",
+           r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
+             Routes::send_json(res, protocol::to_json(s->document()));
+           }));
+  http.Put(kSession + "/document", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
+    auto body = self.body_json(req, res);
+    if (!body) return;
+    auto doc = protocol::session_from_json(*body);
+    if (!doc) return self.send_error(res, doc.error());
+    auto replaced = self.service.replace_with_document(s, doc.value());
+    if (!replaced) return self.send_error(res, replaced.error());
+    Routes::send_json(res, replaced.value()->summary());
+  }));
+
+  // Anything else under /api/: 405 for a known path with another method, else 404.
+  auto fallback = [routes](const Request& req, Response& res) {
+    static const std::regex kKnown(
+        R"(/api/v1/(health|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|document))?)?))");
+    if (std::regex_match(req.path, kKnown)) {
+      routes->send_error(res, {ErrorCode::kMethodNotAllowed, "method not allowed here", ""});
+    } else {
+      routes->send_error(res, {ErrorCode::kNotFound, "no such route", ""});
+    }
+  };
+  http.Get(R"(/api/.*)", fallback);
+  http.Post(R"(/api/.*)", fallback);
+  http.Put(R"(/api/.*)", fallback);
+  http.Delete(R"(/api/.*)", fallback);
+  http.Patch(R"(/api/.*)", fallback);
+
+  if (!options.web_dir.empty() && !http.set_mount_point("/", options.web_dir)) {
+    log_event("warn", "web_dir_missing", {{"dir", options.web_dir}});
+  }
+
+  // cpp-httplib calls this for every status >= 400, also ours: keep bodies we wrote.
+  http.set_error_handler(
+      httplib::Server::HandlerWithResponse([routes](const Request&, Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        ErrorCode code = ErrorCode::kInternal;
+        std::string message = "internal error";
+        if (res.status == 404) code = ErrorCode::kNotFound, message = "not found";
+        if (res.status == 413)
+          code = ErrorCode::kPayloadTooLarge, message = "the request body is too large";
+        if (res.status == 408) code = ErrorCode::kTimeout, message = "the request took too long";
+        if (res.status == 400) code = ErrorCode::kParseError, message = "malformed HTTP request";
+        if (res.status == 405) code = ErrorCode::kMethodNotAllowed, message = "method not allowed";
+        const int status = res.status;
+        routes->send_error(res, {code, message, ""});
+        res.status = status;
+        return httplib::Server::HandlerResponse::Handled;
+      }));
+  http.set_exception_handler([routes](const Request& req, Response& res, std::exception_ptr ep) {
+    std::string what = "unknown";
+    try {
+      std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    log_event("error", "handler_exception", {{"path", req.path}, {"what", what}});
+    routes->send_error(res, {ErrorCode::kInternal, "internal error", ""});
+  });
+  http.set_logger([&metrics](const Request& req, const Response& res) {
+    metrics.count_http(res.status);
+    log_event("info", "http",
+              {{"method", req.method},
+               {"path", req.path},
+               {"status", res.status},
+               {"bytes_in", req.body.size()},
+               {"bytes_out", res.body.size()}});
+  });
+}
+
+}  // namespace tp::server

@@ -1,0 +1,147 @@
+// Flag parsing for tensepose-server: --name VALUE or --name=VALUE, every flag documented here.
+#include "server_options.h"
+
+#include <charconv>
+#include <functional>
+#include <sstream>
+#include <vector>
+
+namespace tp::server {
+namespace {
+
+struct Flag {
+  const char* name;
+  const char* help;
+  std::function<bool(const std::string&)> set;
+  std::string default_value;
+};
+
+template <typename T>
+std::function<bool(const std::string&)> number(T& target, T min, T max) {
+  return [&target, min, max](const std::string& text) {
+    T value{};
+    auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size() || value < min || value > max) {
+      return false;
+    }
+    target = value;
+    return true;
+  };
+}
+
+std::function<bool(const std::string&)> text(std::string& target) {
+  return [&target](const std::string& value) {
+    target = value;
+    return true;
+  };
+}
+
+template <typename T>
+std::string str(T v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::string& message,
+                                                  int& exit_code) {
+  ServerOptions o;
+  o.web_dir = TENSEPOSE_DEFAULT_WEB_DIR;
+  o.service.data_dir = "tensepose-data";
+  std::int64_t idle = o.service.idle_timeout.count();
+  int bits = o.service.session.quantization_bits;
+  std::vector<Flag> flags = {
+      {"host", "address to listen on", text(o.host), o.host},
+      {"port", "HTTP port (JSON API under /api/v1 and the UI at /)", number(o.port, 0, 65535),
+       str(o.port)},
+      {"ws-port", "WebSocket port (0: --port + 1)", number(o.ws_port, 0, 65535), "0"},
+      {"web", "directory of the UI's static files", text(o.web_dir), o.web_dir},
+      {"data", "directory of the session database (sessions.db); empty: no persistence",
+       text(o.service.data_dir), o.service.data_dir},
+      {"public-stream-url", "base of the WebSocket URL returned by POST /sessions (reverse proxy)",
+       text(o.public_stream_url), ""},
+      {"max-body-bytes", "largest HTTP request body",
+       number<std::size_t>(o.max_body_bytes, 1, std::size_t{1} << 34), str(o.max_body_bytes)},
+      {"max-ws-message-bytes", "largest WebSocket message from a client",
+       number<std::size_t>(o.max_ws_message_bytes, 64, std::size_t{1} << 30),
+       str(o.max_ws_message_bytes)},
+      {"max-faces", "largest mesh", number<std::int64_t>(o.service.max_faces, 1, 100'000'000),
+       str(o.service.max_faces)},
+      {"max-joints", "largest skeleton",
+       number<std::size_t>(o.service.session.max_joints, 1, 100'000),
+       str(o.service.session.max_joints)},
+      {"max-sessions", "sessions held at once",
+       number<std::size_t>(o.service.max_sessions, 1, 1'000'000), str(o.service.max_sessions)},
+      {"idle-timeout", "seconds after which an untouched session is deleted",
+       number<std::int64_t>(idle, 1, std::int64_t{1} << 40), str(idle)},
+      {"http-threads", "HTTP worker pool size", number(o.http_threads, 1, 1024),
+       str(o.http_threads)},
+      {"ws-threads", "WebSocket I/O threads", number(o.ws_threads, 1, 64), str(o.ws_threads)},
+      {"workers", "frame workers (solve + blend + encode)", number(o.service.workers, 1, 256),
+       str(o.service.workers)},
+      {"weight-threads", "threads of one weights computation",
+       number(o.service.session.weight_threads, 1, 256), str(o.service.session.weight_threads)},
+      {"read-timeout", "HTTP read timeout, seconds", number(o.read_timeout_s, 1, 3600),
+       str(o.read_timeout_s)},
+      {"write-timeout", "HTTP write timeout, seconds", number(o.write_timeout_s, 1, 3600),
+       str(o.write_timeout_s)},
+      {"quantization-bits", "frame quantization bits (10..20)", number(bits, 10, 20), str(bits)},
+      {"encode-speed", "Draco encoding speed, 0 (smallest) .. 10 (fastest)",
+       number(o.service.session.encode_speed, 0, 10), str(o.service.session.encode_speed)},
+      {"stats-interval", "WebSocket stats period, milliseconds",
+       number(o.stats_interval_ms, 50, 3'600'000), str(o.stats_interval_ms)},
+  };
+  auto help = [&] {
+    std::ostringstream out;
+    out << "usage: tensepose-server [--flag VALUE]...\n\n"
+           "Serves posing sessions: HTTP JSON under /api/v1, WebSocket frames, the UI at /.\n"
+           "The wire contract is protocol/README.md.\n\nflags:\n";
+    for (const auto& f : flags) {
+      out << "  --" << f.name << " VALUE\n      " << f.help
+          << " (default: " << (f.default_value.empty() ? "\"\"" : f.default_value) << ")\n";
+    }
+    out << "  --help\n      this text\n";
+    return out.str();
+  };
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      message = help();
+      exit_code = 0;
+      return std::nullopt;
+    }
+    if (arg.rfind("--", 0) != 0) {
+      message = "unexpected argument '" + arg + "'\n\n" + help();
+      exit_code = 2;
+      return std::nullopt;
+    }
+    std::string name = arg.substr(2), value;
+    if (auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+    } else if (i + 1 < argc) {
+      value = argv[++i];
+    } else {
+      message = "flag --" + name + " needs a value\n";
+      exit_code = 2;
+      return std::nullopt;
+    }
+    auto it =
+        std::find_if(flags.begin(), flags.end(), [&](const Flag& f) { return name == f.name; });
+    if (it == flags.end() || !it->set(value)) {
+      message = (it == flags.end() ? "unknown flag --" + name
+                                   : "bad value '" + value + "' for --" + name) +
+                "\n(see --help)\n";
+      exit_code = 2;
+      return std::nullopt;
+    }
+  }
+  if (o.ws_port == 0) o.ws_port = o.port == 0 ? 0 : o.port + 1;
+  o.service.idle_timeout = std::chrono::seconds(idle);
+  o.service.session.quantization_bits = bits;
+  return o;
+}
+
+}  // namespace tp::server

@@ -1,0 +1,32 @@
+// Command-line flags of tensepose-server, with their defaults (shown by --help).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "service.h"
+
+namespace tp::server {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;
+  int ws_port = 0;  // 0: port + 1
+  std::string web_dir;
+  std::string public_stream_url;  // e.g. wss://example.org/tp; empty: from the Host header
+  std::size_t max_body_bytes = 64u << 20;
+  std::size_t max_ws_message_bytes = 1u << 20;
+  int http_threads = 8;
+  int ws_threads = 1;
+  int read_timeout_s = 10;
+  int write_timeout_s = 10;
+  int stats_interval_ms = 1000;
+  ServiceOptions service;
+};
+
+// Parses argv. On --help, or on a bad flag, returns nullopt after printing help or the error
+// to `message` (exit code 0 for --help, 2 otherwise, in `exit_code`).
+std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::string& message,
+                                                  int& exit_code);
+
+}  // namespace tp::server

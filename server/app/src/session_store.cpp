@@ -1,0 +1,137 @@
+// SQLite session store.
+#include "session_store.h"
+
+#include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace tp::server {
+namespace {
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
+      throw std::runtime_error(std::string("sqlite prepare: ") + sqlite3_errmsg(db));
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  void text(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  void blob(int i, const std::vector<std::uint8_t>& v) {
+    sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  }
+  void integer(int i, std::int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
+  void null(int i) { sqlite3_bind_null(stmt_, i); }
+  bool step() {
+    int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw std::runtime_error(std::string("sqlite step: ") + sqlite3_errmsg(db_));
+  }
+  std::string column_text(int i) {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i));
+    return p ? std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i)))
+             : std::string();
+  }
+  bool column_null(int i) { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
+  std::vector<std::uint8_t> column_blob(int i) {
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(stmt_, i));
+    return p ? std::vector<std::uint8_t>(p, p + sqlite3_column_bytes(stmt_, i))
+             : std::vector<std::uint8_t>();
+  }
+  std::int64_t column_int(int i) { return sqlite3_column_int64(stmt_, i); }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+}  // namespace
+
+SessionStore::SessionStore(const std::string& directory) {
+  std::filesystem::create_directories(directory);
+  const std::string path = (std::filesystem::path(directory) / "sessions.db").string();
+  if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
+    std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    throw std::runtime_error("cannot open " + path + ": " + message);
+  }
+  ::chmod(path.c_str(), 0600);  // tokens are in it
+  sqlite3_busy_timeout(db_, 5000);
+  exec("PRAGMA journal_mode=WAL");
+  exec("PRAGMA synchronous=NORMAL");
+  exec(
+      "CREATE TABLE IF NOT EXISTS sessions ("
+      " id TEXT PRIMARY KEY, token TEXT NOT NULL, mesh BLOB NOT NULL,"
+      " skeleton TEXT, weights INTEGER NOT NULL, pose TEXT NOT NULL)");
+}
+
+SessionStore::~SessionStore() { sqlite3_close(db_); }
+
+void SessionStore::exec(const char* sql) {
+  char* error = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
+    std::string message = error ? error : "unknown error";
+    sqlite3_free(error);
+    throw std::runtime_error("sqlite: " + message);
+  }
+}
+
+void SessionStore::save(const StoredSession& s) {
+  std::lock_guard lock(mutex_);
+  Statement st(db_,
+               "INSERT OR REPLACE INTO sessions (id, token, mesh, skeleton, weights, pose)"
+               " VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  st.text(1, s.id);
+  st.text(2, s.token);
+  st.blob(3, s.mesh_drc);
+  if (s.skeleton) {
+    st.text(4, *s.skeleton);
+  } else {
+    st.null(4);
+  }
+  st.integer(5, s.weights ? 1 : 0);
+  st.text(6, s.pose);
+  st.step();
+}
+
+void SessionStore::save_pose(const std::string& id, const std::string& pose) {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "UPDATE sessions SET pose = ?2 WHERE id = ?1");
+  st.text(1, id);
+  st.text(2, pose);
+  st.step();
+}
+
+void SessionStore::remove(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "DELETE FROM sessions WHERE id = ?1");
+  st.text(1, id);
+  st.step();
+}
+
+std::vector<StoredSession> SessionStore::load_all() {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "SELECT id, token, mesh, skeleton, weights, pose FROM sessions");
+  std::vector<StoredSession> out;
+  while (st.step()) {
+    StoredSession s;
+    s.id = st.column_text(0);
+    s.token = st.column_text(1);
+    s.mesh_drc = st.column_blob(2);
+    if (!st.column_null(3)) s.skeleton = st.column_text(3);
+    s.weights = st.column_int(4) != 0;
+    s.pose = st.column_text(5);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace tp::server

@@ -1,0 +1,19 @@
+# Server tests: the service and the bridge without sockets (server_service_tests), and the real
+# tensepose-server binary started on free ports and driven over HTTP and WebSocket
+# (server_integration_tests).
+find_package(Boost 1.74 REQUIRED)
+
+add_executable(server_service_tests bridge_test.cpp service_test.cpp)
+target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
+tensepose_warnings(server_service_tests)
+gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
+
+add_executable(server_integration_tests integration_test.cpp server_process.cpp ws_client.cpp)
+target_link_libraries(server_integration_tests PRIVATE
+  tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads GTest::gtest_main)
+target_compile_definitions(server_integration_tests PRIVATE
+  TENSEPOSE_SERVER_BINARY="$<TARGET_FILE:tensepose-server>")
+add_dependencies(server_integration_tests tensepose-server)
+tensepose_warnings(server_integration_tests)
+gtest_discover_tests(server_integration_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS "server;integration" TIMEOUT 300)

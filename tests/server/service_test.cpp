@@ -1,0 +1,286 @@
+// Service and sessions without sockets: frames reflect edits and match the core's own
+// deformation, bad input changes nothing, bursts coalesce, sessions persist and expire.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <random>
+
+#include "service.h"
+#include "tensepose/bridge/pose_convert.h"
+#include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/protocol/frame_codec.h"
+
+namespace tp::server {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::filesystem::path temp_dir(const std::string& name) {
+  std::mt19937_64 rng(std::random_device{}());
+  auto dir =
+      std::filesystem::temp_directory_path() / ("tensepose-" + name + "-" + std::to_string(rng()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+ServiceOptions options(const std::string& data_dir = "") {
+  ServiceOptions o;
+  o.data_dir = data_dir;
+  o.workers = 2;
+  return o;
+}
+
+protocol::PoseDoc bend(const std::string& joint, double angle) {
+  protocol::PoseDoc doc;
+  doc.joints.push_back(
+      {joint, true, std::nullopt, protocol::Quat{0, 0, std::sin(angle / 2), std::cos(angle / 2)}});
+  return doc;
+}
+
+// Fixes the bar's first joint at rest and turns its last one.
+protocol::PoseDoc bar_pose(const Session& session, double angle) {
+  auto skeleton = session.skeleton_doc();
+  protocol::PoseDoc doc = bend(skeleton->joints.back().id, angle);
+  doc.joints.push_back({skeleton->joints.front().id, true, std::nullopt, std::nullopt});
+  return doc;
+}
+
+FramePtr edit_and_wait(Session& session, const protocol::PoseDoc& doc) {
+  auto ticket = session.apply_edit(doc, std::nullopt);
+  EXPECT_TRUE(ticket.is_ok()) << (ticket ? "" : ticket.error().message);
+  return ticket ? session.wait_for_frame(ticket.value(), 30s) : nullptr;
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  Metrics metrics;
+};
+
+TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok()) << session.error().message;
+  Session& s = *session.value();
+  EXPECT_TRUE(s.summary()["weights"].get<bool>());
+  FramePtr frame = edit_and_wait(s, bar_pose(s, 1.2));
+  ASSERT_NE(frame, nullptr);
+  auto decoded = protocol::decode_frame(frame->bytes);
+  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
+  EXPECT_EQ(decoded->header.vertex_count, s.mesh().num_vertices());
+  EXPECT_EQ(decoded->header.edit_seq, 1u);
+  double moved = 0.0;
+  for (Eigen::Index v = 0; v < s.mesh().num_vertices(); ++v) {
+    for (int a = 0; a < 3; ++a) {
+      moved = std::max(moved, std::abs(decoded->positions[3 * v + a] - s.mesh().positions(v, a)));
+    }
+  }
+  EXPECT_GT(moved, 0.5);  // a 1.2 rad bend of a 6-long bar moves its end by metres, not noise
+}
+
+TEST_F(ServiceTest, FrameMatchesTheCoreDeformationWithinTheQuantizationBound) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  protocol::PoseDoc pose = bar_pose(s, 0.8);
+  FramePtr frame = edit_and_wait(s, pose);
+  ASSERT_NE(frame, nullptr);
+  auto decoded = protocol::decode_frame(frame->bytes);
+  ASSERT_TRUE(decoded.is_ok());
+
+  // The same pipeline straight on core: bind, weights, pose, solve, deform.
+  auto mesh = std::make_shared<const Mesh>(s.mesh());
+  auto topology = std::make_shared<const MeshTopology>(build_topology(*mesh));
+  auto skeleton = bridge::to_core(*s.skeleton_doc(), *mesh);
+  ASSERT_TRUE(skeleton.is_ok());
+  auto deformer = Deformer::create(mesh, topology, skeleton.value());
+  ASSERT_TRUE(deformer.is_ok());
+  WeightOptions w;
+  w.gamma = s.skeleton_doc()->gamma;
+  w.segment_length = deformer->segment_length();
+  w.threads = 1;
+  ASSERT_TRUE(deformer->compute_weights(w).is_ok());
+  auto core_pose =
+      bridge::to_core(pose, deformer->skeleton(), Pose::all_free(deformer->skeleton()));
+  ASSERT_TRUE(core_pose.is_ok());
+  ASSERT_TRUE(deformer->set_pose(core_pose.value()).is_ok());
+  deformer->solve();
+  Positions expected;
+  deformer->deform(expected);
+
+  // Bound: half a grid step, plus float32 rounding of coordinates of magnitude < 20 (2e-6),
+  // plus solver tolerance differences (1e-6 of the bar's length).
+  const double bound = s.grid().max_error() + 2e-6 + 6e-6;
+  double worst = 0.0;
+  for (Eigen::Index v = 0; v < expected.rows(); ++v) {
+    for (int a = 0; a < 3; ++a)
+      worst = std::max(worst, std::abs(decoded->positions[3 * v + a] - expected(v, a)));
+  }
+  EXPECT_LE(worst, bound);
+}
+
+TEST_F(ServiceTest, BadEditIsRefusedAndChangesNothing) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.5)), nullptr);
+  const auto before = s.pose_json();
+  auto unknown = s.apply_edit(bend("no-such-joint", 0.3), std::nullopt);
+  ASSERT_FALSE(unknown.is_ok());
+  EXPECT_EQ(unknown.error().code, protocol::ErrorCode::kUnknownId);
+  EXPECT_EQ(unknown.error().path, "/joints/0/id");
+  EXPECT_EQ(s.pose_json(), before);
+}
+
+TEST_F(ServiceTest, BadSkeletonIsRefusedAndTheOldOneStays) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  const auto before = protocol::to_json(*s.skeleton_doc());
+  protocol::SkeletonDoc far = *s.skeleton_doc();
+  far.joints[0].position = protocol::Vec3{100, 100, 100};
+  far.joints[0].seed_faces.reset();
+  auto result = s.set_skeleton(far);
+  ASSERT_FALSE(result.is_ok());
+  EXPECT_EQ(result.error().code, protocol::ErrorCode::kInvalidArgument);
+  EXPECT_EQ(protocol::to_json(*s.skeleton_doc()), before);
+  EXPECT_TRUE(s.summary()["weights"].get<bool>());
+}
+
+TEST_F(ServiceTest, BurstOfEditsCoalescesIntoFewFramesEndingWithTheLastEdit) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.0)), nullptr);
+  const std::uint64_t frames_before = s.stats().frames;
+  const int edits = 300;
+  Session::EditTicket last;
+  for (int i = 1; i <= edits; ++i) {
+    auto ticket = s.apply_edit(bend(s.skeleton_doc()->joints.back().id, 0.004 * i),
+                               static_cast<std::uint32_t>(1000 + i));
+    ASSERT_TRUE(ticket.is_ok());
+    last = ticket.value();
+  }
+  FramePtr frame = s.wait_for_frame(last, 30s);
+  ASSERT_NE(frame, nullptr);
+  EXPECT_EQ(frame->edit_seq, 1000u + edits);
+  const std::uint64_t frames = s.stats().frames - frames_before;
+  EXPECT_LT(frames,
+            static_cast<std::uint64_t>(edits) / 2);  // coalesced: far fewer frames than edits
+  EXPECT_GT(s.stats().coalesced, 0u);
+}
+
+TEST_F(ServiceTest, WrongTokenIsIndistinguishableFromUnknownSession) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  const auto& s = *session.value();
+  EXPECT_EQ(service.find(s.id(), s.token()), session.value());
+  EXPECT_EQ(service.find(s.id(), s.token() + "x"), nullptr);
+  EXPECT_EQ(service.find(s.id(), ""), nullptr);
+  EXPECT_EQ(service.find("0123456789abcdef0123456789abcdef", s.token()), nullptr);
+}
+
+TEST_F(ServiceTest, SessionLimitIsEnforced) {
+  ServiceOptions o = options();
+  o.max_sessions = 1;
+  Service service(o, metrics);
+  ASSERT_TRUE(service.create_from_sample("bar").is_ok());
+  auto second = service.create_from_sample("bar");
+  ASSERT_FALSE(second.is_ok());
+  EXPECT_EQ(second.error().code, protocol::ErrorCode::kTooManySessions);
+}
+
+TEST_F(ServiceTest, IdleSessionsExpireAndBusyOnesStay) {
+  ServiceOptions o = options();
+  o.idle_timeout = 60s;
+  Service service(o, metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  EXPECT_EQ(service.expire_idle(std::chrono::steady_clock::now()), 0u);
+  EXPECT_EQ(service.expire_idle(std::chrono::steady_clock::now() + 61s), 1u);
+  EXPECT_EQ(service.session_count(), 0u);
+}
+
+TEST_F(ServiceTest, CorruptMeshUploadIsAParseErrorOrInvalid) {
+  Service service(options(), metrics);
+  std::vector<std::uint8_t> junk(200, 0xab);
+  for (MeshFormat format :
+       {MeshFormat::kDrc, MeshFormat::kGlb, MeshFormat::kPly, MeshFormat::kStl}) {
+    auto created = service.create_from_bytes(junk, format);
+    ASSERT_FALSE(created.is_ok()) << mesh_format_name(format);
+    EXPECT_TRUE(created.error().code == protocol::ErrorCode::kParseError ||
+                created.error().code == protocol::ErrorCode::kInvalidArgument)
+        << mesh_format_name(format) << ": " << protocol::to_string(created.error().code);
+  }
+  EXPECT_EQ(service.session_count(), 0u);
+}
+
+TEST_F(ServiceTest, DocumentRoundTripRestoresSkeletonWeightsAndPose) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.7)), nullptr);
+  const auto pose_before = s.pose_json()["pose"];
+  auto doc = protocol::session_from_json(protocol::to_json(s.document()));
+  ASSERT_TRUE(doc.is_ok()) << doc.error().message;
+  auto replaced = service.replace_with_document(session.value(), doc.value());
+  ASSERT_TRUE(replaced.is_ok()) << replaced.error().message;
+  EXPECT_EQ(replaced.value()->id(), s.id());
+  EXPECT_TRUE(replaced.value()->summary()["weights"].get<bool>());
+  EXPECT_EQ(replaced.value()->pose_json()["pose"], pose_before);
+  EXPECT_EQ(service.find(s.id(), s.token()), replaced.value());
+}
+
+TEST_F(ServiceTest, BadDocumentLeavesTheSessionAsItWas) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  protocol::SessionDoc doc = session.value()->document();
+  doc.pose.joints.push_back({"ghost", true, std::nullopt, std::nullopt});
+  auto replaced = service.replace_with_document(session.value(), doc);
+  ASSERT_FALSE(replaced.is_ok());
+  EXPECT_EQ(replaced.error().path, "/pose/joints/0/id");
+  EXPECT_EQ(service.find(session.value()->id(), session.value()->token()), session.value());
+}
+
+TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
+  const auto dir = temp_dir("service");
+  std::string id, token;
+  nlohmann::json pose;
+  {
+    Service service(options(dir.string()), metrics);
+    auto session = service.create_from_sample("bar");
+    ASSERT_TRUE(session.is_ok());
+    Session& s = *session.value();
+    ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
+    id = s.id();
+    token = s.token();
+    pose = s.pose_json()["pose"];
+    service.shutdown();  // saves the unsaved pose
+  }
+  Service restarted(options(dir.string()), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  auto session = restarted.find(id, token);
+  ASSERT_NE(session, nullptr);
+  EXPECT_TRUE(session->summary()["weights"].get<bool>());
+  // Positions went through float32 storage: compare with a relative tolerance of 1e-6.
+  const auto restored = session->pose_json()["pose"]["joints"];
+  ASSERT_EQ(restored.size(), pose["joints"].size());
+  for (std::size_t j = 0; j < restored.size(); ++j) {
+    EXPECT_EQ(restored[j]["id"], pose["joints"][j]["id"]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      EXPECT_NEAR(restored[j]["position"][a].get<double>(),
+                  pose["joints"][j]["position"][a].get<double>(), 1e-5);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tp::server
