@@ -16,6 +16,7 @@
 #include <OpenMesh/Core/IO/exporter/BaseExporter.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/BaseKernel.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 #include <limits>
 #include <sstream>
 
@@ -187,6 +188,18 @@ class ArrayExporter final : public omio::BaseExporter {
 
 std::string extension(MeshFormat format) { return std::string(".") + mesh_format_name(format); }
 
+// OpenMesh logs progress ("[OBJWriter] : write file") to stdout and problems to stderr; ours
+// are reported through Status, and stdout belongs to the command-line tool's output.
+void silence_openmesh() {
+  static const bool silenced = [] {
+    omlog().disable();
+    omout().disable();
+    omerr().disable();
+    return true;
+  }();
+  (void)silenced;
+}
+
 }  // namespace
 
 Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshFormat format,
@@ -194,6 +207,7 @@ Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshForma
   if (format == MeshFormat::kObj) {
     if (Status ok = check_obj_vertex_lines(bytes); !ok) return ok;
   }
+  silence_openmesh();
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
   PolygonSoup soup;
   SoupImporter importer(soup, options.max_faces);
@@ -213,6 +227,7 @@ Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshForma
 }
 
 Result<Bytes> write_openmesh(const Mesh& mesh, const Positions& positions, MeshFormat format) {
+  silence_openmesh();
   ArrayExporter exporter(mesh, positions);
   omio::Options write_options;
   if (format == MeshFormat::kPly || format == MeshFormat::kStl)

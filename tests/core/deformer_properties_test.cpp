@@ -256,8 +256,8 @@ TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
 INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshes,
                          ::testing::Values("arm.obj", "hand_surface.obj", "cylinder.off", "cactus.off",
                                            "fertility.off", "decimated-knight.off", "spot.obj"),
-                         [](const auto& info) {
-                           std::string name = info.param;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
                            for (char& c : name) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return name;
                          });
