@@ -43,14 +43,19 @@ Pose drag_pose(const Scene& s, int frame) {
   Pose pose = Pose::all_free(sk);
   pose.targets[0] = JointTarget{sk.joints[0].rest_position, Eigen::Quaterniond::Identity()};
   const double a = 0.05 * frame;  // ~3 degrees of the drag circle per frame
-  const Eigen::Vector3d offset = sk.mean_segment_length() * Eigen::Vector3d(0, std::sin(a), 1.0 - std::cos(a));
-  pose.targets[s.last] = JointTarget{sk.joints[s.last].rest_position + offset, Eigen::Quaterniond::Identity()};
+  const Eigen::Vector3d offset =
+      sk.mean_segment_length() * Eigen::Vector3d(0, std::sin(a), 1.0 - std::cos(a));
+  pose.targets[s.last] =
+      JointTarget{sk.joints[s.last].rest_position + offset, Eigen::Quaterniond::Identity()};
   return pose;
 }
 
 void report_percentiles(benchmark::State& state, std::vector<double>& ms) {
   std::sort(ms.begin(), ms.end());
-  auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(ms.size())))]; };
+  auto at = [&](double q) {
+    return ms[std::min(ms.size() - 1,
+                       static_cast<std::size_t>(q * static_cast<double>(ms.size())))];
+  };
   state.counters["p50_ms"] = at(0.5);
   state.counters["p99_ms"] = at(0.99);
 }
@@ -80,7 +85,14 @@ void BM_SolveAndBlend(benchmark::State& state) {
   state.counters["blend_p50_ms"] = blend_ms[blend_ms.size() / 2];
   report_percentiles(state, frame_ms);
 }
-BENCHMARK(BM_SolveAndBlend)->Arg(2000)->Arg(6000)->Arg(8000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_SolveAndBlend)
+    ->Arg(2000)
+    ->Arg(6000)
+    ->Arg(8000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
 
 }  // namespace
 }  // namespace tp

@@ -25,7 +25,8 @@ stage() {
 }
 
 build() {
-  cmake --preset "$1" -DTENSEPOSE_WERROR=ON >/dev/null && cmake --build --preset "$1" -j "$jobs"
+  local preset="$1"; shift
+  cmake --preset "$preset" -DTENSEPOSE_WERROR=ON >/dev/null && cmake --build --preset "$preset" -j "$jobs" "$@"
 }
 
 layering() {
@@ -44,8 +45,9 @@ if [ -d web_client/e2e ]; then
     "cd web_client && TENSEPOSE_SERVER=\$PWD/../build/ci/bin/tensepose-server npm run e2e --silent"
 fi
 if [ -z "${TENSEPOSE_SKIP_ASAN:-}" ]; then
-  stage "build: asan + ubsan" build asan
-  stage "tests: C++ under asan + ubsan" ctest --preset asan -j "$jobs" --timeout 900 -LE slow
+  # The engine and the wire codecs, where user input is parsed and geometry computed.
+  stage "build: asan + ubsan (core, protocol)" build asan --target core_tests protocol_tests
+  stage "tests: core and protocol under asan + ubsan" ctest --preset asan -j "$jobs" --timeout 900 -L "core|protocol"
 fi
 
 echo

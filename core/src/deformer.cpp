@@ -14,24 +14,27 @@ Deformer::~Deformer() = default;
 Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
                                   std::shared_ptr<const MeshTopology> topology, Skeleton skeleton,
                                   const DeformerOptions& options) {
-  if (!mesh || !topology || mesh->num_faces() == 0) return invalid_argument("the mesh has no faces");
+  if (!mesh || !topology || mesh->num_faces() == 0)
+    return invalid_argument("the mesh has no faces");
   if (skeleton.joints.empty()) return invalid_argument("the skeleton has no joints");
   if (skeleton.joints.size() > options.max_joints) {
     return limit_exceeded("the skeleton has " + std::to_string(skeleton.joints.size()) +
-                          " joints; at most " + std::to_string(options.max_joints) + " are allowed");
+                          " joints; at most " + std::to_string(options.max_joints) +
+                          " are allowed");
   }
   if (Status s = validate_skeleton(skeleton); !s) return s;
   const double diagonal = bounding_box(*mesh).diagonal();
   for (Joint& joint : skeleton.joints) {
     const std::string where = "joint \"" + joint.name + "\"";
     for (std::int32_t f : joint.seed_faces) {
-      if (f < -1 || f >= mesh->num_faces()) return invalid_argument(where + ": seed face out of range");
+      if (f < -1 || f >= mesh->num_faces())
+        return invalid_argument(where + ": seed face out of range");
     }
     const NearestFace nearest = nearest_face(*mesh, joint.rest_position);
     if (nearest.distance > options.max_joint_distance * diagonal) {
-      return invalid_argument(where + " is far outside the mesh (" +
-                              std::to_string(nearest.distance) + " from the surface, bounding box diagonal " +
-                              std::to_string(diagonal) + ")");
+      return invalid_argument(
+          where + " is far outside the mesh (" + std::to_string(nearest.distance) +
+          " from the surface, bounding box diagonal " + std::to_string(diagonal) + ")");
     }
     if (joint.seed_faces[0] < 0) {
       Result<JointPlacement> placed = place_joint_from_position(*mesh, joint.rest_position);
@@ -56,7 +59,8 @@ Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
 
 std::vector<WeightJoint> Deformer::weight_joints() const {
   std::vector<WeightJoint> joints;
-  for (const Joint& j : skeleton_.joints) joints.push_back({j.rest_position, j.alpha, j.beta, j.seed_faces});
+  for (const Joint& j : skeleton_.joints)
+    joints.push_back({j.rest_position, j.alpha, j.beta, j.seed_faces});
   return joints;
 }
 

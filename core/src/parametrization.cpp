@@ -8,9 +8,9 @@ namespace tp {
 
 JointFrame joint_frame(const Eigen::Vector3d& p, const Eigen::Vector3d& e1,
                        const Eigen::Vector3d& e2) {
-  const Eigen::Vector3d U = (p - e1).normalized();          // Eqn. 3.5
-  const Eigen::Vector3d W = U.cross(e2 - p).normalized();   // Eqn. 3.7
-  const Eigen::Vector3d V = W.cross(U).normalized();        // Eqn. 3.6
+  const Eigen::Vector3d U = (p - e1).normalized();         // Eqn. 3.5
+  const Eigen::Vector3d W = U.cross(e2 - p).normalized();  // Eqn. 3.7
+  const Eigen::Vector3d V = W.cross(U).normalized();       // Eqn. 3.6
   JointFrame frame;
   frame.origin = p;
   frame.axes.col(0) = U;
@@ -66,7 +66,8 @@ void restore(const Parametrization& par, const std::vector<JointFrame>& frames, 
   std::vector<DualQuaternion> dq;
   if (mode == BlendMode::kDualQuaternion) {
     dq.reserve(frames.size());
-    for (std::size_t k = 0; k < frames.size(); ++k) dq.push_back(motion(par.rest_frames[k], frames[k]));
+    for (std::size_t k = 0; k < frames.size(); ++k)
+      dq.push_back(motion(par.rest_frames[k], frames[k]));
   }
   for (Eigen::Index v = 0; v < n; ++v) {
     const auto begin = static_cast<std::size_t>(par.offsets[static_cast<std::size_t>(v)]);

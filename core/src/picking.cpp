@@ -108,7 +108,8 @@ NearestFace nearest_face(const Mesh& mesh, const Eigen::Vector3d& position) {
   return best;
 }
 
-Result<JointPlacement> place_joint_from_position(const Mesh& mesh, const Eigen::Vector3d& position) {
+Result<JointPlacement> place_joint_from_position(const Mesh& mesh,
+                                                 const Eigen::Vector3d& position) {
   if (mesh.num_faces() == 0) return invalid_argument("the mesh has no faces");
   if (!position.allFinite()) return invalid_argument("joint position is not finite");
   const NearestFace nearest = nearest_face(mesh, position);

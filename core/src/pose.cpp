@@ -12,7 +12,8 @@ Pose Pose::all_free(const Skeleton& skeleton) {
 
 Pose Pose::all_fixed_at_rest(const Skeleton& skeleton) {
   Pose pose;
-  for (const Joint& j : skeleton.joints) pose.targets.push_back(JointTarget{j.rest_position, Eigen::Quaterniond::Identity()});
+  for (const Joint& j : skeleton.joints)
+    pose.targets.push_back(JointTarget{j.rest_position, Eigen::Quaterniond::Identity()});
   return pose;
 }
 
@@ -26,7 +27,8 @@ Status validate_pose(const Pose& pose, const Skeleton& skeleton) {
     const JointTarget& t = *pose.targets[i];
     const std::string where = "joint \"" + skeleton.joints[i].name + "\"";
     if (!t.position.allFinite()) return invalid_argument(where + ": position is not finite");
-    if (!t.rotation.coeffs().allFinite()) return invalid_argument(where + ": rotation is not finite");
+    if (!t.rotation.coeffs().allFinite())
+      return invalid_argument(where + ": rotation is not finite");
     if (std::abs(t.rotation.norm() - 1.0) > 1e-3) {
       return invalid_argument(where + ": rotation is not a unit quaternion");
     }

@@ -119,7 +119,8 @@ class TetPolygoniser {
   std::int32_t edge_vertex(std::int64_t p, std::int64_t q) {
     if (p > q) std::swap(p, q);
     const std::int64_t key = p * static_cast<std::int64_t>(f_.size()) + q;
-    auto [it, inserted] = edge_vertices_.try_emplace(key, static_cast<std::int32_t>(vertices_.size()));
+    auto [it, inserted] =
+        edge_vertices_.try_emplace(key, static_cast<std::int32_t>(vertices_.size()));
     if (inserted) {
       const double fp = f_[static_cast<std::size_t>(p)], fq = f_[static_cast<std::size_t>(q)];
       // Keep new vertices off the grid corners so no triangle degenerates to a point.
@@ -221,7 +222,8 @@ GeneratedShape make_creature(const CreatureOptions& o) {
   const Eigen::Vector3d lo(-2.2, -0.75, -1.55), hi(2.45, 0.75, 1.15);
   const double h = std::max(o.resolution, 0.005);
   std::array<int, 3> n{};
-  for (int a = 0; a < 3; ++a) n[static_cast<std::size_t>(a)] = static_cast<int>(std::ceil((hi[a] - lo[a]) / h)) + 1;
+  for (int a = 0; a < 3; ++a)
+    n[static_cast<std::size_t>(a)] = static_cast<int>(std::ceil((hi[a] - lo[a]) / h)) + 1;
   std::vector<double> values(static_cast<std::size_t>(n[0]) * n[1] * n[2]);
   for (int k = 0; k < n[2]; ++k) {
     for (int j = 0; j < n[1]; ++j) {
@@ -271,10 +273,11 @@ Mesh subdivide_midpoint(const Mesh& mesh) {
   std::unordered_map<std::int64_t, std::int32_t> midpoint;
   midpoint.reserve(static_cast<std::size_t>(mesh.num_faces() * 2));
   auto mid = [&](std::int32_t a, std::int32_t b) {
-    const std::int64_t key = static_cast<std::int64_t>(std::min(a, b)) * mesh.num_vertices() +
-                             std::max(a, b);
+    const std::int64_t key =
+        static_cast<std::int64_t>(std::min(a, b)) * mesh.num_vertices() + std::max(a, b);
     auto [it, inserted] = midpoint.try_emplace(key, static_cast<std::int32_t>(v.size()));
-    if (inserted) v.push_back(0.5 * (v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]));
+    if (inserted)
+      v.push_back(0.5 * (v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]));
     return it->second;
   };
   std::vector<std::array<std::int32_t, 3>> f;

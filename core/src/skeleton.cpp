@@ -79,10 +79,13 @@ Status validate_skeleton(const Skeleton& skeleton) {
     const Joint& j = skeleton.joints[i];
     const std::string where = "joint " + std::to_string(i) + " (\"" + j.name + "\")";
     if (j.name.empty()) return invalid_argument("joint " + std::to_string(i) + " has an empty id");
-    if (!names.insert(j.name).second) return invalid_argument("duplicate joint id \"" + j.name + "\"");
+    if (!names.insert(j.name).second)
+      return invalid_argument("duplicate joint id \"" + j.name + "\"");
     if (!j.rest_position.allFinite()) return invalid_argument(where + ": position is not finite");
-    if (!std::isfinite(j.alpha) || j.alpha <= 0) return invalid_argument(where + ": alpha must be > 0");
-    if (!std::isfinite(j.beta) || j.beta <= 0) return invalid_argument(where + ": beta must be > 0");
+    if (!std::isfinite(j.alpha) || j.alpha <= 0)
+      return invalid_argument(where + ": alpha must be > 0");
+    if (!std::isfinite(j.beta) || j.beta <= 0)
+      return invalid_argument(where + ": beta must be > 0");
     lo = lo.cwiseMin(j.rest_position);
     hi = hi.cwiseMax(j.rest_position);
   }
@@ -103,9 +106,9 @@ Status validate_skeleton(const Skeleton& skeleton) {
                            skeleton.joints[static_cast<std::size_t>(seg.b)].rest_position)
                               .norm();
     if (length == 0.0 || length < 1e-9 * extent) {
-      return invalid_argument(where + " (\"" + skeleton.joints[static_cast<std::size_t>(seg.a)].name +
-                              "\", \"" + skeleton.joints[static_cast<std::size_t>(seg.b)].name +
-                              "\") has zero length");
+      return invalid_argument(
+          where + " (\"" + skeleton.joints[static_cast<std::size_t>(seg.a)].name + "\", \"" +
+          skeleton.joints[static_cast<std::size_t>(seg.b)].name + "\") has zero length");
     }
   }
   return Status::ok();

@@ -32,8 +32,7 @@ Eigen::Vector3d node_position(const StgmStructure& structure, const StgmState& s
   const StgmNode& n = structure.nodes[static_cast<std::size_t>(node)];
   if (n.interior >= 0) return state.interior[static_cast<std::size_t>(n.interior)];
   const auto h = static_cast<std::size_t>(n.hub);
-  return state.hub_position[h] +
-         state.hub_rotation[h] * (n.rest - structure.hubs[h].rest_center);
+  return state.hub_position[h] + state.hub_rotation[h] * (n.rest - structure.hubs[h].rest_center);
 }
 
 struct StgmSolver::Impl {
@@ -46,12 +45,12 @@ struct StgmSolver::Impl {
   std::vector<int> hub_block;       // per hub, -1 when the hub has no ends (isolated joint)
   std::vector<int> interior_block;  // per interior node
   std::vector<int> block_offset, block_size, block_hub;
-  std::vector<int> node_block;      // per node
+  std::vector<int> node_block;  // per node
   int n_vars = 0;
 
   struct MemberSlots {
     std::int32_t member;
-    int ba, bb;      // blocks of the two nodes
+    int ba, bb;                // blocks of the two nodes
     int aa, bbp, ab, ba_pair;  // indices into pair_slots
   };
   std::vector<MemberSlots> active;
@@ -67,8 +66,7 @@ struct StgmSolver::Impl {
   Eigen::VectorXd gradient, step;
   std::vector<char> block_fixed;
 
-  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o)
-      : st(std::move(s)), opt(o) {
+  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o) : st(std::move(s)), opt(o) {
     build_blocks();
     build_pattern();
   }
@@ -142,12 +140,14 @@ struct StgmSolver::Impl {
     pair_slots.resize(pairs.size());
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       const auto [i, j] = pairs[p];
-      const int si = block_size[static_cast<std::size_t>(i)], sj = block_size[static_cast<std::size_t>(j)];
+      const int si = block_size[static_cast<std::size_t>(i)],
+                sj = block_size[static_cast<std::size_t>(j)];
       pair_slots[p].resize(static_cast<std::size_t>(si * sj));
       for (int r = 0; r < si; ++r) {
         for (int c = 0; c < sj; ++c) {
           pair_slots[p][static_cast<std::size_t>(r * sj + c)] =
-              slot(block_offset[static_cast<std::size_t>(i)] + r, block_offset[static_cast<std::size_t>(j)] + c);
+              slot(block_offset[static_cast<std::size_t>(i)] + r,
+                   block_offset[static_cast<std::size_t>(j)] + c);
         }
       }
     }
@@ -160,7 +160,8 @@ struct StgmSolver::Impl {
   }
 
   void update_world(const StgmState& s) {
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
+    for (std::size_t h = 0; h < st->hubs.size(); ++h)
+      hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
     for (std::size_t n = 0; n < st->nodes.size(); ++n) {
       const StgmNode& node = st->nodes[n];
       if (node.interior >= 0) {
@@ -182,7 +183,9 @@ struct StgmSolver::Impl {
     double e = 0.0, rel = 0.0;
     for (const MemberSlots& ms : active) {
       const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
-      const double l = (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)]).norm();
+      const double l =
+          (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)])
+              .norm();
       const double r = l - m.rest_length;
       e += 0.5 * stiffness(m, l) * r * r;
       rel += r * r;
@@ -198,7 +201,8 @@ struct StgmSolver::Impl {
   Jac node_jacobian(std::int32_t node, const StgmState& s, Eigen::Vector3d& q) const {
     const StgmNode& nd = st->nodes[static_cast<std::size_t>(node)];
     if (nd.interior >= 0) return Eigen::Matrix3d::Identity();
-    q = node_world[static_cast<std::size_t>(node)] - s.hub_position[static_cast<std::size_t>(nd.hub)];
+    q = node_world[static_cast<std::size_t>(node)] -
+        s.hub_position[static_cast<std::size_t>(nd.hub)];
     Jac J(3, 6);
     J.leftCols<3>().setIdentity();
     J.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
@@ -210,7 +214,8 @@ struct StgmSolver::Impl {
     const std::vector<int>& slots = pair_slots[static_cast<std::size_t>(pair)];
     const auto cols = block.cols();
     for (Eigen::Index r = 0; r < block.rows(); ++r) {
-      for (Eigen::Index c = 0; c < cols; ++c) values[slots[static_cast<std::size_t>(r * cols + c)]] += block(r, c);
+      for (Eigen::Index c = 0; c < cols; ++c)
+        values[slots[static_cast<std::size_t>(r * cols + c)]] += block(r, c);
     }
   }
 
@@ -224,7 +229,8 @@ struct StgmSolver::Impl {
     Eigen::Vector3d qa = Eigen::Vector3d::Zero(), qb = Eigen::Vector3d::Zero();
     for (const MemberSlots& ms : active) {
       const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
-      const Eigen::Vector3d d = node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
+      const Eigen::Vector3d d =
+          node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
       const double l = d.norm();
       if (l < 1e-300) continue;
       const Eigen::Vector3d n = d / l;
@@ -301,10 +307,12 @@ struct StgmSolver::Impl {
       }
       assemble(s);
       double mean_diag = 0.0;
-      for (int v = 0; v < n_vars; ++v) mean_diag += H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
+      for (int v = 0; v < n_vars; ++v)
+        mean_diag += H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
       mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
       Eigen::VectorXd diag(n_vars);
-      for (int v = 0; v < n_vars; ++v) diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
+      for (int v = 0; v < n_vars; ++v)
+        diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
       bool accepted = false;
       double max_step = 0.0;
       while (!accepted) {
@@ -331,14 +339,16 @@ struct StgmSolver::Impl {
           for (std::size_t b = 0; b < block_size.size(); ++b) {
             const int off = block_offset[b];
             max_step = std::max(max_step, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
-            if (block_size[b] == 6) max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
+            if (block_size[b] == 6)
+              max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
           }
           s = trial;
           const double decrease = e - et;
           e = et;
           rel = relt;
           lambda = std::max(lambda / 10.0, 1e-14);
-          if (max_step < opt.step_tolerance || decrease <= opt.step_tolerance * std::max(e, 1e-300)) converged = true;
+          if (max_step < opt.step_tolerance || decrease <= opt.step_tolerance * std::max(e, 1e-300))
+            converged = true;
         } else {
           lambda *= 10.0;
           if (lambda > 1e12) {
@@ -365,10 +375,12 @@ struct StgmSolver::Impl {
     Eigen::Vector3d from_centroid = Eigen::Vector3d::Zero(), to_centroid = Eigen::Vector3d::Zero();
     // The motion at fraction f of the way (rotation slerped about the source centroid).
     Eigen::Vector3d apply(double f, const Eigen::Vector3d& x) const {
-      return Eigen::Quaterniond::Identity().slerp(f, rotation) * (x - from_centroid) + from_centroid +
-             f * (to_centroid - from_centroid);
+      return Eigen::Quaterniond::Identity().slerp(f, rotation) * (x - from_centroid) +
+             from_centroid + f * (to_centroid - from_centroid);
     }
-    Eigen::Quaterniond turn(double f) const { return Eigen::Quaterniond::Identity().slerp(f, rotation); }
+    Eigen::Quaterniond turn(double f) const {
+      return Eigen::Quaterniond::Identity().slerp(f, rotation);
+    }
   };
 
   Rigid fit_rigid(const StgmState& state, const Pose& pose, double ls) const {
@@ -377,7 +389,8 @@ struct StgmSolver::Impl {
       if (!pose.targets[h]) continue;
       const JointTarget& t = *pose.targets[h];
       for (int axis = -1; axis < 2; ++axis) {
-        const Eigen::Vector3d offset = axis < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(ls * Eigen::Vector3d::Unit(axis));
+        const Eigen::Vector3d offset =
+            axis < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(ls * Eigen::Vector3d::Unit(axis));
         from.push_back(state.hub_position[h] + state.hub_rotation[h] * offset);
         to.push_back(t.position + t.rotation * offset);
       }
@@ -406,10 +419,13 @@ struct StgmSolver::Impl {
       if (!pose.targets[h]) continue;
       const JointTarget& t = *pose.targets[h];
       const Eigen::Vector3d offset = t.position - rigid.apply(1.0, state.hub_position[h]);
-      const Eigen::Quaterniond turn = t.rotation * (rigid.rotation * state.hub_rotation[h]).conjugate();
-      const double angle = turn.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / std::numbers::pi;
-      substeps = std::max({substeps, static_cast<int>(std::ceil(angle / opt.max_substep_degrees)),
-                           static_cast<int>(std::ceil(offset.norm() / ls / opt.max_substep_length))});
+      const Eigen::Quaterniond turn =
+          t.rotation * (rigid.rotation * state.hub_rotation[h]).conjugate();
+      const double angle =
+          turn.angularDistance(Eigen::Quaterniond::Identity()) * 180.0 / std::numbers::pi;
+      substeps =
+          std::max({substeps, static_cast<int>(std::ceil(angle / opt.max_substep_degrees)),
+                    static_cast<int>(std::ceil(offset.norm() / ls / opt.max_substep_length))});
     }
     return substeps;
   }
@@ -424,7 +440,8 @@ struct StgmSolver::Impl {
     const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
     block_fixed.assign(block_size.size(), 0);
     for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if (pose.targets[h] && hub_block[h] >= 0) block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
+      if (pose.targets[h] && hub_block[h] >= 0)
+        block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
     }
 
     // The rigid part is used only when it explains the motion of the fixed hubs (what is left
@@ -441,7 +458,8 @@ struct StgmSolver::Impl {
       if (!pose.targets[h]) continue;
       const JointTarget& t = *pose.targets[h];
       rest_offset[h] = t.position - rigid.apply(1.0, start.hub_position[h]);
-      rest_turn[h] = (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
+      rest_turn[h] =
+          (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
     }
     for (int k = 1; k <= substeps; ++k) {
       const double f = static_cast<double>(k) / substeps;
@@ -450,10 +468,15 @@ struct StgmSolver::Impl {
       for (std::size_t h = 0; h < st->hubs.size(); ++h) {
         if (pose.targets[h]) {
           state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset[h];
-          state.hub_rotation[h] = (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h]).normalized();
+          state.hub_rotation[h] =
+              (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h])
+                  .normalized();
         } else {
-          state.hub_position[h] = rigid.apply(f, rigid_inverse(rigid, (k - 1.0) / substeps, state.hub_position[h]));
-          state.hub_rotation[h] = (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h]).normalized();
+          state.hub_position[h] =
+              rigid.apply(f, rigid_inverse(rigid, (k - 1.0) / substeps, state.hub_position[h]));
+          state.hub_rotation[h] =
+              (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h])
+                  .normalized();
         }
       }
       for (Eigen::Vector3d& x : state.interior) {
@@ -466,13 +489,16 @@ struct StgmSolver::Impl {
     report.substeps = substeps;
     update_world(state);
     const double rel = energy().second;
-    report.residual = std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;
-    report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    report.residual =
+        std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;
+    report.solve_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return report;
   }
 
   static Eigen::Vector3d rigid_inverse(const Rigid& rigid, double f, const Eigen::Vector3d& y) {
-    return rigid.turn(f).conjugate() * (y - rigid.from_centroid - f * (rigid.to_centroid - rigid.from_centroid)) +
+    return rigid.turn(f).conjugate() *
+               (y - rigid.from_centroid - f * (rigid.to_centroid - rigid.from_centroid)) +
            rigid.from_centroid;
   }
 };

@@ -100,7 +100,9 @@ Result<StgmStructure> build_stgm(const Skeleton& skeleton, double stiffness) {
         node.interior = st.num_interior++;
       }
       node_of[static_cast<std::size_t>(local)] = static_cast<std::int32_t>(st.nodes.size());
-      if (node.hub >= 0) st.hubs[static_cast<std::size_t>(node.hub)].ends.push_back(node_of[static_cast<std::size_t>(local)]);
+      if (node.hub >= 0)
+        st.hubs[static_cast<std::size_t>(node.hub)].ends.push_back(
+            node_of[static_cast<std::size_t>(local)]);
       st.nodes.push_back(node);
     }
     for (const auto& m : kMembers) {
@@ -108,10 +110,12 @@ Result<StgmStructure> build_stgm(const Skeleton& skeleton, double stiffness) {
       member.a = node_of[m.a];
       member.b = node_of[m.b];
       member.kind = m.kind;
-      member.rest_length =
-          (st.nodes[static_cast<std::size_t>(member.a)].rest - st.nodes[static_cast<std::size_t>(member.b)].rest).norm();
+      member.rest_length = (st.nodes[static_cast<std::size_t>(member.a)].rest -
+                            st.nodes[static_cast<std::size_t>(member.b)].rest)
+                               .norm();
       member.active = st.nodes[static_cast<std::size_t>(member.a)].hub < 0 ||
-                      st.nodes[static_cast<std::size_t>(member.a)].hub != st.nodes[static_cast<std::size_t>(member.b)].hub;
+                      st.nodes[static_cast<std::size_t>(member.a)].hub !=
+                          st.nodes[static_cast<std::size_t>(member.b)].hub;
       st.members.push_back(member);
     }
     ++st.num_units;

@@ -38,8 +38,10 @@ Result<Skeleton> parse_tgf(std::string_view text) {
       long a = 0, b = 0;
       if (!(fields >> a >> b)) return parse_error(where + ": expected two joint indices");
       const auto n = static_cast<long>(skeleton.joints.size());
-      if (a < 1 || a > n || b < 1 || b > n) return parse_error(where + ": joint index out of range");
-      skeleton.segments.push_back({static_cast<std::int32_t>(a - 1), static_cast<std::int32_t>(b - 1)});
+      if (a < 1 || a > n || b < 1 || b > n)
+        return parse_error(where + ": joint index out of range");
+      skeleton.segments.push_back(
+          {static_cast<std::int32_t>(a - 1), static_cast<std::int32_t>(b - 1)});
     }
   }
   if (skeleton.joints.empty()) return parse_error("TGF: no joints");

@@ -102,7 +102,8 @@ struct LoadedSkeleton {
 };
 
 // A .tgf file, or the skeleton JSON document of protocol/README.md.
-std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh& mesh, std::string& error) {
+std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh& mesh,
+                                            std::string& error) {
   if (path.size() > 4 && path.compare(path.size() - 4, 4, ".tgf") == 0) {
     Result<Skeleton> s = load_tgf_file(path);
     if (!s) {
@@ -171,7 +172,8 @@ std::optional<Session> open_session(const Parsed& p, std::string& error) {
     options.blend = blend->second == "dq" ? BlendMode::kDualQuaternion : BlendMode::kLinear;
   }
   auto topology = std::make_shared<const MeshTopology>(build_topology(*s.mesh));
-  Result<Deformer> deformer = Deformer::create(s.mesh, topology, std::move(skeleton->skeleton), options);
+  Result<Deformer> deformer =
+      Deformer::create(s.mesh, topology, std::move(skeleton->skeleton), options);
   if (!deformer) {
     error = sk->second + ": " + deformer.status().message();
     return std::nullopt;
@@ -192,12 +194,14 @@ std::optional<Session> open_session(const Parsed& p, std::string& error) {
 }  // namespace
 
 int deform(const Args& args) {
-  const Parsed p = parse(args, {"--skeleton", "--pose", "--output", "--gamma", "--stiffness", "--blend"});
+  const Parsed p =
+      parse(args, {"--skeleton", "--pose", "--output", "--gamma", "--stiffness", "--blend"});
   if (!p.error.empty()) return fail(p.error);
   if (!p.options.count("--pose")) return fail("missing --pose");
   if (!p.options.count("--output")) return fail("missing -o OUT");
   const std::string out_path = p.options.at("--output");
-  if (Result<MeshFormat> f = mesh_format_from_path(out_path); !f) return fail(out_path + ": " + f.status().message());
+  if (Result<MeshFormat> f = mesh_format_from_path(out_path); !f)
+    return fail(out_path + ": " + f.status().message());
 
   std::string error;
   std::optional<Session> s = open_session(p, error);
@@ -211,7 +215,8 @@ int deform(const Args& args) {
   if (!json) return fail(describe(json.error(), pose_path));
   protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(json.value());
   if (!doc) return fail(describe(doc.error(), pose_path));
-  protocol::Parsed<Pose> pose = bridge::to_core(doc.value(), d.skeleton(), Pose::all_free(d.skeleton()));
+  protocol::Parsed<Pose> pose =
+      bridge::to_core(doc.value(), d.skeleton(), Pose::all_free(d.skeleton()));
   if (!pose) return fail(describe(pose.error(), pose_path));
   if (Status st = d.set_pose(pose.value()); !st) return fail(pose_path + ": " + st.message());
 
@@ -220,15 +225,21 @@ int deform(const Args& args) {
   Positions deformed;
   d.deform(deformed);
   const double blend_ms = ms_since(t0);
-  if (Status st = save_mesh_file(out_path, d.mesh(), deformed); !st) return fail(out_path + ": " + st.message());
-  if (!report.converged) std::fprintf(stderr, "tensepose: warning: the STGM solver did not converge\n");
+  if (Status st = save_mesh_file(out_path, d.mesh(), deformed); !st)
+    return fail(out_path + ": " + st.message());
+  if (!report.converged)
+    std::fprintf(stderr, "tensepose: warning: the STGM solver did not converge\n");
   if (p.stats) {
-    const nlohmann::json stats = {
-        {"vertices", d.mesh().num_vertices()}, {"faces", d.mesh().num_faces()},
-        {"weights_ms", s->weights_ms},         {"build_ms", s->build_ms},
-        {"solve_ms", report.solve_ms},         {"blend_ms", blend_ms},
-        {"solver_iterations", report.iterations}, {"solver_substeps", report.substeps},
-        {"residual", report.residual},         {"converged", report.converged}};
+    const nlohmann::json stats = {{"vertices", d.mesh().num_vertices()},
+                                  {"faces", d.mesh().num_faces()},
+                                  {"weights_ms", s->weights_ms},
+                                  {"build_ms", s->build_ms},
+                                  {"solve_ms", report.solve_ms},
+                                  {"blend_ms", blend_ms},
+                                  {"solver_iterations", report.iterations},
+                                  {"solver_substeps", report.substeps},
+                                  {"residual", report.residual},
+                                  {"converged", report.converged}};
     std::printf("%s\n", stats.dump().c_str());
   }
   return 0;
@@ -249,9 +260,11 @@ int weights(const Args& args) {
   out << "vertex,joint,weight\n";
   char number_text[32];
   for (std::size_t v = 0; v + 1 < w.offsets.size(); ++v) {
-    for (auto e = static_cast<std::size_t>(w.offsets[v]); e < static_cast<std::size_t>(w.offsets[v + 1]); ++e) {
+    for (auto e = static_cast<std::size_t>(w.offsets[v]);
+         e < static_cast<std::size_t>(w.offsets[v + 1]); ++e) {
       std::snprintf(number_text, sizeof number_text, "%.9g", w.weight[e]);
-      out << v << ',' << skeleton.joints[static_cast<std::size_t>(w.joint[e])].name << ',' << number_text << '\n';
+      out << v << ',' << skeleton.joints[static_cast<std::size_t>(w.joint[e])].name << ','
+          << number_text << '\n';
     }
   }
   return out ? 0 : fail("error writing " + out_path);
@@ -266,25 +279,26 @@ int info(const Args& args) {
   const MeshTopology topology = build_topology(mesh);
   const BoundingBox box = bounding_box(mesh);
   const LoadReport& r = loaded->report;
-  const nlohmann::json report = {
-      {"file", p.mesh},
-      {"vertices", mesh.num_vertices()},
-      {"faces", mesh.num_faces()},
-      {"bbox", {{"min", {box.min.x(), box.min.y(), box.min.z()}}, {"max", {box.max.x(), box.max.y(), box.max.z()}}}},
-      {"diagonal", box.diagonal()},
-      {"components", topology.num_components},
-      {"boundary_edges", topology.boundary_edges},
-      {"mean_edge_length", topology.mean_edge_length},
-      {"area", topology.total_area},
-      {"load_report",
-       {{"input_vertices", r.input_vertices},
-        {"input_faces", r.input_faces},
-        {"triangulated_polygons", r.triangulated_polygons},
-        {"degenerate_faces_removed", r.degenerate_faces_removed},
-        {"duplicate_faces_removed", r.duplicate_faces_removed},
-        {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
-        {"unreferenced_vertices", r.unreferenced_vertices},
-        {"notes", r.notes}}}};
+  const nlohmann::json report = {{"file", p.mesh},
+                                 {"vertices", mesh.num_vertices()},
+                                 {"faces", mesh.num_faces()},
+                                 {"bbox",
+                                  {{"min", {box.min.x(), box.min.y(), box.min.z()}},
+                                   {"max", {box.max.x(), box.max.y(), box.max.z()}}}},
+                                 {"diagonal", box.diagonal()},
+                                 {"components", topology.num_components},
+                                 {"boundary_edges", topology.boundary_edges},
+                                 {"mean_edge_length", topology.mean_edge_length},
+                                 {"area", topology.total_area},
+                                 {"load_report",
+                                  {{"input_vertices", r.input_vertices},
+                                   {"input_faces", r.input_faces},
+                                   {"triangulated_polygons", r.triangulated_polygons},
+                                   {"degenerate_faces_removed", r.degenerate_faces_removed},
+                                   {"duplicate_faces_removed", r.duplicate_faces_removed},
+                                   {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
+                                   {"unreferenced_vertices", r.unreferenced_vertices},
+                                   {"notes", r.notes}}}};
   std::printf("%s\n", report.dump(2).c_str());
   return 0;
 }

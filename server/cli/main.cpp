@@ -8,7 +8,8 @@ namespace {
 
 constexpr const char* kUsage =
     "usage:\n"
-    "  tensepose deform MESH --skeleton S.json|S.tgf --pose P.json -o OUT.{obj,ply,off,stl,drc,glb}\n"
+    "  tensepose deform MESH --skeleton S.json|S.tgf --pose P.json -o "
+    "OUT.{obj,ply,off,stl,drc,glb}\n"
     "                   [--gamma G] [--stiffness C] [--blend linear|dq] [--stats]\n"
     "  tensepose weights MESH --skeleton S.json|S.tgf -o W.csv [--gamma G]\n"
     "  tensepose info MESH\n"

@@ -39,7 +39,8 @@ Posable make_posable(Mesh mesh, Skeleton skeleton, double gamma = 1.5) {
 double max_deviation(const Positions& a, const Positions& b, const Faces& faces) {
   double worst = 0.0;
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-    for (int c = 0; c < 3; ++c) worst = std::max(worst, (a.row(faces(f, c)) - b.row(faces(f, c))).norm());
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, (a.row(faces(f, c)) - b.row(faces(f, c))).norm());
   }
   return worst;
 }
@@ -56,8 +57,8 @@ void expect_rigid_invariance(Posable& p, const std::vector<std::int32_t>& fixed)
   const Eigen::Vector3d t = Eigen::Vector3d(0.7, -0.3, 0.5) * p.diagonal;
   Pose pose = Pose::all_free(p.deformer.skeleton());
   for (std::int32_t j : fixed) {
-    pose.targets[static_cast<std::size_t>(j)] =
-        JointTarget{q * p.deformer.skeleton().joints[static_cast<std::size_t>(j)].rest_position + t, q};
+    pose.targets[static_cast<std::size_t>(j)] = JointTarget{
+        q * p.deformer.skeleton().joints[static_cast<std::size_t>(j)].rest_position + t, q};
   }
   ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
   ASSERT_TRUE(p.deformer.solve().converged);
@@ -72,7 +73,8 @@ void expect_rigid_invariance(Posable& p, const std::vector<std::int32_t>& fixed)
 
 void expect_rest_is_identity(Posable& p) {
   Pose pose = Pose::all_free(p.deformer.skeleton());
-  pose.targets[0] = JointTarget{p.deformer.skeleton().joints[0].rest_position, Eigen::Quaterniond::Identity()};
+  pose.targets[0] =
+      JointTarget{p.deformer.skeleton().joints[0].rest_position, Eigen::Quaterniond::Identity()};
   ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
   p.deformer.solve();
   // Property 1: 1e-6 of the bounding-box diagonal.
@@ -107,17 +109,21 @@ TEST(DeformerProperties, ThousandRandomEditsThenRestGivesRest) {
   for (int edit = 0; edit < 1000; ++edit) {
     for (std::size_t j : {std::size_t{0}, last}) {
       const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-      pose.targets[j] = JointTarget{s.joints[j].rest_position + ls * Eigen::Vector3d(u(rng), u(rng), u(rng)),
-                                    Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * kPi * u(rng), axis))};
+      pose.targets[j] =
+          JointTarget{s.joints[j].rest_position + ls * Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                      Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * kPi * u(rng), axis))};
     }
     // Now and then a free joint in the middle is fixed where it is, or freed again.
-    if (edit % 50 == 25) pose.targets[3] = JointTarget{p.deformer.joint_state(3).position, p.deformer.joint_state(3).rotation};
+    if (edit % 50 == 25)
+      pose.targets[3] =
+          JointTarget{p.deformer.joint_state(3).position, p.deformer.joint_state(3).rotation};
     if (edit % 50 == 0) pose.targets[3].reset();
     ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
     ASSERT_TRUE(p.deformer.solve().converged) << "edit " << edit;
   }
   pose = Pose::all_free(s);
-  for (std::size_t j : {std::size_t{0}, last}) pose.targets[j] = JointTarget{s.joints[j].rest_position, Eigen::Quaterniond::Identity()};
+  for (std::size_t j : {std::size_t{0}, last})
+    pose.targets[j] = JointTarget{s.joints[j].rest_position, Eigen::Quaterniond::Identity()};
   ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
   ASSERT_TRUE(p.deformer.solve().converged);
   // Property 3: back at rest within 1e-5 of the diagonal.
@@ -135,8 +141,10 @@ TEST(DeformerProperties, LargeEditsGiveFiniteMeshes) {
     for (const char* name : {"head", "back_left_foot", "tail_tip"}) {
       const auto j = static_cast<std::size_t>(*s.find(name));
       const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-      pose.targets[j] = JointTarget{s.joints[j].rest_position + 2.0 * p.diagonal * Eigen::Vector3d(u(rng), u(rng), u(rng)) / std::sqrt(3.0),
-                                    Eigen::Quaterniond(Eigen::AngleAxisd(kPi * u(rng), axis))};
+      pose.targets[j] = JointTarget{
+          s.joints[j].rest_position +
+              2.0 * p.diagonal * Eigen::Vector3d(u(rng), u(rng), u(rng)) / std::sqrt(3.0),
+          Eigen::Quaterniond(Eigen::AngleAxisd(kPi * u(rng), axis))};
     }
     ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
     const StgmSolveReport report = p.deformer.solve();
@@ -152,7 +160,8 @@ TEST(DeformerProperties, BendingABarInvertsNoFaces) {
   const std::size_t last = s.joints.size() - 1;
   Pose pose = Pose::all_free(s);
   pose.targets[0] = JointTarget{s.joints[0].rest_position, Eigen::Quaterniond::Identity()};
-  pose.targets[last] = JointTarget{s.joints[last].rest_position + Eigen::Vector3d(0, 2.0, 0), Eigen::Quaterniond::Identity()};
+  pose.targets[last] = JointTarget{s.joints[last].rest_position + Eigen::Vector3d(0, 2.0, 0),
+                                   Eigen::Quaterniond::Identity()};
   ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
   ASSERT_TRUE(p.deformer.solve().converged);
   const Positions bent = deform(p.deformer);
@@ -162,11 +171,13 @@ TEST(DeformerProperties, BendingABarInvertsNoFaces) {
   int inverted = 0;
   for (Eigen::Index f = 0; f < p.mesh->num_faces(); ++f) {
     auto normal = [&](const Positions& x) {
-      const Eigen::Vector3d a = x.row(p.mesh->faces(f, 0)), b = x.row(p.mesh->faces(f, 1)), c = x.row(p.mesh->faces(f, 2));
+      const Eigen::Vector3d a = x.row(p.mesh->faces(f, 0)), b = x.row(p.mesh->faces(f, 1)),
+                            c = x.row(p.mesh->faces(f, 2));
       return (b - a).cross(c - a).normalized().eval();
     };
     const auto joint = w.region[static_cast<std::size_t>(p.mesh->faces(f, 0))];
-    const Eigen::Vector3d expected = p.deformer.joint_state(joint).rotation * normal(p.mesh->positions);
+    const Eigen::Vector3d expected =
+        p.deformer.joint_state(joint).rotation * normal(p.mesh->positions);
     if (normal(bent).dot(expected) < 0) ++inverted;
   }
   EXPECT_EQ(inverted, 0);
@@ -179,17 +190,24 @@ TEST(DeformerProperties, PullingTwoJointsApartLeavesAFreeBranchInShape) {
   const auto pelvis = static_cast<std::size_t>(*s.find("pelvis"));
   const auto chest = static_cast<std::size_t>(*s.find("chest"));
   Pose pose = Pose::all_free(s);
-  pose.targets[pelvis] = JointTarget{s.joints[pelvis].rest_position - Eigen::Vector3d(0.4, 0, 0), Eigen::Quaterniond::Identity()};
-  pose.targets[chest] = JointTarget{s.joints[chest].rest_position + Eigen::Vector3d(0.4, 0, 0), Eigen::Quaterniond::Identity()};
+  pose.targets[pelvis] = JointTarget{s.joints[pelvis].rest_position - Eigen::Vector3d(0.4, 0, 0),
+                                     Eigen::Quaterniond::Identity()};
+  pose.targets[chest] = JointTarget{s.joints[chest].rest_position + Eigen::Vector3d(0.4, 0, 0),
+                                    Eigen::Quaterniond::Identity()};
   ASSERT_TRUE(p.deformer.set_pose(pose).is_ok());
   ASSERT_TRUE(p.deformer.solve().converged);
   auto now = [&](const char* a, const char* b) {
-    return (p.deformer.joint_state(*s.find(a)).position - p.deformer.joint_state(*s.find(b)).position).norm();
+    return (p.deformer.joint_state(*s.find(a)).position -
+            p.deformer.joint_state(*s.find(b)).position)
+        .norm();
   };
   auto rest = [&](const char* a, const char* b) {
-    return (s.joints[static_cast<std::size_t>(*s.find(a))].rest_position - s.joints[static_cast<std::size_t>(*s.find(b))].rest_position).norm();
+    return (s.joints[static_cast<std::size_t>(*s.find(a))].rest_position -
+            s.joints[static_cast<std::size_t>(*s.find(b))].rest_position)
+        .norm();
   };
-  EXPECT_GT(now("pelvis", "spine") + now("spine", "chest"), rest("pelvis", "spine") + rest("spine", "chest") + 0.6);
+  EXPECT_GT(now("pelvis", "spine") + now("spine", "chest"),
+            rest("pelvis", "spine") + rest("spine", "chest") + 0.6);
   // Property 7: the free neck-head branch keeps its segment lengths within 5%.
   EXPECT_NEAR(now("chest", "neck"), rest("chest", "neck"), 0.05 * rest("chest", "neck"));
   EXPECT_NEAR(now("neck", "head"), rest("neck", "head"), 0.05 * rest("neck", "head"));
@@ -197,7 +215,9 @@ TEST(DeformerProperties, PullingTwoJointsApartLeavesAFreeBranchInShape) {
 
 // ---- shared meshes ----
 
-std::filesystem::path shared(const char* name) { return std::filesystem::path(TENSEPOSE_SHARED_MESHES) / name; }
+std::filesystem::path shared(const char* name) {
+  return std::filesystem::path(TENSEPOSE_SHARED_MESHES) / name;
+}
 
 // A skeleton for meshes that come without one: joints on the principal axis, at the centroids
 // of the vertices in equal slabs along it.
@@ -210,7 +230,8 @@ Skeleton axis_skeleton(const Mesh& mesh, int segments) {
   const double lo = t.minCoeff(), hi = t.maxCoeff();
   Skeleton s;
   for (int k = 0; k <= segments; ++k) {
-    const double a = lo + (hi - lo) * (k + 0.25) / (segments + 0.5), b = a + 0.25 * (hi - lo) / (segments + 0.5);
+    const double a = lo + (hi - lo) * (k + 0.25) / (segments + 0.5),
+                 b = a + 0.25 * (hi - lo) / (segments + 0.5);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int n = 0;
     for (Eigen::Index v = 0; v < t.size(); ++v) {
@@ -222,7 +243,8 @@ Skeleton axis_skeleton(const Mesh& mesh, int segments) {
     Joint j;
     j.name = "a";
     j.name += std::to_string(k);
-    j.rest_position = n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
+    j.rest_position =
+        n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
     s.joints.push_back(j);
   }
   for (int k = 0; k < segments; ++k) s.segments.push_back({k, k + 1});
@@ -233,7 +255,8 @@ class SharedMeshes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
   const std::filesystem::path path = shared(GetParam());
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent (shared meshes not available)";
+  if (!std::filesystem::exists(path))
+    GTEST_SKIP() << path << " is absent (shared meshes not available)";
   Result<LoadedMesh> loaded = load_mesh_file(path.string());
   ASSERT_TRUE(loaded.is_ok()) << loaded.status().to_string();
   Skeleton skeleton;
@@ -249,16 +272,19 @@ TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
   }
   Posable p = make_posable(loaded->mesh, skeleton);
   expect_rest_is_identity(p);
-  std::vector<std::int32_t> fixed = {0, static_cast<std::int32_t>(p.deformer.skeleton().joints.size() - 1)};
+  std::vector<std::int32_t> fixed = {
+      0, static_cast<std::int32_t>(p.deformer.skeleton().joints.size() - 1)};
   expect_rigid_invariance(p, fixed);
 }
 
 INSTANTIATE_TEST_SUITE_P(Meshes, SharedMeshes,
-                         ::testing::Values("arm.obj", "hand_surface.obj", "cylinder.off", "cactus.off",
-                                           "fertility.off", "decimated-knight.off", "spot.obj"),
+                         ::testing::Values("arm.obj", "hand_surface.obj", "cylinder.off",
+                                           "cactus.off", "fertility.off", "decimated-knight.off",
+                                           "spot.obj"),
                          [](const auto& param_info) {
                            std::string name = param_info.param;
-                           for (char& c : name) if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return name;
                          });
 

@@ -95,7 +95,8 @@ TEST(StgmSolver, LargeEditsStayFiniteAndConverge) {
     for (int j : {0, 6}) {
       const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
       const Eigen::Quaterniond q(Eigen::AngleAxisd(kPi * u(rng), axis));  // up to 180 degrees
-      const Eigen::Vector3d move = 2.0 * size * Eigen::Vector3d(u(rng), u(rng), u(rng)) / std::sqrt(3.0);
+      const Eigen::Vector3d move =
+          2.0 * size * Eigen::Vector3d(u(rng), u(rng), u(rng)) / std::sqrt(3.0);
       rig.fix(j, s.joints[static_cast<std::size_t>(j)].rest_position + move, q);
     }
     const StgmSolveReport report = rig.solve();
@@ -116,7 +117,7 @@ TEST(StgmSolver, BendingPutsFreeJointsOnASmoothMonotoneCurve) {
   double previous_x = -1e9, previous_y = -1e9;
   for (int j = 0; j <= n; ++j) {
     const Eigen::Vector3d p = rig.state.hub_position[static_cast<std::size_t>(j)];
-    EXPECT_GT(p.x(), previous_x) << "joint " << j;        // still ordered along the bar
+    EXPECT_GT(p.x(), previous_x) << "joint " << j;         // still ordered along the bar
     EXPECT_GE(p.y(), previous_y - 1e-9) << "joint " << j;  // deflection grows monotonically
     // Nearly in the bending plane: the tensegrity unit is chiral, so bending couples with a
     // slight twist; it stays below 2% of the deflection.
@@ -140,7 +141,8 @@ TEST(StgmSolver, TwistGrowsLinearlyAlongTheBar) {
   Rig rig(s);
   const double total = kPi / 2;
   rig.fix(0, s.joints[0].rest_position);
-  rig.fix(n, s.joints[n].rest_position, Eigen::Quaterniond(Eigen::AngleAxisd(total, Eigen::Vector3d::UnitX())));
+  rig.fix(n, s.joints[n].rest_position,
+          Eigen::Quaterniond(Eigen::AngleAxisd(total, Eigen::Vector3d::UnitX())));
   ASSERT_TRUE(rig.solve().converged);
   for (int j = 1; j < n; ++j) {
     const double angle = twist_about_x(rig.state.hub_rotation[static_cast<std::size_t>(j)]);
@@ -161,7 +163,9 @@ TEST(StgmSolver, PullingStretchesTheSpanAndKeepsAFreeBranchShape) {
   rig.fix(4, s.joints[4].rest_position + Eigen::Vector3d(0.5, 0, 0));
   ASSERT_TRUE(rig.solve().converged);
   auto length = [&](int a, int b) {
-    return (rig.state.hub_position[static_cast<std::size_t>(a)] - rig.state.hub_position[static_cast<std::size_t>(b)]).norm();
+    return (rig.state.hub_position[static_cast<std::size_t>(a)] -
+            rig.state.hub_position[static_cast<std::size_t>(b)])
+        .norm();
   };
   double span = 0;
   for (int j = 0; j < 4; ++j) span += length(j, j + 1);

@@ -90,7 +90,13 @@ TEST(StgmStructure, LoopRadiusIsStiffnessTimesMeanSegmentLength) {
 
 TEST(StgmStructure, StraightChainHasNoBuiltInTwist) {
   Skeleton s;
-  for (int i = 0; i < 4; ++i) s.joints.push_back({"j" + std::to_string(i), {i * 1.0, 0, 0}});
+  for (int i = 0; i < 4; ++i) {
+    Joint j;
+    j.name = "j";  // built in two steps: GCC 12 warns falsely (-Wrestrict) on "j" + to_string
+    j.name += std::to_string(i);
+    j.rest_position = {i * 1.0, 0, 0};
+    s.joints.push_back(j);
+  }
   for (int i = 0; i < 3; ++i) s.segments.push_back({i, i + 1});
   Result<StgmStructure> st = build_stgm(s, 1.0);
   ASSERT_TRUE(st.is_ok());

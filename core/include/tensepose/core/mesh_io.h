@@ -51,15 +51,15 @@ const char* mesh_format_name(MeshFormat format);
 
 struct LoadReport {
   std::int64_t input_vertices = 0;
-  std::int64_t input_faces = 0;              // after triangulation of polygons
-  std::int64_t triangulated_polygons = 0;    // polygons with more than 3 corners split in a fan
-  std::int64_t degenerate_faces_removed = 0; // repeated corner or zero area
+  std::int64_t input_faces = 0;               // after triangulation of polygons
+  std::int64_t triangulated_polygons = 0;     // polygons with more than 3 corners split in a fan
+  std::int64_t degenerate_faces_removed = 0;  // repeated corner or zero area
   std::int64_t duplicate_faces_removed = 0;
   std::int64_t nonmanifold_vertices_split = 0;  // vertices duplicated to make the mesh manifold
-  std::int64_t unreferenced_vertices = 0;    // kept (order!) but ignored by the algorithms
+  std::int64_t unreferenced_vertices = 0;       // kept (order!) but ignored by the algorithms
   std::int32_t components = 0;
   std::int64_t boundary_edges = 0;
-  std::vector<std::string> notes;            // one human sentence per repair
+  std::vector<std::string> notes;  // one human sentence per repair
 };
 
 struct LoadedMesh {

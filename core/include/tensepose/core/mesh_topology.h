@@ -21,7 +21,7 @@ struct MeshTopology {
   std::vector<double> vertex_area;      // #V, sum of adjacent face areas
   std::vector<std::int32_t> component;  // #V, connected component id (-1 for unreferenced)
   std::int32_t num_components = 0;
-  std::int64_t boundary_edges = 0;      // edges with exactly one adjacent face
+  std::int64_t boundary_edges = 0;  // edges with exactly one adjacent face
   double mean_edge_length = 0.0;
   double total_area = 0.0;
 

@@ -33,8 +33,8 @@ struct Parametrization {
   std::vector<std::int32_t> offsets;  // #V+1, same rows as the weights
   std::vector<std::int32_t> joint;
   std::vector<double> weight;
-  std::vector<Eigen::Vector3d> local;  // (u, v, w) per (vertex, joint) entry
-  std::vector<JointFrame> rest_frames; // per joint
+  std::vector<Eigen::Vector3d> local;   // (u, v, w) per (vertex, joint) entry
+  std::vector<JointFrame> rest_frames;  // per joint
 };
 
 // rest_frames: one per joint. Vertices without weights keep their rest position on restore.

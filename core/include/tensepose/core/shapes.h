@@ -17,8 +17,8 @@ namespace tp {
 struct BarOptions {
   double length = 6.0;
   double radius = 0.5;
-  int rings = 60;        // vertex rings along the axis (>= 2)
-  int sides = 24;        // vertices around (>= 3)
+  int rings = 60;             // vertex rings along the axis (>= 2)
+  int sides = 24;             // vertices around (>= 3)
   int skeleton_segments = 6;  // joints evenly spaced from 0.5 * radius to length - 0.5 * radius
 };
 

@@ -27,9 +27,9 @@ namespace tp {
 struct StgmSolverOptions {
   // Struts 10x stiffer than cables and slack cables at 5%: with these, a 90 degree twist of a
   // 6-segment bar distributes linearly (15, 30, 45, 60, 75 degrees; tests/core).
-  double strut_stiffness = 10.0;    // relative to cables
+  double strut_stiffness = 10.0;  // relative to cables
   double cable_stiffness = 1.0;
-  double slack_fraction = 0.05;     // stiffness kept by a cable shorter than its rest length
+  double slack_fraction = 0.05;       // stiffness kept by a cable shorter than its rest length
   double max_substep_degrees = 15.0;  // rotation of any fixed hub per substep
   double max_substep_length = 0.5;    // translation of any fixed hub per substep, times l_s
   int max_iterations = 200;           // Levenberg-Marquardt iterations per substep (bound)
@@ -41,17 +41,17 @@ struct StgmSolverOptions {
 
 // The simulated state: one rigid transform per hub (joint) and the interior nodes.
 struct StgmState {
-  std::vector<Eigen::Vector3d> hub_position;      // world position of the joint
-  std::vector<Eigen::Quaterniond> hub_rotation;   // rotation relative to rest
-  std::vector<Eigen::Vector3d> interior;          // interior node positions
+  std::vector<Eigen::Vector3d> hub_position;     // world position of the joint
+  std::vector<Eigen::Quaterniond> hub_rotation;  // rotation relative to rest
+  std::vector<Eigen::Vector3d> interior;         // interior node positions
 
   static StgmState rest(const StgmStructure& structure);
 };
 
 struct StgmSolveReport {
   int substeps = 0;
-  int iterations = 0;       // total over substeps
-  double residual = 0.0;    // RMS of (length - rest length) / l_s over active members, final
+  int iterations = 0;     // total over substeps
+  double residual = 0.0;  // RMS of (length - rest length) / l_s over active members, final
   bool converged = true;
   double solve_ms = 0.0;
 };

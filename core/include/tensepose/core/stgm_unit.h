@@ -54,7 +54,8 @@ inline constexpr std::array<LocalMember, 33> members() {
   std::array<LocalMember, 33> m{};
   int k = 0;
   auto add = [&](int a, int b, MemberKind kind) {
-    m[static_cast<std::size_t>(k++)] = {static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b), kind};
+    m[static_cast<std::size_t>(k++)] = {static_cast<std::uint8_t>(a), static_cast<std::uint8_t>(b),
+                                        kind};
   };
   for (int i = 0; i < 3; ++i) add(A(i), N(i), MemberKind::kStrut);
   for (int i = 0; i < 3; ++i) add(P(i), B(i), MemberKind::kStrut);

@@ -63,12 +63,13 @@ struct WeightTimings {
 };
 
 struct WeightResult {
-  std::vector<double> seed_radius;         // r_i per joint (Eqn. 3.1)
-  std::vector<std::int32_t> seed_region;   // #V: joint of the seed region (after island removal) or -1
-  std::vector<std::int32_t> region;        // #V: final region R_i (-1 only for unreferenced vertices)
-  std::int64_t islands_removed = 0;        // vertices dropped from seed regions as islands
-  std::int64_t smoothing_centres = 0;      // sampling centres used; 0 = exact per vertex
-  double smoothing_spacing = 0.0;          // centre spacing h (world units) when sampled
+  std::vector<double> seed_radius;  // r_i per joint (Eqn. 3.1)
+  std::vector<std::int32_t>
+      seed_region;                     // #V: joint of the seed region (after island removal) or -1
+  std::vector<std::int32_t> region;    // #V: final region R_i (-1 only for unreferenced vertices)
+  std::int64_t islands_removed = 0;    // vertices dropped from seed regions as islands
+  std::int64_t smoothing_centres = 0;  // sampling centres used; 0 = exact per vertex
+  double smoothing_spacing = 0.0;      // centre spacing h (world units) when sampled
   SkinWeights weights;
   WeightTimings timings;
 };
