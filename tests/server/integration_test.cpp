@@ -1,0 +1,438 @@
+// The real tensepose-server over real sockets: a session's whole life, restart, bad input on
+// every endpoint, two clients without crosstalk, coalescing of edit bursts.
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "server_process.h"
+#include "tensepose/protocol/error.h"
+#include "tensepose/protocol/frame_codec.h"
+#include "tensepose/protocol/mesh_codec.h"
+#include "ws_client.h"
+
+namespace tp::test {
+namespace {
+
+using nlohmann::json;
+
+struct Created {
+  std::string id, token, stream;
+  json body;
+};
+
+class Api {
+ public:
+  explicit Api(int port) : client_("127.0.0.1", port) {
+    client_.set_read_timeout(60, 0);
+    client_.set_connection_timeout(5, 0);
+  }
+
+  httplib::Result call(const std::string& method, const std::string& path,
+                       const std::string& token = "", const std::string& body = "",
+                       const std::string& type = "application/json",
+                       httplib::Headers headers = {}) {
+    if (!token.empty()) headers.emplace("Authorization", "Bearer " + token);
+    if (method == "GET") return client_.Get(path, headers);
+    if (method == "DELETE") return client_.Delete(path, headers);
+    if (method == "POST") return client_.Post(path, headers, body, type);
+    return client_.Put(path, headers, body, type);
+  }
+
+  Created create_sample(const std::string& name = "bar") {
+    auto res = call("POST", "/api/v1/sessions", "", json{{"sample", name}}.dump());
+    EXPECT_TRUE(res);
+    EXPECT_EQ(res->status, 201) << res->body;
+    json body = json::parse(res->body);
+    return {body["id"], body["token"], body["stream"], body};
+  }
+
+ private:
+  httplib::Client client_;
+};
+
+std::string stream_target(const Created& s) {
+  return "/api/v1/sessions/" + s.id + "/stream?token=" + s.token;
+}
+
+// The bar sample's joint ids, read from the server (the preset names them).
+std::vector<std::string> joint_ids(Api& api, const Created& s) {
+  auto res = api.call("GET", "/api/v1/sessions/" + s.id + "/skeleton", s.token);
+  std::vector<std::string> ids;
+  const json skeleton = json::parse(res->body);
+  for (const auto& j : skeleton["joints"]) ids.push_back(j["id"]);
+  return ids;
+}
+
+json pose_for(const std::vector<std::string>& ids, double angle) {
+  return {{"joints",
+           {{{"id", ids.front()}, {"fixed", true}},
+            {{"id", ids.back()},
+             {"fixed", true},
+             {"rotation", {0, 0, std::sin(angle / 2), std::cos(angle / 2)}}}}}};
+}
+
+void expect_error(const httplib::Result& res, int status, const std::string& code,
+                  const std::string& path = "*") {
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, status) << res->body;
+  auto error = protocol::error_from_json(json::parse(res->body, nullptr, false));
+  ASSERT_TRUE(error.has_value()) << res->body;
+  EXPECT_EQ(protocol::to_string(error->code), code) << res->body;
+  if (path != "*") {
+    EXPECT_EQ(error->path, path) << res->body;
+  }
+}
+
+std::string cube_obj() {
+  std::ostringstream obj;
+  for (int i = 0; i < 8; ++i)
+    obj << "v " << (i & 1) << " " << ((i >> 1) & 1) << " " << ((i >> 2) & 1) << "\n";
+  const int faces[12][3] = {{1, 3, 2}, {2, 3, 4}, {5, 6, 8}, {5, 8, 7}, {1, 2, 6}, {1, 6, 5},
+                            {3, 7, 8}, {3, 8, 4}, {1, 5, 7}, {1, 7, 3}, {2, 4, 8}, {2, 8, 6}};
+  for (const auto& f : faces) obj << "f " << f[0] << " " << f[1] << " " << f[2] << "\n";
+  return obj.str();
+}
+
+TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
+  ServerProcess server;
+  Api api(server.port());
+  auto health = api.call("GET", "/api/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(json::parse(health->body)["protocol"], 1);
+  auto samples = json::parse(api.call("GET", "/api/v1/samples")->body);
+  ASSERT_GE(samples["samples"].size(), 2u);
+
+  Created s = api.create_sample("bar");
+  EXPECT_EQ(s.stream, "ws://127.0.0.1:" + std::to_string(server.ws_port()) + stream_target(s));
+  const std::string base = "/api/v1/sessions/" + s.id;
+  auto summary = json::parse(api.call("GET", base, s.token)->body);
+  const auto vertices = summary["vertices"].get<std::uint32_t>();
+  EXPECT_TRUE(summary["weights"].get<bool>());
+
+  auto mesh = api.call("GET", base + "/mesh", s.token);
+  ASSERT_EQ(mesh->status, 200);
+  auto decoded_mesh =
+      protocol::decode_draco_mesh(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
+  ASSERT_TRUE(decoded_mesh.is_ok());
+  EXPECT_EQ(decoded_mesh->positions.size(), 3u * vertices);
+
+  WsClient ws;
+  ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
+  ws.send_text(R"({"type":"hello","protocol":1})");
+  auto welcome =
+      ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
+  ASSERT_TRUE(welcome);
+  EXPECT_EQ(welcome->json()["vertices"], vertices);
+  EXPECT_EQ(welcome->json()["quantization"]["bits"], 14);
+
+  auto ids = joint_ids(api, s);
+  ws.send_text(json{{"type", "pose"}, {"seq", 7}, {"pose", pose_for(ids, 1.0)}}.dump());
+  // The joints message comes right before its frame.
+  std::optional<json> joints;
+  auto frame = ws.read_until([&](const WsMessage& m) {
+    if (!m.binary) {
+      json j = m.json();
+      if (j["type"] == "joints") joints = j;
+      return false;
+    }
+    auto f = protocol::decode_frame(m.bytes());
+    return f.is_ok() && f->header.edit_seq == 7;
+  });
+  ASSERT_TRUE(frame);
+  ASSERT_TRUE(joints.has_value());
+  EXPECT_EQ((*joints)["edit_seq"], 7);
+  auto decoded = protocol::decode_frame(frame->bytes());
+  ASSERT_TRUE(decoded.is_ok());
+  EXPECT_EQ((*joints)["frame"], decoded->header.frame);
+  EXPECT_EQ(decoded->header.vertex_count, vertices);
+
+  // HTTP edit: the frame comes back as the body, and is pushed on the WebSocket too.
+  auto put = api.call("PUT", base + "/pose", s.token, pose_for(ids, 0.5).dump(), "application/json",
+                      {{"Accept", "application/octet-stream"}});
+  ASSERT_EQ(put->status, 200) << put->body;
+  auto http_frame =
+      protocol::decode_frame(std::vector<std::uint8_t>(put->body.begin(), put->body.end()));
+  ASSERT_TRUE(http_frame.is_ok());
+  EXPECT_EQ(http_frame->header.edit_seq, 8u);  // previous + 1
+  auto pushed = ws.read_until([](const WsMessage& m) {
+    return m.binary && protocol::decode_frame(m.bytes())->header.edit_seq == 8;
+  });
+  EXPECT_TRUE(pushed);
+  auto stats =
+      ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "stats"; });
+  ASSERT_TRUE(stats);
+  EXPECT_GE(stats->json()["frames"].get<int>(), 2);
+
+  auto weights = api.call("GET", base + "/weights?joint=" + ids.back(), s.token);
+  ASSERT_EQ(weights->status, 200);
+  EXPECT_EQ(json::parse(weights->body)["weights"].size(), vertices);
+  auto pick =
+      api.call("POST", base + "/pick", s.token, R"({"origin":[3,0,5],"direction":[0,0,-1]})");
+  ASSERT_EQ(pick->status, 200) << pick->body;
+  EXPECT_NEAR(json::parse(pick->body)["position"][2].get<double>(), 0.0, 0.01);
+
+  for (const char* format : {"obj", "ply", "stl", "drc", "glb", "off"}) {
+    auto exported = api.call("GET", base + "/export?format=" + format, s.token);
+    ASSERT_EQ(exported->status, 200) << format;
+    EXPECT_GT(exported->body.size(), 100u) << format;
+  }
+  auto document = api.call("GET", base + "/document", s.token);
+  ASSERT_EQ(document->status, 200);
+  auto put_doc = api.call("PUT", base + "/document", s.token, document->body);
+  ASSERT_EQ(put_doc->status, 200) << put_doc->body;
+
+  auto metrics = api.call("GET", "/api/v1/metrics");
+  EXPECT_NE(metrics->body.find("tensepose_frames_total"), std::string::npos);
+
+  auto removed = api.call("DELETE", base, s.token);
+  EXPECT_EQ(removed->status, 204);
+  expect_error(api.call("GET", base, s.token), 404, "not_found");
+  EXPECT_EQ(server.stop(), 0);  // graceful SIGTERM
+}
+
+TEST(ServerIntegration, UploadedMeshBecomesASession) {
+  ServerProcess server;
+  Api api(server.port());
+  auto res =
+      api.call("POST", "/api/v1/sessions?format=obj", "", cube_obj(), "application/octet-stream");
+  ASSERT_EQ(res->status, 201) << res->body;
+  json body = json::parse(res->body);
+  EXPECT_EQ(body["vertices"], 8);
+  EXPECT_EQ(body["faces"], 12);
+  auto by_type = api.call("POST", "/api/v1/sessions", "", cube_obj(), "model/obj");
+  EXPECT_EQ(by_type->status, 201) << by_type->body;
+}
+
+TEST(ServerIntegration, RestartRestoresSessionWithItsPose) {
+  std::filesystem::path dir;
+  Created s;
+  json pose;
+  {
+    ServerProcess server;
+    dir = server.data_dir();
+    std::filesystem::create_directories(dir.string() + "-keep");
+    Api api(server.port());
+    s = api.create_sample("bar");
+    auto ids = joint_ids(api, s);
+    ASSERT_EQ(
+        api.call("PUT", "/api/v1/sessions/" + s.id + "/pose", s.token, pose_for(ids, 0.6).dump())
+            ->status,
+        200);
+    pose =
+        json::parse(api.call("GET", "/api/v1/sessions/" + s.id + "/pose", s.token)->body)["pose"];
+    ASSERT_EQ(server.stop(), 0);
+    std::filesystem::copy(dir, dir.string() + "-keep",
+                          std::filesystem::copy_options::recursive |
+                              std::filesystem::copy_options::overwrite_existing);
+  }
+  ServerProcess restarted({}, dir.string() + "-keep");
+  Api api(restarted.port());
+  auto res = api.call("GET", "/api/v1/sessions/" + s.id + "/pose", s.token);
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(json::parse(res->body)["pose"]["joints"].size(), pose["joints"].size());
+  EXPECT_TRUE(json::parse(api.call("GET", "/api/v1/sessions/" + s.id, s.token)->body)["weights"]
+                  .get<bool>());
+  restarted.stop();
+  std::filesystem::remove_all(dir.string() + "-keep");
+}
+
+TEST(ServerIntegration, KillNineKeepsTheSessionItself) {
+  std::filesystem::path dir;
+  Created s;
+  {
+    ServerProcess server;
+    dir = server.data_dir().string() + "-k9";
+    Api api(server.port());
+    s = api.create_sample("bar");
+    std::filesystem::copy(server.data_dir(), dir, std::filesystem::copy_options::recursive);
+    server.kill9();
+  }
+  ServerProcess restarted({}, dir);
+  Api api(restarted.port());
+  EXPECT_EQ(api.call("GET", "/api/v1/sessions/" + s.id, s.token)->status, 200);
+  restarted.stop();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
+  ServerProcess server({"--max-body-bytes", "200000"});
+  Api api(server.port());
+  Created s = api.create_sample("bar");
+  const std::string base = "/api/v1/sessions/" + s.id;
+  auto ids = joint_ids(api, s);
+  ASSERT_EQ(api.call("PUT", base + "/pose", s.token, pose_for(ids, 0.4).dump())->status, 200);
+  const std::string pose_before = api.call("GET", base + "/pose", s.token)->body;
+  const std::string skeleton_before = api.call("GET", base + "/skeleton", s.token)->body;
+
+  expect_error(api.call("PUT", base + "/pose", s.token, R"({"joints": [)"), 400, "parse_error", "");
+  expect_error(
+      api.call("PUT", base + "/pose", s.token, R"({"joints":[{"id":"j0","fixed":"yes"}]})"), 400,
+      "invalid_field", "/joints/0/fixed");
+  expect_error(api.call("PUT", base + "/pose", s.token, R"({"joints":[{"id":"nope"}]})"), 422,
+               "unknown_id", "/joints/0/id");
+  expect_error(api.call("PUT", base + "/pose", s.token,
+                        R"({"joints":[{"id":"j0","position":[0,1e999,0]}]})"),
+               400, "parse_error");
+  expect_error(
+      api.call("PUT", base + "/pose", s.token, R"({"joints":[{"id":"j0","position":[0,NaN,0]}]})"),
+      400, "parse_error");
+  expect_error(
+      api.call("PUT", base + "/pose", s.token, R"({"joints":[{"id":"j0","rotation":[0,0,0,3]}]})"),
+      422, "invalid_argument", "/joints/0/rotation");
+  expect_error(api.call("PUT", base + "/skeleton", s.token,
+                        R"({"joints":[{"id":"a","position":[0,0,"z"]}],"segments":[]})"),
+               400, "invalid_field", "/joints/0/position/2");
+  expect_error(api.call("PUT", base + "/skeleton", s.token,
+                        R"({"joints":[{"id":"a","position":[3,0,0]}],"segments":[["a","b"]]})"),
+               422, "unknown_id", "/segments/0/1");
+  expect_error(api.call("PUT", base + "/skeleton", s.token,
+                        R"({"joints":[{"id":"a","position":[300,0,0]}],"segments":[]})"),
+               422, "invalid_argument");
+  expect_error(
+      api.call(
+          "PUT", base + "/skeleton", s.token,
+          R"({"joints":[{"id":"a","ray":{"origin":[3,9,5],"direction":[0,0,-1]}}],"segments":[]})"),
+      422, "ray_miss", "/joints/0/ray");
+  expect_error(
+      api.call("POST", base + "/pick", s.token, R"({"origin":[3,0,5],"direction":[0,0,0]})"), 400,
+      "invalid_field", "/direction");
+  expect_error(api.call("POST", base + "/weights", s.token, R"({"joints":[{"id":"zz"}]})"), 422,
+               "unknown_id", "/joints/0/id");
+  expect_error(api.call("GET", base + "/export?format=xyz", s.token), 415, "unsupported_format",
+               "?format");
+  expect_error(
+      api.call(
+          "PUT", base + "/document", s.token,
+          R"({"format":"tensepose-session","version":1,"mesh":{"encoding":"draco","data":"AAAA"}})"),
+      400, "parse_error", "/mesh/data");
+  expect_error(api.call("PUT", base + "/pose", s.token, std::string(300000, ' ')), 413,
+               "payload_too_large");
+
+  // Corrupt and truncated meshes.
+  expect_error(api.call("POST", "/api/v1/sessions?format=drc", "", std::string(500, '\x07'),
+                        "application/octet-stream"),
+               400, "parse_error");
+  const std::string obj = cube_obj();
+  auto truncated = api.call("POST", "/api/v1/sessions?format=obj", "",
+                            obj.substr(0, obj.size() / 3), "application/octet-stream");
+  ASSERT_TRUE(truncated);
+  EXPECT_GE(truncated->status, 400);  // the 8 vertices arrive but no face: an empty mesh
+  EXPECT_LT(truncated->status, 500);
+  expect_error(api.call("POST", "/api/v1/sessions", "", obj, "text/plain"), 415,
+               "unsupported_format");
+  expect_error(api.call("POST", "/api/v1/sessions", "", R"({"sample":"dragon"})"), 404, "not_found",
+               "/sample");
+
+  // Tokens: missing -> 401, wrong or unknown id -> identical 404.
+  expect_error(api.call("GET", base), 401, "unauthorized");
+  auto wrong = api.call("GET", base, s.token + "A");
+  auto unknown = api.call("GET", "/api/v1/sessions/0123456789abcdef0123456789abcdef", s.token);
+  expect_error(wrong, 404, "not_found");
+  EXPECT_EQ(wrong->body, unknown->body);
+  WsClient bad_ws;
+  EXPECT_EQ(bad_ws.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream?token=nope"),
+            404);
+  WsClient no_token;
+  EXPECT_EQ(no_token.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream"), 401);
+
+  // WebSocket messages.
+  WsClient ws;
+  ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
+  ws.send_text(R"({"type":"pose","seq":1,"pose":{"joints":[]}})");
+  auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
+  ASSERT_TRUE(early);
+  EXPECT_EQ(early->json()["error"]["code"], "conflict");
+  ws.send_text(R"({"type":"hello","protocol":1})");
+  ws.send_text("not json");
+  ws.send_binary("\x01\x02");
+  ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");
+  std::vector<json> errors;
+  ws.read_until([&](const WsMessage& m) {
+    if (!m.binary && m.json()["type"] == "error") errors.push_back(m.json());
+    return errors.size() == 3;
+  });
+  ASSERT_EQ(errors.size(), 3u);
+  EXPECT_EQ(errors[0]["error"]["code"], "parse_error");
+  EXPECT_EQ(errors[1]["error"]["code"], "invalid_field");
+  EXPECT_EQ(errors[2]["error"]["code"], "unknown_id");
+  EXPECT_EQ(errors[2]["error"]["path"], "/pose/joints/0/id");
+  EXPECT_EQ(errors[2]["seq"], 5);
+
+  // Nothing changed, and the server still serves.
+  EXPECT_EQ(api.call("GET", base + "/pose", s.token)->body, pose_before);
+  EXPECT_EQ(api.call("GET", base + "/skeleton", s.token)->body, skeleton_before);
+  EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+}
+
+TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
+  ServerProcess server;
+  Api api(server.port());
+  Created a = api.create_sample("bar");
+  Created b = api.create_sample("bar");
+  ASSERT_NE(a.id, b.id);
+  WsClient wa, wb;
+  ASSERT_EQ(wa.connect(server.ws_port(), stream_target(a)), 101);
+  ASSERT_EQ(wb.connect(server.ws_port(), stream_target(b)), 101);
+  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":1})");
+  auto ids = joint_ids(api, a);
+  wa.send_text(json{{"type", "pose"}, {"seq", 100}, {"pose", pose_for(ids, 0.9)}}.dump());
+  wb.send_text(json{{"type", "pose"}, {"seq", 200}, {"pose", pose_for(ids, -0.9)}}.dump());
+  std::set<std::uint32_t> seen_a, seen_b;
+  auto collect = [](WsClient& w, std::set<std::uint32_t>& seen, std::uint32_t until) {
+    return w.read_until([&](const WsMessage& m) {
+      if (!m.binary) return false;
+      auto f = protocol::decode_frame(m.bytes());
+      seen.insert(f->header.edit_seq);
+      return f->header.edit_seq == until;
+    });
+  };
+  auto fa = collect(wa, seen_a, 100);
+  auto fb = collect(wb, seen_b, 200);
+  ASSERT_TRUE(fa && fb);
+  EXPECT_FALSE(seen_a.contains(200));
+  EXPECT_FALSE(seen_b.contains(100));
+  // Opposite bends: the frames differ.
+  EXPECT_NE(protocol::decode_frame(fa->bytes())->positions,
+            protocol::decode_frame(fb->bytes())->positions);
+  // A token opens only its own session.
+  expect_error(api.call("GET", "/api/v1/sessions/" + a.id, b.token), 404, "not_found");
+}
+
+TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
+  ServerProcess server;
+  Api api(server.port());
+  Created s = api.create_sample("creature");
+  auto ids = joint_ids(api, s);
+  WsClient ws;
+  ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
+  ws.send_text(R"({"type":"hello","protocol":1})");
+  const int edits = 200;
+  for (int i = 1; i <= edits; ++i) {
+    json pose = {{"joints",
+                  {{{"id", ids[0]}, {"fixed", true}},
+                   {{"id", ids.back()},
+                    {"fixed", true},
+                    {"rotation", {0, std::sin(0.002 * i), 0, std::cos(0.002 * i)}}}}}};
+    ws.send_text(json{{"type", "pose"}, {"seq", i}, {"pose", pose}}.dump());
+  }
+  int frames = 0;
+  std::uint32_t last_seq = 0;
+  auto last = ws.read_until(
+      [&](const WsMessage& m) {
+        if (!m.binary) return false;
+        ++frames;
+        auto f = protocol::decode_frame(m.bytes());
+        EXPECT_GE(f->header.edit_seq, last_seq);  // never an older pose after a newer one
+        last_seq = f->header.edit_seq;
+        return last_seq == static_cast<std::uint32_t>(edits);
+      },
+      std::chrono::seconds(60));
+  ASSERT_TRUE(last);
+  EXPECT_LT(frames, edits / 2);
+}
+
+}  // namespace
+}  // namespace tp::test

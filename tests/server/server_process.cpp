@@ -1,0 +1,104 @@
+// Child process management for the integration tests.
+#include "server_process.h"
+
+#include <arpa/inet.h>
+#include <httplib.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+namespace tp::test {
+
+int free_port() {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+ServerProcess::ServerProcess(std::vector<std::string> extra, std::filesystem::path data_dir) {
+  if (data_dir.empty()) {
+    std::mt19937_64 rng(std::random_device{}());
+    data_dir = std::filesystem::temp_directory_path() / ("tensepose-it-" + std::to_string(rng()));
+    own_dir_ = true;
+  }
+  data_dir_ = data_dir;
+  port_ = free_port();
+  do {
+    ws_port_ = free_port();
+  } while (ws_port_ == port_);
+  std::vector<std::string> args = {TENSEPOSE_SERVER_BINARY,
+                                   "--port",
+                                   std::to_string(port_),
+                                   "--ws-port",
+                                   std::to_string(ws_port_),
+                                   "--data",
+                                   data_dir_.string(),
+                                   "--host",
+                                   "127.0.0.1",
+                                   "--stats-interval",
+                                   "200"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (std::getenv("TENSEPOSE_TEST_SERVER_LOGS") == nullptr) {
+      int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDERR_FILENO);
+    }
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  httplib::Client client("127.0.0.1", port_);
+  client.set_connection_timeout(0, 200000);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (auto res = client.Get("/api/v1/health"); res && res->status == 200) return;
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      throw std::runtime_error("tensepose-server exited at start");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  throw std::runtime_error("tensepose-server did not answer /health");
+}
+
+ServerProcess::~ServerProcess() {
+  stop();
+  if (own_dir_) std::filesystem::remove_all(data_dir_);
+}
+
+int ServerProcess::stop() {
+  if (pid_ <= 0) return 0;
+  ::kill(pid_, SIGTERM);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+void ServerProcess::kill9() {
+  if (pid_ <= 0) return;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
+}  // namespace tp::test

@@ -1,0 +1,39 @@
+// Starts the real tensepose-server binary on free loopback ports with a temporary data
+// directory, waits until /health answers, and stops it with SIGTERM (or SIGKILL) on request.
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace tp::test {
+
+class ServerProcess {
+ public:
+  // extra: more flags (e.g. {"--max-body-bytes", "1000"}). data_dir empty: a fresh temp dir.
+  explicit ServerProcess(std::vector<std::string> extra = {}, std::filesystem::path data_dir = {});
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  int port() const { return port_; }
+  int ws_port() const { return ws_port_; }
+  const std::filesystem::path& data_dir() const { return data_dir_; }
+  // SIGTERM and wait; returns the exit status (0 for a clean stop).
+  int stop();
+  void kill9();
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int ws_port_ = 0;
+  std::filesystem::path data_dir_;
+  bool own_dir_ = false;
+};
+
+// A loopback TCP port nobody listens on right now.
+int free_port();
+
+}  // namespace tp::test
