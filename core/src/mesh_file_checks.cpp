@@ -41,6 +41,21 @@ Status count_mismatch(const char* format, const char* what, std::int64_t declare
                      " could be read: the file is truncated or corrupt");
 }
 
+// OFF keywords: [ST][C][N][4][n]OFF, optionally followed by BINARY.
+bool off_keyword(std::string_view keyword) {
+  if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF") return false;
+  std::string_view prefix = keyword.substr(0, keyword.size() - 3);
+  for (std::string_view part : {"ST", "C", "N", "4", "n"}) {
+    if (prefix.substr(0, part.size()) == part) prefix.remove_prefix(part.size());
+  }
+  return prefix.empty();
+}
+
+std::uint32_t big_endian_u32(const std::uint8_t* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
 Status check_off(std::string_view text, std::int64_t vertices_read, std::int64_t polygons_read) {
   // Header: a keyword ending in "OFF", then the vertex, face and edge counts.
   std::istringstream header{std::string(text.substr(0, std::min<std::size_t>(text.size(), 4096)))};
@@ -142,6 +157,57 @@ Status check_reader_counts(std::span<const std::uint8_t> bytes, MeshFormat forma
                            std::int64_t vertices_read, std::int64_t polygons_read) {
   if (format == MeshFormat::kOff) return check_off(as_text(bytes), vertices_read, polygons_read);
   if (format == MeshFormat::kPly) return check_ply(as_text(bytes), vertices_read, polygons_read);
+  return Status::ok();
+}
+
+Status check_off_header(std::span<const std::uint8_t> bytes) {
+  const std::string_view text = as_text(bytes);
+  std::size_t pos = 0;
+  // Leading blank and comment lines.
+  while (pos < text.size()) {
+    const std::size_t next = text.find_first_not_of(" \t\r\n\f\v", pos);
+    if (next == std::string_view::npos || text[next] != '#') {
+      pos = next == std::string_view::npos ? text.size() : next;
+      break;
+    }
+    pos = text.find('\n', next);
+    if (pos == std::string_view::npos) pos = text.size();
+  }
+  const std::size_t end = std::min(text.find_first_of(" \t\r\n", pos), text.size());
+  if (!off_keyword(text.substr(pos, end - pos))) {
+    return parse_error("not an OFF file (no OFF keyword at the start)");
+  }
+  const std::size_t after = text.find_first_not_of(" \t\r\n", end);
+  const auto size = static_cast<std::int64_t>(bytes.size());
+  if (after != std::string_view::npos && text.substr(after, 6) == "BINARY") {
+    // Vertex, face and edge counts as 32-bit integers after the header line; every vertex
+    // takes at least 12 bytes and every face at least 4.
+    const std::size_t data = text.find('\n', after);
+    if (data == std::string_view::npos || data + 13 > text.size()) {
+      return parse_error("the binary OFF header is truncated");
+    }
+    const std::uint8_t* p = bytes.data() + data + 1;
+    const std::uint32_t nv = big_endian_u32(p), nf = big_endian_u32(p + 4);
+    const std::uint32_t nv_le = __builtin_bswap32(nv), nf_le = __builtin_bswap32(nf);
+    auto fits = [&](std::uint64_t v, std::uint64_t f) {
+      return v * 12 + f * 4 <= static_cast<std::uint64_t>(size);
+    };
+    if (!fits(nv, nf) && !fits(nv_le, nf_le)) {
+      return parse_error("the binary OFF header declares more elements than the file can hold");
+    }
+    return Status::ok();
+  }
+  // ASCII: the counts must be plausible for the file's size (a vertex line takes at least
+  // 6 bytes, a face line at least 8), or OpenMesh would loop over data that is not there.
+  std::istringstream counts{
+      std::string(text.substr(end, std::min<std::size_t>(text.size() - end, 256)))};
+  std::int64_t nv = -1, nf = -1;
+  if (!(counts >> nv >> nf) || nv < 0 || nf < 0) return parse_error("the OFF header has no counts");
+  if (nv > size / 6 || nf > size / 8) {
+    return parse_error("the OFF header declares " + std::to_string(nv) + " vertices and " +
+                       std::to_string(nf) + " faces, more than " + std::to_string(size) +
+                       " bytes can hold");
+  }
   return Status::ok();
 }
 

@@ -18,6 +18,10 @@ bool is_binary_stl(std::span<const std::uint8_t> bytes);
 // vertex and line otherwise). No-op for the other formats.
 Status check_obj_vertex_lines(std::span<const std::uint8_t> bytes);
 
+// Before reading an OFF: the keyword is an OFF variant and the declared counts fit in the
+// file (OpenMesh's reader would otherwise spend minutes on garbage), else kParseError.
+Status check_off_header(std::span<const std::uint8_t> bytes);
+
 // After reading: the vertex and face counts the reader reported match the OFF / PLY header
 // (and an ASCII OFF has a line for each), else kParseError. No-op for OBJ and STL.
 Status check_reader_counts(std::span<const std::uint8_t> bytes, MeshFormat format,

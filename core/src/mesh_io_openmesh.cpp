@@ -207,6 +207,9 @@ Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshForma
   if (format == MeshFormat::kObj) {
     if (Status ok = check_obj_vertex_lines(bytes); !ok) return ok;
   }
+  if (format == MeshFormat::kOff) {
+    if (Status ok = check_off_header(bytes); !ok) return ok;
+  }
   silence_openmesh();
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
   PolygonSoup soup;

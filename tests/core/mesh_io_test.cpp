@@ -429,3 +429,23 @@ TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
 
 }  // namespace
 }  // namespace tp
+
+namespace tp {
+namespace {
+
+// Regression: OpenMesh's OFF reader spent minutes on 4 KiB of garbage or on a header whose counts
+// the file cannot hold; both are refused before it runs.
+TEST(MeshIo, OffWithoutKeywordOrWithImpossibleCountsIsAParseError) {
+  const Result<LoadedMesh> no_keyword =
+      load_text("3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff);
+  EXPECT_EQ(no_keyword.status().code(), StatusCode::kParseError);
+  const Result<LoadedMesh> huge = load_text("OFF\n900000000 1 0\n0 0 0\n", MeshFormat::kOff);
+  EXPECT_EQ(huge.status().code(), StatusCode::kParseError) << huge.status().to_string();
+  EXPECT_NE(huge.status().message().find("more than"), std::string::npos);
+  const Result<LoadedMesh> variant = load_text(
+      "COFF\n3 1 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n", MeshFormat::kOff);
+  EXPECT_TRUE(variant.is_ok()) << "COFF is an OFF variant: " << variant.status().to_string();
+}
+
+}  // namespace
+}  // namespace tp
