@@ -5,6 +5,8 @@ find_package(Boost 1.74 REQUIRED)
 
 add_executable(server_service_tests bridge_test.cpp service_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
+# The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
+target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tensepose_warnings(server_service_tests)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "service.h"
@@ -78,46 +79,86 @@ TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
   EXPECT_GT(moved, 0.5);  // a 1.2 rad bend of a 6-long bar moves its end by metres, not noise
 }
 
-TEST_F(ServiceTest, FrameMatchesTheCoreDeformationWithinTheQuantizationBound) {
-  Service service(options(), metrics);
-  auto session = service.create_from_sample("bar");
-  ASSERT_TRUE(session.is_ok());
-  Session& s = *session.value();
-  protocol::PoseDoc pose = bar_pose(s, 0.8);
-  FramePtr frame = edit_and_wait(s, pose);
-  ASSERT_NE(frame, nullptr);
-  auto decoded = protocol::decode_frame(frame->bytes);
-  ASSERT_TRUE(decoded.is_ok());
+// A session's frame for `pose` and the core's own deformation of the same pose, computed
+// straight on core (bind, weights, pose, solve, deform).
+struct FrameAndCore {
+  FramePtr frame;
+  Positions expected;
+  double bound = 0.0;
+};
 
-  // The same pipeline straight on core: bind, weights, pose, solve, deform.
+FrameAndCore frame_and_core(Session& s, double angle) {
+  FrameAndCore out;
+  protocol::PoseDoc pose = bar_pose(s, angle);
+  out.frame = edit_and_wait(s, pose);
   auto mesh = std::make_shared<const Mesh>(s.mesh());
   auto topology = std::make_shared<const MeshTopology>(build_topology(*mesh));
   auto skeleton = bridge::to_core(*s.skeleton_doc(), *mesh);
-  ASSERT_TRUE(skeleton.is_ok());
+  EXPECT_TRUE(skeleton.is_ok());
   auto deformer = Deformer::create(mesh, topology, skeleton.value());
-  ASSERT_TRUE(deformer.is_ok());
+  EXPECT_TRUE(deformer.is_ok());
   WeightOptions w;
   w.gamma = s.skeleton_doc()->gamma;
   w.segment_length = deformer->segment_length();
   w.threads = 1;
-  ASSERT_TRUE(deformer->compute_weights(w).is_ok());
+  EXPECT_TRUE(deformer->compute_weights(w).is_ok());
   auto core_pose =
       bridge::to_core(pose, deformer->skeleton(), Pose::all_free(deformer->skeleton()));
-  ASSERT_TRUE(core_pose.is_ok());
-  ASSERT_TRUE(deformer->set_pose(core_pose.value()).is_ok());
+  EXPECT_TRUE(core_pose.is_ok());
+  EXPECT_TRUE(deformer->set_pose(core_pose.value()).is_ok());
   deformer->solve();
-  Positions expected;
-  deformer->deform(expected);
-
+  deformer->deform(out.expected);
   // Bound: half a grid step, plus float32 rounding of coordinates of magnitude < 20 (2e-6),
   // plus solver tolerance differences (1e-6 of the bar's length).
-  const double bound = s.grid().max_error() + 2e-6 + 6e-6;
+  out.bound = s.grid().max_error() + 2e-6 + 6e-6;
+  return out;
+}
+
+TEST_F(ServiceTest, FrameMatchesTheCoreDeformationWithinTheQuantizationBound) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  FrameAndCore fc = frame_and_core(*session.value(), 0.8);
+  ASSERT_NE(fc.frame, nullptr);
+  auto decoded = protocol::decode_frame(fc.frame->bytes);
+  ASSERT_TRUE(decoded.is_ok());
   double worst = 0.0;
-  for (Eigen::Index v = 0; v < expected.rows(); ++v) {
-    for (int a = 0; a < 3; ++a)
-      worst = std::max(worst, std::abs(decoded->positions[3 * v + a] - expected(v, a)));
+  for (Eigen::Index v = 0; v < fc.expected.rows(); ++v) {
+    for (int a = 0; a < 3; ++a) {
+      worst = std::max(worst, std::abs(decoded->positions[3 * v + a] - fc.expected(v, a)));
+    }
   }
-  EXPECT_LE(worst, bound);
+  EXPECT_LE(worst, fc.bound);
+}
+
+TEST_F(ServiceTest, BrowserDecoderDecodesTheFrameToTheCoreDeformation) {
+  // three.js's Draco decoder, as the web client loads it; node from the system.
+  const std::filesystem::path decoder =
+      std::filesystem::path(TENSEPOSE_SOURCE_DIR) /
+      "web_client/node_modules/three/examples/jsm/libs/draco/draco_decoder.js";
+  if (!std::filesystem::exists(decoder) || std::system("node --version > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "needs node and web_client/node_modules/three (npm ci in web_client/)";
+  }
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  FrameAndCore fc = frame_and_core(*session.value(), 1.1);
+  ASSERT_NE(fc.frame, nullptr);
+  const auto dir = temp_dir("browser");
+  {
+    std::ofstream frame(dir / "frame.bin", std::ios::binary);
+    frame.write(reinterpret_cast<const char*>(fc.frame->bytes.data()),
+                static_cast<std::streamsize>(fc.frame->bytes.size()));
+    std::ofstream expected(dir / "expected.f64", std::ios::binary);
+    expected.write(reinterpret_cast<const char*>(fc.expected.data()),
+                   static_cast<std::streamsize>(fc.expected.size() * sizeof(double)));
+  }
+  const std::string command = "node " + std::string(TENSEPOSE_SOURCE_DIR) +
+                              "/tests/server/browser_decoder_check.cjs " +
+                              (dir / "frame.bin").string() + " " + (dir / "expected.f64").string() +
+                              " " + std::to_string(fc.bound) + " " + decoder.string();
+  EXPECT_EQ(std::system(command.c_str()), 0) << command;
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ServiceTest, BadEditIsRefusedAndChangesNothing) {
