@@ -166,6 +166,15 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   ASSERT_TRUE(stats);
   EXPECT_GE(stats->json()["frames"].get<int>(), 2);
 
+  // Weights: computed on request, with progress on the WebSocket, then a new frame.
+  auto computed = api.call("POST", base + "/weights", s.token, R"({"gamma":1.2})");
+  ASSERT_EQ(computed->status, 200) << computed->body;
+  EXPECT_GT(json::parse(computed->body)["ms"].get<double>(), 0.0);
+  auto progress = ws.read_until([](const WsMessage& m) {
+    return !m.binary && m.json()["type"] == "progress" && m.json()["fraction"] == 1.0;
+  });
+  EXPECT_TRUE(progress);
+
   auto weights = api.call("GET", base + "/weights?joint=" + ids.back(), s.token);
   ASSERT_EQ(weights->status, 200);
   EXPECT_EQ(json::parse(weights->body)["weights"].size(), vertices);
@@ -187,8 +196,17 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto metrics = api.call("GET", "/api/v1/metrics");
   EXPECT_NE(metrics->body.find("tensepose_frames_total"), std::string::npos);
 
+  // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
+  WsClient last;
+  ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
+  last.send_text(R"({"type":"hello","protocol":1})");
+  ASSERT_TRUE(last.read_until(
+      [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
   EXPECT_EQ(removed->status, 204);
+  EXPECT_FALSE(last.read_until([](const WsMessage&) { return false; }, std::chrono::seconds(5)));
+  EXPECT_TRUE(last.closed());
+  EXPECT_EQ(last.close_code(), 1000);
   expect_error(api.call("GET", base, s.token), 404, "not_found");
   EXPECT_EQ(server.stop(), 0);  // graceful SIGTERM
 }
