@@ -3,6 +3,11 @@ option(TENSEPOSE_WERROR "Treat warnings as errors" OFF)
 
 function(tensepose_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic)
+  # GCC 12 reports -Wrestrict inside libstdc++'s std::string for code such as "j" + to_string(i)
+  # (GCC bug 105329, a false positive at -O2); it says nothing about our code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(TENSEPOSE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
