@@ -224,6 +224,28 @@ TEST(ServerIntegration, UploadedMeshBecomesASession) {
   EXPECT_EQ(by_type->status, 201) << by_type->body;
 }
 
+TEST(ServerIntegration, LimitsFromFlagsAreEnforced) {
+  ServerProcess server({"--max-faces", "100", "--max-sessions", "1", "--max-joints", "2"});
+  Api api(server.port());
+  // The bar sample has 2880 faces: limits apply to samples too.
+  expect_error(api.call("POST", "/api/v1/sessions", "", R"({"sample":"bar"})"), 422,
+               "limit_exceeded");
+  auto cube =
+      api.call("POST", "/api/v1/sessions?format=obj", "", cube_obj(), "application/octet-stream");
+  ASSERT_EQ(cube->status, 201) << cube->body;
+  json body = json::parse(cube->body);
+  expect_error(
+      api.call("POST", "/api/v1/sessions?format=obj", "", cube_obj(), "application/octet-stream"),
+      503, "too_many_sessions");
+  expect_error(
+      api.call(
+          "PUT", "/api/v1/sessions/" + body["id"].get<std::string>() + "/skeleton", body["token"],
+          R"({"joints":[{"id":"a","position":[0.5,0.5,0.2]},{"id":"b","position":[0.5,0.5,0.5]},
+                                      {"id":"c","position":[0.5,0.5,0.8]}],"segments":[]})"),
+      422, "limit_exceeded", "/joints");
+  EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+}
+
 TEST(ServerIntegration, RestartRestoresSessionWithItsPose) {
   std::filesystem::path dir;
   Created s;

@@ -96,6 +96,11 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   auto sample = samples_.find(name);
   if (!sample) return Error{ErrorCode::kNotFound, "no sample '" + name + "'", "/sample"};
   if (auto error = admit()) return *error;
+  if (sample->shape.mesh.num_faces() > options_.max_faces) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "the sample has more than " + std::to_string(options_.max_faces) + " faces",
+                 "/sample"};
+  }
   LoadedMesh loaded;
   loaded.mesh = sample->shape.mesh;
   loaded.report.input_vertices = loaded.mesh.num_vertices();
