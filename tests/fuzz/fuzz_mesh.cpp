@@ -1,0 +1,29 @@
+// libFuzzer target: tp::load_mesh_bytes for one upload format, chosen at compile time with
+// -DTP_FUZZ_FORMAT=kObj|kOff|kPly|kStl|kDrc|kGlb (tests/fuzz/build.sh builds one binary per
+// format). Every input must give a value or an error Status: no crash, leak or UB. A loaded mesh
+// must also be internally consistent (face indices in range).
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <span>
+
+#include "tensepose/core/mesh_io.h"
+
+#ifndef TP_FUZZ_FORMAT
+#error define TP_FUZZ_FORMAT
+#endif
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  tp::LoadOptions options;
+  options.max_faces = 200'000;  // the server passes --max-faces; keep the fuzzer fast
+  auto loaded = tp::load_mesh_bytes(std::span<const std::uint8_t>(data, size),
+                                    tp::MeshFormat::TP_FUZZ_FORMAT, options);
+  if (loaded.is_ok()) {
+    const tp::Mesh& mesh = loaded.value().mesh;
+    const auto v = mesh.num_vertices();
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (mesh.faces(f, k) < 0 || mesh.faces(f, k) >= v) std::abort();
+  }
+  return 0;
+}
