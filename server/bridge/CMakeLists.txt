@@ -2,6 +2,7 @@
 # server. The only place (besides server/app) that sees both core and protocol.
 add_library(tensepose_bridge STATIC
   src/error_convert.cpp
+  src/load_report_json.cpp
   src/pose_convert.cpp
   src/skeleton_convert.cpp)
 add_library(tensepose::bridge ALIAS tensepose_bridge)

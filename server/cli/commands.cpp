@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "tensepose/bridge/error_convert.h"
+#include "tensepose/bridge/load_report_json.h"
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
 #include "tensepose/core/deformer.h"
@@ -290,15 +291,7 @@ int info(const Args& args) {
                                  {"boundary_edges", topology.boundary_edges},
                                  {"mean_edge_length", topology.mean_edge_length},
                                  {"area", topology.total_area},
-                                 {"load_report",
-                                  {{"input_vertices", r.input_vertices},
-                                   {"input_faces", r.input_faces},
-                                   {"triangulated_polygons", r.triangulated_polygons},
-                                   {"degenerate_faces_removed", r.degenerate_faces_removed},
-                                   {"duplicate_faces_removed", r.duplicate_faces_removed},
-                                   {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
-                                   {"unreferenced_vertices", r.unreferenced_vertices},
-                                   {"notes", r.notes}}}};
+                                 {"load_report", bridge::to_json(r)}};
   std::printf("%s\n", report.dump(2).c_str());
   return 0;
 }

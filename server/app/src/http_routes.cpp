@@ -7,6 +7,7 @@
 #include <cctype>
 
 #include "log.h"
+#include "tensepose/bridge/load_report_json.h"
 #include "tensepose/protocol/messages.h"
 #include "tensepose/protocol/version.h"
 
@@ -77,19 +78,6 @@ struct Routes {
     return "ws://" + host + ":" + std::to_string(options.ws_port) + tail;
   }
 
-  static json load_report(const LoadReport& r) {
-    return {{"input_vertices", r.input_vertices},
-            {"input_faces", r.input_faces},
-            {"triangulated_polygons", r.triangulated_polygons},
-            {"degenerate_faces_removed", r.degenerate_faces_removed},
-            {"duplicate_faces_removed", r.duplicate_faces_removed},
-            {"nonmanifold_vertices_split", r.nonmanifold_vertices_split},
-            {"unreferenced_vertices", r.unreferenced_vertices},
-            {"components", r.components},
-            {"boundary_edges", r.boundary_edges},
-            {"notes", r.notes}};
-  }
-
   static std::optional<MeshFormat> format_of_content_type(std::string type) {
     type = type.substr(0, type.find(';'));
     std::transform(type.begin(), type.end(), type.begin(),
@@ -144,7 +132,7 @@ struct Routes {
                {"stream", stream_url(req, s)},
                {"skeleton", summary["skeleton"]},
                {"weights", summary["weights"]},
-               {"load_report", load_report(s.load_report())}},
+               {"load_report", bridge::to_json(s.load_report())}},
               201);
   }
 
