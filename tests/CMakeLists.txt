@@ -24,3 +24,9 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()
+
+# The command-line tool, run as a user would (files in, files and stderr out).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME cli.tensepose COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.py
+         $<TARGET_FILE:tensepose>)
+set_tests_properties(cli.tensepose PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""End-to-end tests of the `tensepose` command-line tool (issue 2 item 8).
+
+Properties: `deform` writes the deformed mesh in the input's vertex order and prints one JSON
+object with --stats; a rest pose reproduces the input; `weights` writes rows that sum to 1 per
+vertex; `info` reports counts; every bad input exits non-zero with a message on stderr and
+nothing on stdout. Meshes are written by the test itself (a closed box-like tube), so nothing
+depends on ../shared/meshes.
+
+    cli_test.py PATH/TO/tensepose
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+TOOL = sys.argv.pop(1) if len(sys.argv) > 1 else "tensepose"
+
+
+def tube_obj(path, rings=12, sides=10, length=6.0, radius=0.5):
+    """A capped tube along +x, as OBJ (vertex order: rings, then the two cap centres)."""
+    v, f = [], []
+    for i in range(rings):
+        for j in range(sides):
+            a = 2 * math.pi * j / sides
+            v.append((length * i / (rings - 1), radius * math.cos(a), radius * math.sin(a)))
+    idx = lambda i, j: i * sides + j % sides + 1
+    for i in range(rings - 1):
+        for j in range(sides):
+            f.append((idx(i, j), idx(i, j + 1), idx(i + 1, j)))
+            f.append((idx(i, j + 1), idx(i + 1, j + 1), idx(i + 1, j)))
+    v.append((0.0, 0.0, 0.0))
+    v.append((length, 0.0, 0.0))
+    s, e = len(v) - 1, len(v)
+    for j in range(sides):
+        f.append((s, idx(0, j + 1), idx(0, j)))
+        f.append((e, idx(rings - 1, j), idx(rings - 1, j + 1)))
+    with open(path, "w") as out:
+        out.writelines("v %.9g %.9g %.9g\n" % p for p in v)
+        out.writelines("f %d %d %d\n" % t for t in f)
+    return v
+
+
+def read_obj_vertices(path):
+    with open(path) as f:
+        return [tuple(map(float, line.split()[1:4])) for line in f if line.startswith("v ")]
+
+
+class CliTest(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        d = self.dir.name
+        self.mesh = os.path.join(d, "tube.obj")
+        self.rest = tube_obj(self.mesh)
+        self.skeleton = os.path.join(d, "skeleton.json")
+        with open(self.skeleton, "w") as f:
+            json.dump({"joints": [{"id": "a", "position": [0.5, 0, 0]}, {"id": "b", "position": [3, 0, 0]},
+                                  {"id": "c", "position": [5.5, 0, 0]}],
+                       "segments": [["a", "b"], ["b", "c"]], "gamma": 1.0}, f)
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def run_tool(self, *args):
+        return subprocess.run([TOOL, *args], capture_output=True, text=True, timeout=120)
+
+    def write(self, name, content):
+        path = os.path.join(self.dir.name, name)
+        with open(path, "w") as f:
+            f.write(content if isinstance(content, str) else json.dumps(content))
+        return path
+
+    def test_deform_keeps_vertex_order_and_prints_stats(self):
+        pose = self.write("pose.json", {"joints": [{"id": "a", "fixed": True},
+                                                   {"id": "c", "fixed": True, "position": [5.0, 1.5, 0]}]})
+        out = os.path.join(self.dir.name, "out.obj")
+        r = self.run_tool("deform", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o", out, "--stats")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        stats = json.loads(r.stdout)  # exactly one JSON object on stdout
+        for key in ("vertices", "faces", "weights_ms", "build_ms", "solve_ms", "blend_ms",
+                    "solver_iterations", "residual"):
+            self.assertIn(key, stats)
+        self.assertEqual(stats["vertices"], len(self.rest))
+        moved = read_obj_vertices(out)
+        self.assertEqual(len(moved), len(self.rest))
+        # Vertex order kept: vertex 0 (on the fixed end's ring) hardly moves (smoothing lends it
+        # a little of the middle joint's motion) while the last vertex, the moved end's cap
+        # centre, follows that end 1.5 up.
+        self.assertLess(max(abs(a - b) for a, b in zip(moved[0], self.rest[0])), 0.05)
+        self.assertGreater(moved[-1][1], 1.0)
+
+    def test_rest_pose_reproduces_the_input(self):
+        pose = self.write("rest.json", {"joints": [{"id": "b", "fixed": True}]})
+        out = os.path.join(self.dir.name, "rest.obj")
+        r = self.run_tool("deform", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        worst = max(max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(read_obj_vertices(out), self.rest))
+        self.assertLess(worst, 1e-5)  # float32 OBJ round trip of a 6-unit mesh, 1e-6 relative
+
+    def test_weights_rows_sum_to_one(self):
+        out = os.path.join(self.dir.name, "w.csv")
+        r = self.run_tool("weights", self.mesh, "--skeleton", self.skeleton, "-o", out)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        sums = {}
+        with open(out) as f:
+            self.assertEqual(f.readline().strip(), "vertex,joint,weight")
+            for line in f:
+                v, joint, w = line.strip().split(",")
+                self.assertIn(joint, ("a", "b", "c"))
+                sums[int(v)] = sums.get(int(v), 0.0) + float(w)
+        self.assertEqual(len(sums), len(self.rest))
+        self.assertLess(max(abs(s - 1) for s in sums.values()), 1e-6)  # 9 printed digits
+
+    def test_info_reports_counts(self):
+        r = self.run_tool("info", self.mesh)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        info = json.loads(r.stdout)
+        self.assertEqual(info["vertices"], len(self.rest))
+        self.assertEqual(info["components"], 1)
+        self.assertEqual(info["boundary_edges"], 0)
+
+    def test_bad_inputs_exit_non_zero_with_a_message(self):
+        pose = self.write("pose.json", {"joints": [{"id": "a", "fixed": True}]})
+        out = os.path.join(self.dir.name, "o.obj")
+        cases = {
+            "missing mesh": ("deform", "/nonexistent.obj", "--skeleton", self.skeleton, "--pose", pose, "-o", out),
+            "corrupt mesh": ("info", self.write("bad.off", "OFF\n99999 9 0\n1 2\n")),
+            "unknown joint in pose": ("deform", self.mesh, "--skeleton", self.skeleton, "--pose",
+                                      self.write("p2.json", {"joints": [{"id": "nope"}]}), "-o", out),
+            "malformed pose": ("deform", self.mesh, "--skeleton", self.skeleton, "--pose",
+                               self.write("p3.json", "{\"joints\": ["), "-o", out),
+            "nan in skeleton": ("weights", self.mesh, "--skeleton",
+                                self.write("s2.json", '{"joints":[{"id":"a","position":[NaN,0,0]}],"segments":[]}'), "-o", out),
+            "joint far outside": ("weights", self.mesh, "--skeleton",
+                                  self.write("s3.json", {"joints": [{"id": "a", "position": [0, 90, 0]}], "segments": []}), "-o", out),
+            "unknown option": ("info", self.mesh, "--frobnicate", "1"),
+            "bad output format": ("deform", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o", "x.xyz"),
+            "bad gamma": ("weights", self.mesh, "--skeleton", self.skeleton, "-o", out, "--gamma", "abc"),
+            "unknown command": ("frobnicate",),
+        }
+        for name, args in cases.items():
+            with self.subTest(name):
+                r = self.run_tool(*args)
+                self.assertNotEqual(r.returncode, 0)
+                self.assertTrue(r.stderr.strip(), "a message on stderr")
+                self.assertEqual(r.stdout, "")
+
+
+if __name__ == "__main__":
+    unittest.main()
