@@ -39,6 +39,7 @@ stage "layering: core and protocol stay independent" layering
 stage "format: clang-format" bash -c "git ls-files '*.h' '*.cpp' | xargs clang-format --dry-run --Werror"
 stage "build: release, -Werror" build ci
 stage "tests: C++ (ctest)" ctest --preset ci -j "$jobs" --timeout 600
+stage "tests: load smoke" tests/load/smoke.sh
 stage "tests: docker files and nginx proxy" tests/docker/run.sh
 stage "tests: web client units (node)" bash -c "cd web_client && npm test --silent"
 if [ -d web_client/e2e ]; then
