@@ -41,16 +41,25 @@ int main(int argc, char** argv) {
     int n = 0;
     for (const tp::Mesh* m : {&bar, &tet}) {
       auto bytes = tp::save_mesh_bytes(*m, m->positions, format);
-      if (!bytes) return std::fprintf(stderr, "save %s: %s\n", name, bytes.status().message().c_str()), 1;
+      if (!bytes)
+        return std::fprintf(stderr, "save %s: %s\n", name, bytes.status().message().c_str()), 1;
       put(out / (std::string("mesh_") + name), "seed" + std::to_string(n++),
           std::string(bytes.value().begin(), bytes.value().end()));
     }
   }
   // Hand-written variants the writers never produce: quads, comments, texture/normal indices.
-  put(out / "mesh_obj", "quad", "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf 1 2 5\nf -1 -2 -3\n");
-  put(out / "mesh_off", "quad", "OFF\n# c\n5 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n4 0 1 2 3\n3 0 1 4\n3 1 2 4\n");
-  put(out / "mesh_ply", "ascii", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
-  put(out / "mesh_stl", "ascii", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n");
+  put(out / "mesh_obj", "quad",
+      "# quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1 "
+      "4/1/1\nf 1 2 5\nf -1 -2 -3\n");
+  put(out / "mesh_off", "quad",
+      "OFF\n# c\n5 3 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n4 0 1 2 3\n3 0 1 4\n3 1 2 4\n");
+  put(out / "mesh_ply", "ascii",
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float "
+      "z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 "
+      "0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  put(out / "mesh_stl", "ascii",
+      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+      "0\nendloop\nendfacet\nendsolid t\n");
 
   const std::string skel =
       R"({"joints":[{"id":"hip","position":[0,1,0],"alpha":1.0,"beta":1.0},)"
@@ -66,11 +75,14 @@ int main(int argc, char** argv) {
   put(out / "pose", "replace", R"({"joints":[],"replace":true})");
   put(out / "ws_message", "hello", R"({"type":"hello","protocol":1})");
   put(out / "ws_message", "pose", R"({"type":"pose","seq":17,"pose":)" + pose + "}");
-  put(out / "ws_message", "bad", R"({"type":"pose","seq":4294967296,"pose":{"joints":[{"id":"x","position":[1e308,0,0]}]}})");
+  put(out / "ws_message", "bad",
+      R"({"type":"pose","seq":4294967296,"pose":{"joints":[{"id":"x","position":[1e308,0,0]}]}})");
   put(out / "requests", "pick", R"({"origin":[0,0,5],"direction":[0,0,-1]})");
-  put(out / "requests", "weights", R"({"gamma":1.5,"joints":[{"id":"knee","alpha":1.2,"beta":0.8}]})");
+  put(out / "requests", "weights",
+      R"({"gamma":1.5,"joints":[{"id":"knee","alpha":1.2,"beta":0.8}]})");
   put(out / "requests", "sample", R"({"sample":"bar"})");
-  put(out / "requests", "error", R"({"error":{"code":"invalid_field","message":"m","path":"/joints/3/position/1"}})");
+  put(out / "requests", "error",
+      R"({"error":{"code":"invalid_field","message":"m","path":"/joints/3/position/1"}})");
 
   std::vector<double> xyz(tet.positions.data(), tet.positions.data() + tet.positions.size());
   std::vector<std::int32_t> faces(tet.faces.data(), tet.faces.data() + tet.faces.size());
