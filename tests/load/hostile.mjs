@@ -15,6 +15,7 @@
 //   binary           a binary message: an `error` message, the connection stays usable
 //   wrong-token      wrong token, other session's token, no token: 404/404/401, no upgrade;
 //                    the same over HTTP
+//   static-escape    ../ and %2e%2e paths outside --web are not served
 //   slow-body        HTTP request headers then a stalled body (slowloris, 4 connections): the
 //                    server times out (--read-timeout 2) and keeps serving meanwhile
 //
@@ -318,6 +319,27 @@ await check('slow-body', async () => {
   const codes = socks.map(({ resp }) => (resp().match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 'none');
   if (states.some((x) => x !== 'closed')) throw new Error(`stalled connections not closed after ${took} ms`);
   return `health in ${healthMs} ms during the stall; stalled bodies closed after ${took} ms, responses ${codes.join(',')}`;
+});
+
+await check('static-escape', async () => {
+  // raw requests: fetch() would normalise the dots away
+  const get = (p) => new Promise((resolve) => {
+    const s = net.connect(server.port, '127.0.0.1');
+    let resp = '';
+    s.on('data', (d) => { resp += d; });
+    s.on('error', () => resolve('error'));
+    s.on('close', () => resolve((resp.match(/^HTTP\/1\.1 (\d+)/) || [])[1] || 'none'));
+    s.write(`GET ${p} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n`);
+  });
+  const paths = ['/../CMakeLists.txt', '/%2e%2e/CMakeLists.txt', '/..%2fCMakeLists.txt',
+    '/js/../../CMakeLists.txt', '/%2e%2e%2f%2e%2e%2fetc%2fpasswd', '/..\\CMakeLists.txt'];
+  const codes = [];
+  for (const p of paths) {
+    const c = await get(p);
+    if (c === '200') throw new Error(`${p} was served`);
+    codes.push(c);
+  }
+  return `${paths.length} traversal paths refused (${[...new Set(codes)].join('/')})`;
 });
 
 clearInterval(editTimer);
