@@ -35,12 +35,22 @@ export class FramePipeline {
     return this.#ready;
   }
 
-  // Decodes the rest mesh; resolves to {positions, normals, indices, bounds}.
+  // Decodes the rest mesh; resolves to {positions, normals, indices, bounds}. Waits for init: the
+  // worker handles a mesh at once, and a mesh that arrives while the decoder is still loading
+  // (a model opened right after the page loads) would fail.
   decodeMesh(buffer) {
     const id = this.#nextMeshId++;
     return new Promise((resolve, reject) => {
       this.#meshRequests.set(id, { resolve, reject });
-      this.#worker.postMessage({ type: 'mesh', id, buffer }, [buffer]);
+      const post = () => this.#worker.postMessage({ type: 'mesh', id, buffer }, [buffer]);
+      if (!this.#ready) {
+        post();
+        return;
+      }
+      this.#ready.then(post, (error) => {
+        this.#meshRequests.delete(id);
+        reject(error);
+      });
     });
   }
 

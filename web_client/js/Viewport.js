@@ -5,6 +5,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
+import { preferCentreHandle } from './GizmoCentre.js';
 
 export class Viewport {
   #pending = false;
@@ -31,7 +32,8 @@ export class Viewport {
     this.orbit.enableDamping = false;
     this.orbit.addEventListener('change', () => this.requestRender());
 
-    this.gizmo = new TransformControls(this.camera, this.canvas);
+    // A press on the middle of the gizmo moves in the view plane, never along the depth axis.
+    this.gizmo = preferCentreHandle(new TransformControls(this.camera, this.canvas));
     this.gizmo.setSize(0.9);
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (event) => {

@@ -108,3 +108,27 @@ test('RestMeshRequestsResolveByTheirId', async () => {
   assert.equal((await first).positions.length, 3);
   await assert.rejects(second, /not a mesh/);
 });
+
+test('RestMeshWaitsUntilTheDecoderIsReady', async () => {
+  const { worker, pipeline } = harness();
+  const ready = pipeline.init('/d/');
+  const mesh = pipeline.decodeMesh(new ArrayBuffer(4));
+  await Promise.resolve();
+  assert.deepEqual(worker.posted.map((p) => p.message.type), ['init'], 'no mesh before ready');
+  worker.reply({ type: 'ready' });
+  await ready;
+  await Promise.resolve();
+  assert.deepEqual(worker.posted.map((p) => p.message.type), ['init', 'mesh']);
+  worker.reply({ type: 'mesh', id: worker.posted[1].message.id, positions: new Float32Array(3) });
+  assert.equal((await mesh).positions.length, 3);
+});
+
+test('RestMeshFailsWithTheDecoderWhenItCannotLoad', async () => {
+  const { worker, pipeline } = harness();
+  const ready = pipeline.init('/d/').catch(() => {});
+  const mesh = pipeline.decodeMesh(new ArrayBuffer(4));
+  worker.reply({ type: 'failed', message: 'HTTP 404' });
+  await ready;
+  await assert.rejects(mesh, /HTTP 404/);
+  assert.deepEqual(worker.posted.map((p) => p.message.type), ['init']);
+});
