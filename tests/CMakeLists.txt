@@ -9,7 +9,8 @@ file(GLOB TENSEPOSE_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cor
 add_executable(core_tests ${TENSEPOSE_CORE_TESTS})
 target_link_libraries(core_tests PRIVATE tensepose::core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE
-  TENSEPOSE_SHARED_MESHES="${TENSEPOSE_SHARED_MESHES}")
+  TENSEPOSE_SHARED_MESHES="${TENSEPOSE_SHARED_MESHES}"
+  TENSEPOSE_FUZZ_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions")
 tensepose_warnings(core_tests)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace tp::detail {
 namespace {
@@ -209,6 +211,163 @@ Status check_off_header(std::span<const std::uint8_t> bytes) {
                        " bytes can hold");
   }
   return Status::ok();
+}
+
+namespace {
+
+// Whitespace-separated tokens of a line.
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t pos = 0;
+  while (true) {
+    pos = line.find_first_not_of(" \t\r\f\v", pos);
+    if (pos == std::string_view::npos) return out;
+    const std::size_t end = std::min(line.find_first_of(" \t\r\f\v", pos), line.size());
+    out.push_back(line.substr(pos, end - pos));
+    pos = end;
+  }
+}
+
+std::optional<std::int64_t> integer(std::string_view token) {
+  if (token.empty() || token.size() > 18) return std::nullopt;
+  std::int64_t value = 0;
+  std::size_t i = token[0] == '-' || token[0] == '+' ? 1 : 0;
+  if (i == token.size()) return std::nullopt;
+  for (; i < token.size(); ++i) {
+    if (token[i] < '0' || token[i] > '9') return std::nullopt;
+    value = value * 10 + (token[i] - '0');
+  }
+  return token[0] == '-' ? -value : value;
+}
+
+}  // namespace
+
+Status check_obj_face_lines(std::span<const std::uint8_t> bytes) {
+  Status status;
+  for_each_line(as_text(bytes), [&](std::string_view line, std::size_t line_number) {
+    const std::vector<std::string_view> t = tokens(line);
+    if (t.empty() || t[0] != "f") return true;
+    bool good = t.size() >= 4;
+    for (std::size_t k = 1; good && k < t.size(); ++k) {
+      const std::optional<std::int64_t> v = integer(t[k].substr(0, t[k].find('/')));
+      good = v.has_value() && *v != 0;
+    }
+    if (!good) {
+      status = parse_error("OBJ line " + std::to_string(line_number) +
+                           ": a face needs three or more vertex indices (1-based, or negative): '" +
+                           std::string(line.substr(0, 80)) + "'");
+    }
+    return good;
+  });
+  return status;
+}
+
+Status check_off_elements(std::span<const std::uint8_t> bytes) {
+  const std::string_view text = as_text(bytes);
+  std::vector<std::vector<std::string_view>> lines;
+  for_each_line(text, [&](std::string_view line, std::size_t) {
+    std::vector<std::string_view> t = tokens(line);
+    if (!t.empty()) lines.push_back(std::move(t));
+    return true;
+  });
+  if (lines.empty() || !off_keyword(lines[0][0])) return parse_error("not an OFF file");
+  if (lines[0][0].find('n') != std::string_view::npos ||
+      (lines[0].size() > 1 && lines[0][1] == "BINARY")) {
+    return Status::ok();  // nOFF and binary OFF: check_off_header's bounds apply
+  }
+  // Counts on the keyword line or on the next one.
+  std::size_t row = lines[0].size() >= 3 ? 0 : 1;
+  const std::size_t first = row == 0 ? 1 : 0;
+  if (row >= lines.size() || lines[row].size() < first + 2)
+    return parse_error("the OFF header has no counts");
+  const std::optional<std::int64_t> nv = integer(lines[row][first]),
+                                    nf = integer(lines[row][first + 1]);
+  if (!nv || !nf || *nv < 0 || *nf < 0) return parse_error("the OFF header has no counts");
+  ++row;
+  for (std::int64_t v = 0; v < *nv; ++v, ++row) {
+    if (row >= lines.size())
+      return parse_error("the OFF file ends after " + std::to_string(v) + " vertices");
+    if (lines[row].size() < 3) {
+      return parse_error("OFF vertex " + std::to_string(v) + " does not have three coordinates");
+    }
+  }
+  for (std::int64_t f = 0; f < *nf; ++f, ++row) {
+    if (row >= lines.size())
+      return parse_error("the OFF file ends after " + std::to_string(f) + " faces");
+    const auto& t = lines[row];
+    const std::optional<std::int64_t> k = integer(t[0]);
+    bool good = k && *k >= 1 && *k <= *nv && static_cast<std::int64_t>(t.size()) > *k;
+    for (std::int64_t c = 1; good && c <= *k; ++c) {
+      const std::optional<std::int64_t> index = integer(t[static_cast<std::size_t>(c)]);
+      good = index.has_value();  // the range is checked after reading, naming the face
+    }
+    if (!good) {
+      return parse_error("OFF face " + std::to_string(f) + " must give a corner count from 1 to " +
+                         std::to_string(*nv) + " and that many vertex indices");
+    }
+  }
+  return Status::ok();
+}
+
+Status check_ply_header(std::span<const std::uint8_t> bytes) {
+  const std::string_view text = as_text(bytes);
+  const std::size_t header_end = text.find("end_header");
+  if (text.substr(0, 3) != "ply" || header_end == std::string_view::npos || header_end > 65536) {
+    return parse_error("not a PLY file (no 'ply' ... 'end_header' header)");
+  }
+  const std::size_t body = text.find('\n', header_end);
+  const std::int64_t body_bytes =
+      body == std::string_view::npos ? 0 : static_cast<std::int64_t>(text.size() - body - 1);
+  static const std::map<std::string_view, int> kTypeBytes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  bool binary = false, format_seen = false;
+  std::int64_t elements_bytes = 0, element_count = 0, element_record = 0;
+  Status status;
+  std::size_t line_number = 0;
+  for (std::size_t begin = 0; begin < header_end;) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos || end > header_end) end = header_end;
+    const std::vector<std::string_view> t = tokens(text.substr(begin, end - begin));
+    begin = end + 1;
+    if (++line_number == 1 || t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
+    const std::string where = "PLY header line " + std::to_string(line_number);
+    if (t[0] == "format") {
+      if (t.size() != 3 ||
+          (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian") ||
+          t[2] != "1.0") {
+        return parse_error(where +
+                           ": expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      }
+      binary = t[1] != "ascii";
+      format_seen = true;
+    } else if (t[0] == "element") {
+      const std::optional<std::int64_t> count = t.size() == 3 ? integer(t[2]) : std::nullopt;
+      if (!count || *count < 0) return parse_error(where + ": expected 'element NAME COUNT'");
+      elements_bytes += element_count * element_record;
+      element_count = *count;
+      element_record = 0;
+    } else if (t[0] == "property") {
+      const bool list = t.size() == 5 && t[1] == "list";
+      if (list ? !(kTypeBytes.count(t[2]) && kTypeBytes.count(t[3]))
+               : !(t.size() == 3 && kTypeBytes.count(t[1]))) {
+        return parse_error(where +
+                           ": expected 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+      }
+      // Smallest record: the list's count alone (binary) or one digit and a space (ASCII).
+      element_record += binary ? kTypeBytes.at(list ? t[2] : t[1]) : 2;
+    } else {
+      return parse_error(where + ": unknown keyword '" + std::string(t[0].substr(0, 40)) + "'");
+    }
+  }
+  if (!format_seen) return parse_error("the PLY header has no format line");
+  elements_bytes += element_count * element_record;
+  if (elements_bytes > body_bytes) {
+    return parse_error("the PLY header declares more elements than its " +
+                       std::to_string(body_bytes) + " bytes of data can hold");
+  }
+  return status;
 }
 
 }  // namespace tp::detail

@@ -22,6 +22,20 @@ Status check_obj_vertex_lines(std::span<const std::uint8_t> bytes);
 // file (OpenMesh's reader would otherwise spend minutes on garbage), else kParseError.
 Status check_off_header(std::span<const std::uint8_t> bytes);
 
+// Before reading an OBJ: every face line has three or more valid vertex references (OpenMesh
+// aborts on a face without any).
+Status check_obj_face_lines(std::span<const std::uint8_t> bytes);
+
+// Before reading an ASCII OFF: the declared vertices have three coordinates and every face a
+// corner count in [1, #V] followed by that many integers (OpenMesh would
+// otherwise allocate a face of 312 million corners from a garbled line).
+Status check_off_elements(std::span<const std::uint8_t> bytes);
+
+// Before reading a PLY: a well-formed header (format, element and property lines, end_header
+// within 64 KiB) whose elements fit in the data that follows (OpenMesh crashes or loops on
+// malformed headers).
+Status check_ply_header(std::span<const std::uint8_t> bytes);
+
 // After reading: the vertex and face counts the reader reported match the OFF / PLY header
 // (and an ASCII OFF has a line for each), else kParseError. No-op for OBJ and STL.
 Status check_reader_counts(std::span<const std::uint8_t> bytes, MeshFormat format,

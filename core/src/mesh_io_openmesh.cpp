@@ -204,11 +204,18 @@ void silence_openmesh() {
 
 Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshFormat format,
                                   const LoadOptions& options) {
+  // OpenMesh's readers trust their input (they abort, crash or loop on malformed files):
+  // the bytes are checked first.
   if (format == MeshFormat::kObj) {
     if (Status ok = check_obj_vertex_lines(bytes); !ok) return ok;
+    if (Status ok = check_obj_face_lines(bytes); !ok) return ok;
   }
   if (format == MeshFormat::kOff) {
     if (Status ok = check_off_header(bytes); !ok) return ok;
+    if (Status ok = check_off_elements(bytes); !ok) return ok;
+  }
+  if (format == MeshFormat::kPly) {
+    if (Status ok = check_ply_header(bytes); !ok) return ok;
   }
   silence_openmesh();
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);

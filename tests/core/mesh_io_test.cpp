@@ -449,3 +449,32 @@ TEST(MeshIo, OffWithoutKeywordOrWithImpossibleCountsIsAParseError) {
 
 }  // namespace
 }  // namespace tp
+
+namespace tp {
+namespace {
+
+// Inputs the fuzzers found (tests/fuzz/regressions): OpenMesh aborted on an OBJ face without
+// vertices, crashed on a malformed PLY format line, and spun allocating on a garbled OFF face
+// count or a PLY without end_header. Each is now refused with a parse error before OpenMesh runs.
+// (The GLB and DRC findings are inside Draco's own decoders, which we cannot pre-check without a
+// glTF parser; tests/fuzz/README.md tracks them.)
+TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
+  const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
+  int checked = 0;
+  for (const char* dir : {"mesh_obj", "mesh_off", "mesh_ply"}) {
+    if (!std::filesystem::exists(root / dir)) continue;
+    for (const auto& entry : std::filesystem::directory_iterator(root / dir)) {
+      std::ifstream file(entry.path(), std::ios::binary);
+      const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+      const Result<LoadedMesh> r =
+          load_mesh_bytes(bytes, *mesh_format_from_name(std::string(dir).substr(5)));
+      EXPECT_EQ(r.status().code(), StatusCode::kParseError)
+          << entry.path() << ": " << r.status().to_string();
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 4);
+}
+
+}  // namespace
+}  // namespace tp
