@@ -23,10 +23,13 @@ struct Posable {
   double diagonal;
 };
 
-Posable make_posable(Mesh mesh, Skeleton skeleton, double gamma = 1.5) {
+Posable make_posable(Mesh mesh, Skeleton skeleton, double gamma = 1.5,
+                     BlendMode blend = BlendMode::kLinear) {
   auto shared = std::make_shared<const Mesh>(std::move(mesh));
   auto topology = std::make_shared<const MeshTopology>(build_topology(*shared));
-  Result<Deformer> d = Deformer::create(shared, topology, std::move(skeleton));
+  DeformerOptions options;
+  options.blend = blend;
+  Result<Deformer> d = Deformer::create(shared, topology, std::move(skeleton), options);
   EXPECT_TRUE(d.is_ok()) << d.status().to_string();
   WeightOptions wo;
   wo.gamma = gamma;
@@ -95,6 +98,46 @@ TEST(DeformerProperties, RigidMotionOfAFewFixedJointsMovesTheWholeMesh) {
   Posable p = make_posable(creature.mesh, creature.skeleton);
   const Skeleton& s = p.deformer.skeleton();
   expect_rigid_invariance(p, {*s.find("pelvis"), *s.find("head"), *s.find("front_left_foot")});
+}
+
+TEST(DeformerProperties, DualQuaternionBlendKeepsRestAndRigidMotionExact) {
+  GeneratedShape creature = make_creature();
+  Posable p = make_posable(creature.mesh, creature.skeleton, 1.5, BlendMode::kDualQuaternion);
+  expect_rest_is_identity(p);
+  const Skeleton& s = p.deformer.skeleton();
+  expect_rigid_invariance(p, {*s.find("pelvis"), *s.find("head")});
+}
+
+TEST(DeformerProperties, DualQuaternionBlendKeepsVolumeUnderTwist) {
+  // Linear blending collapses a twisted bar towards its axis ("candy wrapper"); dual
+  // quaternions keep the cross-section. Compare the mean distance from the x axis of the
+  // vertices in the middle third after a 150 degree twist of one end.
+  GeneratedShape bar = make_bar();
+  auto twisted_radius = [&](BlendMode mode) {
+    Posable p = make_posable(bar.mesh, bar.skeleton, 1.5, mode);
+    const Skeleton& s = p.deformer.skeleton();
+    const std::size_t last = s.joints.size() - 1;
+    Pose pose = Pose::all_free(s);
+    pose.targets[0] = JointTarget{s.joints[0].rest_position, Eigen::Quaterniond::Identity()};
+    pose.targets[last] =
+        JointTarget{s.joints[last].rest_position,
+                    Eigen::Quaterniond(Eigen::AngleAxisd(2.6, Eigen::Vector3d::UnitX()))};
+    EXPECT_TRUE(p.deformer.set_pose(pose).is_ok());
+    EXPECT_TRUE(p.deformer.solve().converged);
+    const Positions x = deform(p.deformer);
+    double sum = 0;
+    int n = 0;
+    for (Eigen::Index v = 0; v < x.rows(); ++v) {
+      if (x(v, 0) < 2.0 || x(v, 0) > 4.0) continue;
+      sum += std::hypot(x(v, 1), x(v, 2));
+      ++n;
+    }
+    return sum / n;
+  };
+  const double linear = twisted_radius(BlendMode::kLinear),
+               dq = twisted_radius(BlendMode::kDualQuaternion);
+  EXPECT_GT(dq, linear);       // the point of the mode
+  EXPECT_NEAR(dq, 0.5, 0.05);  // the bar's radius, within the polygon's and blend's error
 }
 
 TEST(DeformerProperties, ThousandRandomEditsThenRestGivesRest) {
