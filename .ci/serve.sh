@@ -11,6 +11,7 @@ port=8080
 args=("$@")
 for ((i = 0; i < ${#args[@]}; ++i)); do [ "${args[i]}" = "--port" ] && port="${args[i + 1]}"; done
 mkdir -p "${TENSEPOSE_DATA:-$HOME/.local/share/tensepose}"
-echo "Tensepose: open http://localhost:${port}/ and pick a sample (bar or creature)."
+echo "Tensepose: open http://localhost:${port}/?sample=creature to pose the generated creature"
+echo "           (or http://localhost:${port}/ to pick a sample or upload a mesh)."
 exec build/release/bin/tensepose-server --port "$port" --web web_client \
   --data "${TENSEPOSE_DATA:-$HOME/.local/share/tensepose}" "$@"

@@ -263,6 +263,14 @@ GeneratedShape make_creature(const CreatureOptions& o) {
   add_chain(shape.skeleton, {"chest", "front_right_knee", "front_right_foot"});
   add_chain(shape.skeleton, {"pelvis", "back_left_knee", "back_left_foot"});
   add_chain(shape.skeleton, {"pelvis", "back_right_knee", "back_right_foot"});
+
+  // Modelled with z up; turned to y up (x, y, z) -> (x, z, -y), the convention of glTF and
+  // three.js, so that viewers show it standing.
+  auto y_up = [](Eigen::Vector3d p) { return Eigen::Vector3d(p.x(), p.z(), -p.y()); };
+  for (Eigen::Index v = 0; v < shape.mesh.positions.rows(); ++v) {
+    shape.mesh.positions.row(v) = y_up(shape.mesh.positions.row(v).transpose()).transpose();
+  }
+  for (Joint& j : shape.skeleton.joints) j.rest_position = y_up(j.rest_position);
   return shape;
 }
 

@@ -1,6 +1,6 @@
 // main: builds the page. Creates the state hub, the network layer (Api, frame worker pipeline,
 // Session), the viewport and its views, the history, and mounts every panel; then waits for the
-// user to open a model. In the page, `window.tensepose` exposes these parts to the end-to-end
+// user to open a model (or opens the sample named by `?sample=`). In the page, `window.tensepose` exposes these parts to the end-to-end
 // tests (they read the vertex buffer on screen and project joints to click on them).
 
 import { State, Mode } from './State.js';
@@ -77,5 +77,13 @@ state.signals.sessionChanged.add((current) => {
 });
 
 pipeline.init(DRACO_PATH).catch((error) => state.notify('error', error.message));
+
+// `/?sample=NAME` opens a generated sample at once (the URL .ci/serve.sh prints).
+const wantedSample = new URLSearchParams(window.location.search).get('sample');
+if (wantedSample) {
+  actions.openSample(wantedSample).then(() => {
+    if (!state.session) start.show();
+  });
+}
 
 window.tensepose = { state, session, actions, viewport, meshView, skeletonView, history, Mode };

@@ -4,7 +4,8 @@
 //    with a straight skeleton along its axis.
 //  - make_creature: a four-legged animal with a neck and a tail (the paper's "pulling" example,
 //    Fig. 13), the union of capsules blended smoothly and polygonised by marching tetrahedra
-//    into a closed, manifold triangle mesh, with a preset skeleton of 12 joints inside it.
+//    into a closed, manifold triangle mesh (y up, head towards +x), with a preset skeleton of
+//    15 joints inside it.
 #pragma once
 
 #include <cstdint>
