@@ -11,6 +11,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <tuple>
 
 namespace tp {
 
@@ -328,11 +329,15 @@ struct StgmSolver::Impl {
           analysed = true;
         }
         ldlt.factorize(H);
-        step = ldlt.solve(-gradient);
-        apply_step(s, trial);
-        update_world(trial);
-        auto [et, relt] = energy();
+        // Only a positive definite system gives a descent step; otherwise damp more.
         const bool definite = ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 0;
+        double et = e, relt = rel;
+        if (definite) {
+          step = ldlt.solve(-gradient);
+          apply_step(s, trial);
+          update_world(trial);
+          std::tie(et, relt) = energy();
+        }
         if (definite && et <= e) {
           accepted = true;
           max_step = 0.0;
