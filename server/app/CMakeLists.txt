@@ -12,6 +12,7 @@ add_library(tensepose_service STATIC
   src/ids.cpp
   src/log.cpp
   src/metrics.cpp
+  src/origin_check.cpp
   src/samples.cpp
   src/service.cpp
   src/session.cpp

@@ -60,6 +60,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"web", "directory of the UI's static files", text(o.web_dir), o.web_dir},
       {"data", "directory of the session database (sessions.db); empty: no persistence",
        text(o.service.data_dir), o.service.data_dir},
+      {"allowed-origins",
+       "WebSocket Origins allowed to open a stream: empty = the connected host's, * = any, or a "
+       "comma-separated list",
+       text(o.allowed_origins), ""},
       {"public-stream-url", "base of the WebSocket URL returned by POST /sessions (reverse proxy)",
        text(o.public_stream_url), ""},
       {"max-body-bytes", "largest HTTP request body",

@@ -14,6 +14,7 @@ struct ServerOptions {
   int ws_port = 0;  // 0: port + 1
   std::string web_dir;
   std::string public_stream_url;  // e.g. wss://example.org/tp; empty: from the Host header
+  std::string allowed_origins;    // WebSocket Origin allow-list (origin_check.h)
   std::size_t max_body_bytes = 64u << 20;
   std::size_t max_ws_message_bytes = 1u << 20;
   int http_threads = 8;

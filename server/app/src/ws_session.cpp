@@ -4,6 +4,7 @@
 #include <boost/asio/post.hpp>
 
 #include "log.h"
+#include "origin_check.h"
 #include "tensepose/protocol/messages.h"
 #include "tensepose/protocol/version.h"
 
@@ -69,6 +70,14 @@ void WsConnection::on_request(beast::error_code ec) {
   if (!websocket::is_upgrade(request_)) {
     return reject(http::status::bad_request,
                   {ErrorCode::kInvalidField, "expected a WebSocket upgrade", ""});
+  }
+  const auto origin = request_[http::field::origin];
+  const auto host = request_[http::field::host];
+  if (!origin_allowed(std::string_view(origin.data(), origin.size()),
+                      std::string_view(host.data(), host.size()),
+                      context_.options.allowed_origins)) {
+    return reject(http::status::forbidden,
+                  {ErrorCode::kUnauthorized, "this page's Origin may not open a stream", "Origin"});
   }
   if (!token) {
     return reject(http::status::unauthorized,
