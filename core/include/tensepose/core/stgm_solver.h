@@ -5,13 +5,16 @@
 // lengths: struts stiff, cables soft and tension-only (a slack cable keeps a small fraction of
 // its stiffness so the problem stays well posed). The energy
 //     E = 1/2 sum_m k_m (|x_a - x_b| - L_m)^2
-// is minimised by Levenberg-Marquardt on the member residuals, with a sparse Cholesky whose
-// symbolic analysis is done once per structure. There is no time stepping, hence nothing
-// that can oscillate ("no vibration or divergence", section 4).
+// is minimised by Newton's method with its full Hessian (geometric stiffness included) and
+// Levenberg damping, raised until the sparse LDL^T factorisation (symbolic analysis done once
+// per structure) is positive definite and the step lowers E. There is no time stepping, hence
+// nothing that can oscillate ("no vibration or divergence", section 4).
 //
-// Large edits have several equilibria; the solver moves the fixed hubs from their current to
-// their target transforms in substeps of bounded rotation and translation, each warm-started
-// from the previous one, so the structure follows the same branch a slow drag would.
+// Large edits have several equilibria. When one rigid motion explains the fixed hubs' edit
+// (Kabsch fit, the rest within one substep), it moves the whole structure exactly: rigid
+// motions cost no energy. Otherwise the fixed hubs go from their current to their target
+// transforms in substeps of bounded rotation and translation, each warm-started from the
+// previous one, so the structure follows the same branch a slow drag would.
 #pragma once
 
 #include <Eigen/Core>
