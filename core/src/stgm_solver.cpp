@@ -64,7 +64,8 @@ struct StgmSolver::Impl {
   // Scratch.
   std::vector<Eigen::Vector3d> node_world;
   std::vector<Eigen::Matrix3d> hub_matrix;
-  Eigen::VectorXd gradient, step;
+  Eigen::VectorXd gradient, step, diag;
+  StgmState trial;  // scratch of relax(), kept to avoid allocating it on every solve
   std::vector<char> block_fixed;
 
   Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o) : st(std::move(s)), opt(o) {
@@ -155,6 +156,7 @@ struct StgmSolver::Impl {
     diagonal_slot.resize(static_cast<std::size_t>(n_vars));
     for (int v = 0; v < n_vars; ++v) diagonal_slot[static_cast<std::size_t>(v)] = slot(v, v);
     gradient.resize(n_vars);
+    diag.resize(n_vars);
     step.resize(n_vars);
     node_world.resize(st->nodes.size());
     hub_matrix.resize(st->hubs.size());
@@ -298,7 +300,6 @@ struct StgmSolver::Impl {
     update_world(s);
     auto [e, rel] = energy();
     double lambda = 1e-9;
-    StgmState trial;
     converged = false;
     int it = 0;
     for (; it < opt.max_iterations; ++it) {
@@ -311,7 +312,6 @@ struct StgmSolver::Impl {
       for (int v = 0; v < n_vars; ++v)
         mean_diag += H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
       mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
-      Eigen::VectorXd diag(n_vars);
       for (int v = 0; v < n_vars; ++v)
         diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
       bool accepted = false;
