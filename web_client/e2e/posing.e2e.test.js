@@ -1,16 +1,16 @@
-// End-to-end: a person's whole session in headless Debian chromium against the real
-// tensepose-server. Open the UI, load a sample, place joints by clicking the canvas, link them,
-// compute weights, drag a joint through the gizmo, and check that the vertex buffer on screen is
-// the server's export of the same pose within the frame quantization bound; undo and redo with
-// the keyboard; survive a server restart; save and reload the session; a corrupt upload shows an
-// error. Screenshots of every step go to test-artifacts/e2e/.
+// End-to-end: a person's whole session in headless Debian chromium (or Firefox ESR, with
+// TENSEPOSE_BROWSER=firefox) against the real tensepose-server. Open the UI, load a sample,
+// place joints by clicking the canvas, link them, compute weights, drag a joint through the
+// gizmo, and check that the vertex buffer on screen is the server's export of the same pose
+// within the frame quantization bound; undo and redo with the keyboard; survive a server
+// restart; save and reload the session; a corrupt upload shows an error. Screenshots of every
+// step go to test-artifacts/e2e/ (Firefox's prefixed "firefox-").
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync, readFileSync } from 'node:fs';
-import { join } from 'node:path';
 import {
-  artifactsDir, launchBrowser, objVertices, screenshotPath, skipReason, startServer,
+  BROWSER, artifactPath, launchBrowser, objVertices, screenshotPath, skipReason, startServer,
 } from './harness.js';
 
 const skip = skipReason();
@@ -18,12 +18,19 @@ if (skip) console.log(`# e2e skipped: ${skip}`);
 
 const WAIT = { timeout: 30000 };
 
-test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout: 240000 }, async (t) => {
+test(`PosingSessionInTheBrowserMatchesTheServer (${BROWSER})`, { skip: skip ?? false, timeout: 240000 }, async (t) => {
   let server = await startServer();
   const browser = await launchBrowser();
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
   const problems = [];
-  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+  // The refused reconnects while the server restarts, in Firefox's words. Firefox files that
+  // diagnostic as a script error, which BiDi reports as a "javascript" log entry and
+  // playwright as a page error, though nothing throws in the page: the WebSocket's error and
+  // close events fire and window's error event does not (checked by hand in ESR 153).
+  const firefoxRefused = /^Firefox can’t establish a connection to the server at ws:/;
+  page.on('pageerror', (error) => {
+    if (!firefoxRefused.test(error.message)) problems.push(`page error: ${error.message}`);
+  });
   page.on('console', (message) => {
     // HTTP errors the test provokes, and the refused reconnects while the server restarts.
     if (message.type() === 'error'
@@ -211,7 +218,7 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
     await t.test('the session saves to a file and loads back', async () => {
       const [download] = await Promise.all([page.waitForEvent('download'),
         page.click('#save-session')]);
-      savedFile = join(artifactsDir, 'saved-session.json');
+      savedFile = artifactPath('saved-session.json');
       await download.saveAs(savedFile);
       const saved = JSON.parse(readFileSync(savedFile, 'utf8'));
       assert.equal(saved.format, 'tensepose-session');
@@ -228,7 +235,7 @@ test('PosingSessionInTheBrowserMatchesTheServer', { skip: skip ?? false, timeout
     });
 
     await t.test('a corrupt upload shows an error and keeps the current model', async () => {
-      const corrupt = join(artifactsDir, 'corrupt.ply');
+      const corrupt = artifactPath('corrupt.ply');
       writeFileSync(corrupt, 'ply\nformat binary_little_endian 1.0\nelement vertex 1000\n' +
         'property float x\nproperty float y\nproperty float z\nelement face 10\n' +
         'property list uchar int vertex_indices\nend_header\n\u0001\u0002\u0003');
