@@ -37,9 +37,7 @@ Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
           " from the surface, bounding box diagonal " + std::to_string(diagonal) + ")");
     }
     if (joint.seed_faces[0] < 0) {
-      Result<JointPlacement> placed = place_joint_from_position(*mesh, joint.rest_position);
-      if (!placed) return placed.status();
-      joint.seed_faces = placed->seed_faces;
+      joint.seed_faces = place_joint_near(*mesh, joint.rest_position, nearest).seed_faces;
     }
   }
   Result<StgmStructure> structure = build_stgm(skeleton, options.stiffness);

@@ -108,11 +108,8 @@ NearestFace nearest_face(const Mesh& mesh, const Eigen::Vector3d& position) {
   return best;
 }
 
-Result<JointPlacement> place_joint_from_position(const Mesh& mesh,
-                                                 const Eigen::Vector3d& position) {
-  if (mesh.num_faces() == 0) return invalid_argument("the mesh has no faces");
-  if (!position.allFinite()) return invalid_argument("joint position is not finite");
-  const NearestFace nearest = nearest_face(mesh, position);
+JointPlacement place_joint_near(const Mesh& mesh, const Eigen::Vector3d& position,
+                                const NearestFace& nearest) {
   JointPlacement placement;
   placement.position = position;
   placement.seed_faces[0] = nearest.face;
@@ -128,6 +125,13 @@ Result<JointPlacement> place_joint_from_position(const Mesh& mesh,
     }
   }
   return placement;
+}
+
+Result<JointPlacement> place_joint_from_position(const Mesh& mesh,
+                                                 const Eigen::Vector3d& position) {
+  if (mesh.num_faces() == 0) return invalid_argument("the mesh has no faces");
+  if (!position.allFinite()) return invalid_argument("joint position is not finite");
+  return place_joint_near(mesh, position, nearest_face(mesh, position));
 }
 
 }  // namespace tp

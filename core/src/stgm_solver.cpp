@@ -14,6 +14,13 @@
 #include <tuple>
 
 namespace tp {
+namespace {
+
+// A stalled relaxation counts as converged when the Newton step still wanted is below this
+// fraction of the segment length (1e-6 l_s: far under the 14-bit frame quantization).
+constexpr double kStallStep = 1e-6;
+
+}  // namespace
 
 StgmState StgmState::rest(const StgmStructure& structure) {
   StgmState state;
@@ -293,6 +300,21 @@ struct StgmSolver::Impl {
     }
   }
 
+  // The Newton step estimated per variable as gradient / undamped diagonal (`diag`), largest
+  // over the free blocks: positions in segment lengths, rotations in radians.
+  double jacobi_step(double ls) const {
+    double largest = 0.0;
+    for (std::size_t b = 0; b < block_size.size(); ++b) {
+      if (block_fixed[b]) continue;
+      for (int i = 0; i < block_size[b]; ++i) {
+        const int v = block_offset[b] + i;
+        const double step_v = std::abs(gradient[v]) / std::max(diag[v], 1e-300);
+        largest = std::max(largest, i < 3 ? step_v / ls : step_v);
+      }
+    }
+    return largest;
+  }
+
   // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
   int relax(StgmState& s, bool& converged) {
     const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
@@ -314,7 +336,7 @@ struct StgmSolver::Impl {
       mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
       for (int v = 0; v < n_vars; ++v)
         diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
-      bool accepted = false;
+      bool accepted = false, stalled = false;
       double max_step = 0.0;
       while (!accepted) {
         for (std::size_t b = 0; b < block_size.size(); ++b) {
@@ -357,14 +379,17 @@ struct StgmSolver::Impl {
         } else {
           lambda *= 10.0;
           if (lambda > 1e12) {
-            // No descent direction left: a stationary point to machine precision.
+            // Even a vanishing gradient step no longer lowers the energy. That is equilibrium
+            // to machine precision only if the step still wanted is negligible; otherwise the
+            // solve has stalled and says so.
             update_world(s);
-            converged = true;
+            converged = jacobi_step(ls) < kStallStep;
+            stalled = true;
             break;
           }
         }
       }
-      if (converged) {
+      if (converged || stalled) {
         ++it;
         break;
       }

@@ -107,6 +107,19 @@ TEST(StgmSolver, LargeEditsStayFiniteAndConverge) {
   }
 }
 
+TEST(StgmSolver, ASolveCutShortReportsThatItDidNotConverge) {
+  const Skeleton s = chain(6);
+  StgmSolverOptions options;
+  options.max_iterations = 1;  // one Newton step cannot settle a 90-degree bend
+  Rig rig(s, options);
+  rig.fix(0, s.joints[0].rest_position);
+  rig.fix(6, {3.0, 3.0, 0.0},
+          Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ())));
+  const StgmSolveReport report = rig.solve();
+  EXPECT_FALSE(report.converged);
+  for (const auto& p : rig.state.hub_position) EXPECT_TRUE(p.allFinite());
+}
+
 TEST(StgmSolver, BendingPutsFreeJointsOnASmoothMonotoneCurve) {
   const int n = 6;
   const Skeleton s = chain(n);

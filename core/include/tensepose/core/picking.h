@@ -48,4 +48,9 @@ struct NearestFace {
 };
 NearestFace nearest_face(const Mesh& mesh, const Eigen::Vector3d& position);
 
+// place_joint_from_position when the nearest face is known already (the search is O(faces)).
+// The mesh must have faces and `nearest` must be nearest_face(mesh, position).
+JointPlacement place_joint_near(const Mesh& mesh, const Eigen::Vector3d& position,
+                                const NearestFace& nearest);
+
 }  // namespace tp
