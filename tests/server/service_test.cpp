@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 #include "service.h"
 #include "tensepose/bridge/pose_convert.h"
@@ -213,6 +214,28 @@ TEST_F(ServiceTest, BurstOfEditsCoalescesIntoFewFramesEndingWithTheLastEdit) {
   EXPECT_LT(frames,
             static_cast<std::uint64_t>(edits) / 2);  // coalesced: far fewer frames than edits
   EXPECT_GT(s.stats().coalesced, 0u);
+}
+
+// An edit's edit-to-frame time starts when that edit arrives, also when a frame without an edit
+// (a reconnecting client's request) was already pending: it can never exceed the wall time
+// between sending the edit and getting its frame.
+TEST_F(ServiceTest, EditToFrameTimeStartsAtTheEditEvenWithAFramePending) {
+  Service service(options(), metrics);
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.0)), nullptr);
+  const double reported_before = s.stats().edit_to_frame_ms;
+  double wall_ms = 0.0;
+  for (int i = 1; i <= 20; ++i) {
+    std::this_thread::sleep_for(20ms);  // a stale start time would add at least this
+    const auto sent = std::chrono::steady_clock::now();
+    s.request_frame();
+    ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.01 * i)), nullptr);
+    wall_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - sent).count();
+  }
+  EXPECT_LE(s.stats().edit_to_frame_ms - reported_before, wall_ms);
 }
 
 TEST_F(ServiceTest, WrongTokenIsIndistinguishableFromUnknownSession) {

@@ -294,7 +294,9 @@ Expected<Session::EditTicket> Session::apply_edit(const protocol::PoseDoc& doc,
   target_ = std::move(pose.value());
   edit_seq_ = seq ? *seq : edit_seq_ + 1;
   ++edit_counter_;
-  if (!dirty_) pending_since_ = Clock::now();
+  // Edit-to-frame counts from the oldest edit the next frame will serve (a frame requested
+  // without an edit may already be pending: dirty_ alone does not say an edit started it).
+  if (pending_edits_ == 0) pending_since_ = Clock::now();
   dirty_ = true;
   ++pending_edits_;
   ++stats_.edits;
