@@ -1,13 +1,38 @@
-// check_glb_self_contained: GLB header and JSON chunk walk, see glb_container.h.
+// check_glb_container: GLB chunks, uris, references and the node hierarchy, see glb_container.h.
 #include "glb_container.h"
 
+#include <algorithm>
+#include <array>
 #include <cstring>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "glb_accessors.h"
+#include "json_reader.h"
 
 namespace tp::detail {
 namespace {
+
+constexpr std::uint32_t kJsonChunk = 0x4E4F534A;  // "JSON"
+constexpr std::uint32_t kBinChunk = 0x004E4942;   // "BIN\0"
+constexpr int kMaxNodeDepth = 64;
+
+// The data: URI kinds tinygltf decodes; it opens any other uri as a file.
+constexpr std::array<std::string_view, 7> kDataUriPrefixes = {
+    "data:application/octet-stream;base64,",
+    "data:application/gltf-buffer;base64,",
+    "data:image/jpeg;base64,",
+    "data:image/png;base64,",
+    "data:image/bmp;base64,",
+    "data:image/gif;base64,",
+    "data:text/plain;base64,"};
+
+// `value` is an integer in [0, limit).
+bool is_index(const JsonValue& value, std::size_t limit) {
+  return value.integer && *value.integer >= 0 && static_cast<std::uint64_t>(*value.integer) < limit;
+}
 
 std::uint32_t read_u32(std::span<const std::uint8_t> bytes, std::size_t at) {
   return static_cast<std::uint32_t>(bytes[at]) | static_cast<std::uint32_t>(bytes[at + 1]) << 8 |
@@ -15,96 +40,173 @@ std::uint32_t read_u32(std::span<const std::uint8_t> bytes, std::size_t at) {
          static_cast<std::uint32_t>(bytes[at + 3]) << 24;
 }
 
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
+struct Chunks {
+  std::string_view json;
+  std::optional<std::span<const std::uint8_t>> bin;
+};
 
-// Decodes the JSON string starting after the opening quote at `pos`; leaves `pos` after the
-// closing quote. Code points above ASCII are kept only as a marker: "uri" and "data:" are ASCII.
-std::optional<std::string> decode_string(std::string_view json, std::size_t& pos) {
-  std::string out;
-  while (pos < json.size()) {
-    const char c = json[pos++];
-    if (c == '"') return out;
-    if (c != '\\') {
-      out.push_back(c);
-      continue;
-    }
-    if (pos >= json.size()) return std::nullopt;
-    const char e = json[pos++];
-    switch (e) {
-      case 'u': {
-        if (pos + 4 > json.size()) return std::nullopt;
-        int code = 0;
-        for (int i = 0; i < 4; ++i) {
-          const int d = hex_digit(json[pos++]);
-          if (d < 0) return std::nullopt;
-          code = code * 16 + d;
-        }
-        out.push_back(code < 0x80 ? static_cast<char>(code) : '\x80');
-        break;
-      }
-      case 'b':
-        out.push_back('\b');
-        break;
-      case 'f':
-        out.push_back('\f');
-        break;
-      case 'n':
-        out.push_back('\n');
-        break;
-      case 'r':
-        out.push_back('\r');
-        break;
-      case 't':
-        out.push_back('\t');
-        break;
-      default:
-        out.push_back(e);
-        break;
-    }
-  }
-  return std::nullopt;
-}
-
-}  // namespace
-
-Status check_glb_self_contained(std::span<const std::uint8_t> bytes) {
-  constexpr std::uint32_t kJsonChunk = 0x4E4F534A;  // "JSON"
+// The 12-byte header, the JSON chunk and, when present, the BIN chunk right after it (where
+// tinygltf looks for it), all within the length the header declares.
+Result<Chunks> read_chunks(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 20 || std::memcmp(bytes.data(), "glTF", 4) != 0) {
     return parse_error("not a GLB file (no 'glTF' header)");
   }
   if (read_u32(bytes, 4) != 2) return unsupported("only glTF 2.0 GLB files are supported");
-  const std::uint32_t json_length = read_u32(bytes, 12);
-  if (read_u32(bytes, 16) != kJsonChunk || json_length > bytes.size() - 20) {
+  const std::uint64_t length = read_u32(bytes, 8);
+  const std::uint64_t json_length = read_u32(bytes, 12);
+  if (length > bytes.size() || read_u32(bytes, 16) != kJsonChunk || 20 + json_length > length) {
     return parse_error("the GLB file is truncated or has no JSON chunk");
   }
-  const std::string_view json(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
-  const auto skip_space = [&json](std::size_t& pos) {
-    while (pos < json.size() && std::strchr(" \t\r\n", json[pos]) != nullptr) ++pos;
-  };
-  for (std::size_t pos = 0; pos < json.size();) {
-    if (json[pos++] != '"') continue;
-    const std::optional<std::string> key = decode_string(json, pos);
-    if (!key) return parse_error("the GLB JSON chunk has an unterminated string");
-    if (*key != "uri") continue;
-    skip_space(pos);
-    if (pos >= json.size() || json[pos] != ':') continue;  // "uri" was a value, not a key
-    ++pos;
-    skip_space(pos);
-    if (pos >= json.size() || json[pos] != '"') continue;
-    ++pos;
-    const std::optional<std::string> uri = decode_string(json, pos);
-    if (!uri) return parse_error("the GLB JSON chunk has an unterminated string");
-    if (uri->rfind("data:", 0) != 0) {
-      return unsupported("the GLB refers to an external file ('" + uri->substr(0, 80) +
-                         "'); only self-contained GLB files are accepted");
+  if (json_length % 4 != 0) {
+    return parse_error("the GLB JSON chunk length is not a multiple of 4");
+  }
+  Chunks chunks;
+  chunks.json = std::string_view(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
+  const std::uint64_t bin_header = 20 + json_length;
+  if (bin_header + 8 <= length && read_u32(bytes, bin_header + 4) == kBinChunk) {
+    const std::uint64_t bin_length = read_u32(bytes, bin_header);
+    if (bin_header + 8 + bin_length > length) return parse_error("the GLB BIN chunk is truncated");
+    chunks.bin = bytes.subspan(bin_header + 8, bin_length);
+  }
+  return chunks;
+}
+
+// Every "uri" member anywhere in the document is a data: URI tinygltf decodes.
+Status check_uris(const JsonValue& value) {
+  for (std::size_t i = 0; i < value.items.size(); ++i) {
+    const JsonValue& item = value.items[i];
+    if (value.is_object() && value.keys[i] == "uri") {
+      if (item.kind != JsonValue::Kind::kString) return parse_error("a GLB uri is not a string");
+      if (std::none_of(kDataUriPrefixes.begin(), kDataUriPrefixes.end(),
+                       [&item](std::string_view p) { return item.text.starts_with(p); })) {
+        return unsupported("the GLB refers to an external file ('" + item.text.substr(0, 80) +
+                           "'); only self-contained GLB files are accepted");
+      }
+    }
+    if (Status s = check_uris(item); !s) return s;
+  }
+  return Status::ok();
+}
+
+// Every member `key` holding a number, anywhere inside `value`, is an index below `limit`.
+Status check_references(const JsonValue& value, std::string_view key, std::size_t limit,
+                        const std::string& what) {
+  for (std::size_t i = 0; i < value.items.size(); ++i) {
+    const JsonValue& item = value.items[i];
+    if (value.is_object() && value.keys[i] == key && item.kind == JsonValue::Kind::kNumber &&
+        !is_index(item, limit)) {
+      return parse_error("the GLB names a missing " + what + " ('" + std::string(key) +
+                         "': " + std::to_string(item.number) + ")");
+    }
+    if (Status s = check_references(item, key, limit, what); !s) return s;
+  }
+  return Status::ok();
+}
+
+std::size_t array_size(const JsonValue& gltf, std::string_view key) {
+  const JsonValue* array = gltf.find(key);
+  return array != nullptr && array->is_array() ? array->items.size() : 0;
+}
+
+// The index member `key` of `object`, when present, is below `limit`.
+Status check_index(const JsonValue& object, std::string_view key, std::size_t limit,
+                   const std::string& what) {
+  if (object.find(key) == nullptr) return Status::ok();
+  const Result<std::uint64_t> index = size_member(object, key, what);
+  if (!index) return index.status();
+  if (*index >= limit) {
+    return parse_error(what + " names a missing " + std::string(key) + " (" +
+                       std::to_string(*index) + ")");
+  }
+  return Status::ok();
+}
+
+// Scenes name existing root nodes; nodes name existing meshes and children; every node has at
+// most one parent and at most kMaxNodeDepth ancestors (so no cycle): Draco recurses down the
+// hierarchy once per scene root.
+Status check_nodes(const JsonValue& gltf) {
+  const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "GLB");
+  if (!nodes) return nodes.status();
+  const std::size_t meshes = array_size(gltf, "meshes");
+  std::vector<std::optional<std::size_t>> parent(nodes->size());
+  for (std::size_t n = 0; n < nodes->size(); ++n) {
+    const std::string what = "GLB node " + std::to_string(n);
+    if (Status s = check_index((*nodes)[n], "mesh", meshes, what); !s) return s;
+    const Result<std::span<const JsonValue>> children = array_member((*nodes)[n], "children", what);
+    if (!children) return children.status();
+    for (const JsonValue& child : *children) {
+      if (!is_index(child, nodes->size())) {
+        return parse_error(what + " names a missing child node");
+      }
+      const auto c = static_cast<std::size_t>(*child.integer);
+      if (parent[c])
+        return parse_error("GLB node " + std::to_string(c) + " has more than one parent");
+      parent[c] = n;
+    }
+  }
+  for (std::size_t n = 0; n < nodes->size(); ++n) {
+    std::optional<std::size_t> up = parent[n];
+    for (int depth = 0; up; ++depth, up = parent[*up]) {
+      if (depth == kMaxNodeDepth) {
+        return parse_error("GLB node " + std::to_string(n) +
+                           " is in a cycle or more than 64 levels deep");
+      }
+    }
+  }
+  const Result<std::span<const JsonValue>> scenes = array_member(gltf, "scenes", "GLB");
+  if (!scenes) return scenes.status();
+  for (std::size_t s = 0; s < scenes->size(); ++s) {
+    const std::string what = "GLB scene " + std::to_string(s);
+    const Result<std::span<const JsonValue>> roots = array_member((*scenes)[s], "nodes", what);
+    if (!roots) return roots.status();
+    for (const JsonValue& root : *roots) {
+      if (!is_index(root, nodes->size())) {
+        return parse_error(what + " names a missing node");
+      }
     }
   }
   return Status::ok();
+}
+
+// Primitives name existing materials, materials existing textures, textures existing images
+// and samplers, and nothing names a missing bufferView.
+Status check_material_references(const JsonValue& gltf) {
+  const JsonValue* meshes = gltf.find("meshes");
+  const JsonValue* materials = gltf.find("materials");
+  const JsonValue* textures = gltf.find("textures");
+  const std::size_t images = array_size(gltf, "images");
+  const std::size_t samplers = array_size(gltf, "samplers");
+  if (meshes != nullptr) {
+    if (Status s = check_references(*meshes, "material", array_size(gltf, "materials"), "material");
+        !s) {
+      return s;
+    }
+  }
+  if (materials != nullptr) {
+    if (Status s = check_references(*materials, "index", array_size(gltf, "textures"), "texture");
+        !s) {
+      return s;
+    }
+  }
+  if (textures != nullptr) {
+    if (Status s = check_references(*textures, "source", images, "image"); !s) return s;
+    if (Status s = check_references(*textures, "sampler", samplers, "sampler"); !s) return s;
+  }
+  return check_references(gltf, "bufferView", array_size(gltf, "bufferViews"), "bufferView");
+}
+
+}  // namespace
+
+Status check_glb_container(std::span<const std::uint8_t> bytes) {
+  const Result<Chunks> chunks = read_chunks(bytes);
+  if (!chunks) return chunks.status();
+  const Result<JsonValue> gltf = read_json(chunks->json);
+  if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.status().message());
+  if (!gltf->is_object()) return parse_error("the GLB JSON chunk is not a JSON object");
+  if (Status s = check_uris(*gltf); !s) return s;
+  if (Status s = check_nodes(*gltf); !s) return s;
+  if (Status s = check_material_references(*gltf); !s) return s;
+  return check_glb_accessors(*gltf, chunks->bin);
 }
 
 }  // namespace tp::detail

@@ -1,9 +1,15 @@
-// GLB container check, run before an uploaded GLB reaches Draco's glTF decoder.
+// GLB container check, run before an uploaded GLB reaches Draco's glTF decoder (tinygltf).
 //
-// A glTF document may name external files ("uri" of buffers and images); the decoder would read
-// them relative to the file, so an upload could pull arbitrary server files into its geometry.
-// Uploads must therefore be self-contained: the check reads the GLB header and JSON chunk,
-// decodes every JSON string (escapes included) and refuses any "uri" that is not a data: URI.
+// Two things a hostile upload could do there. First, a glTF document may name external files
+// ("uri" of buffers and images); the decoder would read them relative to the file, so an upload
+// could pull arbitrary server files into its geometry: uploads must be self-contained, every
+// "uri" a base64 data: URI of a kind tinygltf decodes (anything else it opens as a file).
+// Second, tinygltf and Draco trust the document's indices, offsets and counts: out-of-range ones
+// make them read outside their arrays or recurse without end. The check therefore reads the
+// header and the JSON chunk (json_reader.h, with bounded depth and size), then checks every
+// reference Draco follows (scene and child nodes, meshes, materials' textures, images,
+// bufferViews; a node hierarchy without cycles, shared children or more than 64 levels) and every
+// byte range it reads (glb_accessors.h).
 #pragma once
 
 #include <cstdint>
@@ -13,7 +19,9 @@
 
 namespace tp::detail {
 
-// kParseError for a malformed container, kUnsupported for an external reference.
-Status check_glb_self_contained(std::span<const std::uint8_t> bytes);
+// kParseError for a malformed container or document, a dangling reference or data out of
+// bounds (the message names the object); kUnsupported for an external reference, a GLB
+// version other than 2 or a sparse accessor.
+Status check_glb_container(std::span<const std::uint8_t> bytes);
 
 }  // namespace tp::detail

@@ -7,9 +7,9 @@
 // draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied.
 // (gltf_decoder.h itself cannot be included: Debian's libdraco-dev ships it without the
 // tiny_gltf.h it needs, so GLB bytes go through a private temporary file, after
-// check_glb_self_contained has refused external references.) Draco 1.5.5 builds that
-// mesh as a triangle soup and then merges corners with identical attribute values, so a glTF
-// file's vertex order is the order of first reference by the index buffers, with unreferenced
+// check_glb_container has refused external references and any out-of-bounds data.) Draco 1.5.5
+// builds that mesh as a triangle soup and then merges corners with identical attribute values, so a
+// glTF file's vertex order is the order of first reference by the index buffers, with unreferenced
 // vertices dropped and identical vertices merged; files this module writes are read back in
 // their own order when every vertex is referenced and distinct (see mesh_io.h). GLB is written
 // with GltfEncoder as plain (uncompressed) float32 accessors.
@@ -21,6 +21,8 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <array>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
@@ -30,18 +32,53 @@
 namespace tp::detail {
 namespace {
 
+// Point p's coordinates, read straight from the attribute's buffer as three T values, after
+// checking the point-to-value mapping, the value index and the byte range.
+template <typename T>
+bool read_position(const draco::PointAttribute& position, draco::PointIndex p,
+                   std::array<double, 3>& out) {
+  if (!position.is_mapping_identity() && p.value() >= position.indices_map_size()) return false;
+  const draco::AttributeValueIndex value = position.mapped_index(p);
+  const draco::DataBuffer* buffer = position.buffer();
+  if (buffer == nullptr || value.value() >= position.size() || position.byte_offset() < 0 ||
+      position.byte_stride() < static_cast<std::int64_t>(3 * sizeof(T))) {
+    return false;
+  }
+  const auto at = static_cast<std::uint64_t>(position.byte_offset()) +
+                  static_cast<std::uint64_t>(position.byte_stride()) * value.value();
+  if (at + 3 * sizeof(T) > buffer->data_size()) return false;
+  T xyz[3];
+  std::memcpy(xyz, buffer->data() + at, sizeof(xyz));
+  out = {static_cast<double>(xyz[0]), static_cast<double>(xyz[1]), static_cast<double>(xyz[2])};
+  return true;
+}
+
+// Positions are read by read_position, not GeometryAttribute::ConvertValue: that loads the
+// attribute's `normalized` bool, which Draco's DRC decoder copies from a file byte unchecked
+// (UBSan: "load of value 252, which is not a valid value for type 'const bool'",
+// tests/fuzz/regressions/mesh_drc). Float positions do not depend on that flag. Integer ones
+// would (normalized or not changes their value) and the flag cannot be read without that load,
+// so they are refused as unsupported. Draco's quantized positions are not integer positions: its
+// decoder dequantizes them to float32.
 Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
   const draco::PointAttribute* position =
       mesh.GetNamedAttribute(draco::GeometryAttribute::POSITION);
   if (position == nullptr || position->num_components() != 3) {
     return parse_error(std::string("the ") + what + " data has no 3D vertex positions");
   }
+  const draco::DataType type = position->data_type();
+  if (type != draco::DT_FLOAT32 && type != draco::DT_FLOAT64) {
+    return unsupported(std::string("the ") + what +
+                       " vertex positions are integers; only float32 and float64 positions are "
+                       "supported");
+  }
   PolygonSoup soup;
   soup.positions.resize(mesh.num_points());
   for (draco::PointIndex p(0); p < mesh.num_points(); ++p) {
-    if (!position->ConvertValue<double>(position->mapped_index(p),
-                                        soup.positions[p.value()].data())) {
-      return parse_error(std::string("the ") + what + " vertex positions could not be converted");
+    std::array<double, 3>& out = soup.positions[p.value()];
+    if (type == draco::DT_FLOAT32 ? !read_position<float>(*position, p, out)
+                                  : !read_position<double>(*position, p, out)) {
+      return parse_error(std::string("the ") + what + " vertex positions could not be read");
     }
   }
   soup.corners.reserve(3 * static_cast<std::size_t>(mesh.num_faces()));
@@ -117,7 +154,7 @@ Result<PolygonSoup> read_gltf_file(const std::string& path) {
 }
 
 Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes) {
-  if (Status contained = check_glb_self_contained(bytes); !contained) return contained;
+  if (Status checked = check_glb_container(bytes); !checked) return checked;
   std::string path = (std::filesystem::temp_directory_path() / "tensepose-upload-XXXXXX.glb");
   const int fd = mkstemps(path.data(), 4);
   if (fd < 0) return Status(StatusCode::kInternal, "cannot create a temporary file for the GLB");

@@ -4,6 +4,7 @@
 #include <draco/attributes/geometry_attribute.h>
 
 #include <array>
+#include <cstring>
 
 namespace tp::protocol::detail {
 
@@ -29,14 +30,44 @@ void set_positions(draco::PointAttribute& attribute, std::span<const double> xyz
   }
 }
 
+// Reads the values straight from the attribute's buffer rather than through ConvertValue, which
+// loads the attribute's `normalized` bool: Draco's decoder copies that from a byte of the
+// (client-supplied) data unchecked, and a value other than 0 or 1 is undefined behaviour. Float
+// positions do not depend on the flag; integer ones would and are refused (nullopt): this
+// protocol's encoders write float32, which Draco's decoder also restores quantized positions to.
+// The point-to-value mapping, the value index and the byte range are checked for every point.
 std::optional<std::vector<float>> read_positions(const draco::PointCloud& cloud) {
   const draco::PointAttribute* attribute =
       cloud.GetNamedAttribute(draco::GeometryAttribute::POSITION);
   if (attribute == nullptr || attribute->num_components() != 3) return std::nullopt;
+  const draco::DataType type = attribute->data_type();
+  const draco::DataBuffer* buffer = attribute->buffer();
+  const std::int64_t size = type == draco::DT_FLOAT32 ? 4 : type == draco::DT_FLOAT64 ? 8 : 0;
+  if (size == 0 || buffer == nullptr || attribute->byte_offset() < 0 ||
+      attribute->byte_stride() < 3 * size) {
+    return std::nullopt;
+  }
   std::vector<float> out(static_cast<std::size_t>(cloud.num_points()) * 3);
   for (draco::PointIndex i(0); i < cloud.num_points(); ++i) {
-    if (!attribute->ConvertValue<float, 3>(attribute->mapped_index(i), &out[3 * i.value()])) {
+    if (!attribute->is_mapping_identity() && i.value() >= attribute->indices_map_size()) {
       return std::nullopt;
+    }
+    const draco::AttributeValueIndex value = attribute->mapped_index(i);
+    const auto at = static_cast<std::uint64_t>(attribute->byte_offset()) +
+                    static_cast<std::uint64_t>(attribute->byte_stride()) * value.value();
+    if (value.value() >= attribute->size() || at + 3 * size > buffer->data_size()) {
+      return std::nullopt;
+    }
+    for (std::uint64_t a = 0; a < 3; ++a) {
+      const std::uint8_t* src = buffer->data() + at + a * static_cast<std::uint64_t>(size);
+      float& dst = out[3 * i.value() + a];
+      if (size == 4) {
+        std::memcpy(&dst, src, sizeof(float));
+      } else {
+        double d = 0;
+        std::memcpy(&d, src, sizeof(double));
+        dst = static_cast<float>(d);
+      }
     }
   }
   return out;

@@ -455,13 +455,13 @@ namespace {
 
 // Inputs the fuzzers found (tests/fuzz/regressions): OpenMesh aborted on an OBJ face without
 // vertices, crashed on a malformed PLY format line, and spun allocating on a garbled OFF face
-// count or a PLY without end_header. Each is now refused with a parse error before OpenMesh runs.
-// (The GLB and DRC findings are inside Draco's own decoders, which we cannot pre-check without a
-// glTF parser; tests/fuzz/README.md tracks them.)
+// count or a PLY without end_header; Draco's glTF decoder read the heap past its position array
+// for a GLB whose indices name missing vertices. Each is now refused with a parse error before
+// the library runs, the GLB one naming the index.
 TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
   int checked = 0;
-  for (const char* dir : {"mesh_obj", "mesh_off", "mesh_ply"}) {
+  for (const char* dir : {"mesh_obj", "mesh_off", "mesh_ply", "mesh_glb"}) {
     if (!std::filesystem::exists(root / dir)) continue;
     for (const auto& entry : std::filesystem::directory_iterator(root / dir)) {
       std::ifstream file(entry.path(), std::ios::binary);
@@ -473,7 +473,29 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 4);
+  EXPECT_GE(checked, 5);
+  const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
+  std::ifstream file(glb, std::ios::binary);
+  const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kGlb);
+  EXPECT_NE(r.status().message().find("GLB mesh 0 primitive 0 has index"), std::string::npos)
+      << r.status().to_string();
+}
+
+// The DRC finding: Draco's decoder filled the integer position attribute's `normalized` bool
+// from a file byte (252), and reading the values through Draco's converter loaded it (undefined
+// behaviour, reported by UBSan). Positions are now read straight from the attribute's buffer;
+// integer positions, whose meaning depends on that flag, are refused as unsupported.
+TEST(MeshIo, DrcWithIntegerPositionsIsUnsupportedWithoutReadingTheNormalizedFlag) {
+  const std::filesystem::path drc =
+      std::filesystem::path(TENSEPOSE_FUZZ_REGRESSIONS) / "mesh_drc" / "ubsan-ee10e3b675b2.drc";
+  std::ifstream file(drc, std::ios::binary);
+  const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(bytes.empty()) << drc;
+  const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kDrc);
+  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
+  EXPECT_NE(r.status().message().find("only float32 and float64 positions"), std::string::npos)
+      << r.status().to_string();
 }
 
 }  // namespace
