@@ -20,7 +20,7 @@ BUILD_PACKAGES=(
   libsqlite3-dev libssl-dev zlib1g-dev libbrotli-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang clang-format libclang-rt-14-dev
-  nodejs npm chromium nginx
+  nodejs npm chromium firefox-esr libegl1 libgl1-mesa-dri nginx
 )
 
 packages=("${RUNTIME_PACKAGES[@]}")
