@@ -195,9 +195,99 @@ Status check_material_references(const JsonValue& gltf) {
   return check_references(gltf, "bufferView", array_size(gltf, "bufferViews"), "bufferView");
 }
 
+// a + b and a * b, stopping at kSaturated (counts come from the file: no overflow).
+constexpr std::uint64_t kSaturated = std::uint64_t{1} << 62;
+std::uint64_t saturating_add(std::uint64_t a, std::uint64_t b) {
+  return std::min(kSaturated, std::min(a, kSaturated) + std::min(b, kSaturated));
+}
+std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
+  if (a == 0 || b == 0) return 0;
+  return a > kSaturated / b ? kSaturated : a * b;
+}
+
+// Triangles in one glTF mesh as Draco builds them: per primitive, its index count / 3, or its
+// POSITION count / 3 when not indexed (accessor counts were checked by check_glb_accessors).
+std::uint64_t mesh_triangles(const JsonValue& mesh, const JsonValue* accessors) {
+  const auto count_of = [accessors](const JsonValue* index) -> std::uint64_t {
+    if (index == nullptr || accessors == nullptr || !is_index(*index, accessors->items.size())) {
+      return 0;
+    }
+    const JsonValue* count =
+        accessors->items[static_cast<std::size_t>(*index->integer)].find("count");
+    return count != nullptr && count->integer && *count->integer > 0
+               ? static_cast<std::uint64_t>(*count->integer)
+               : 0;
+  };
+  std::uint64_t triangles = 0;
+  const JsonValue* primitives = mesh.find("primitives");
+  if (primitives == nullptr || !primitives->is_array()) return 0;
+  for (const JsonValue& primitive : primitives->items) {
+    const JsonValue* attributes = primitive.find("attributes");
+    const JsonValue* indices = primitive.find("indices");
+    const std::uint64_t corners = indices != nullptr      ? count_of(indices)
+                                  : attributes != nullptr ? count_of(attributes->find("POSITION"))
+                                                          : 0;
+    triangles = saturating_add(triangles, corners / 3);
+  }
+  return triangles;
+}
+
+// Draco decodes a mesh once per time its node is reached from a scene root, for every scene:
+// a few bytes of JSON listing a root many times, or in many scenes, multiply the geometry it
+// allocates. The total is bounded by the load's face limit before Draco starts.
+Status check_decoded_size(const JsonValue& gltf, std::int64_t max_faces) {
+  const JsonValue* meshes = gltf.find("meshes");
+  const JsonValue* nodes = gltf.find("nodes");
+  const JsonValue* scenes = gltf.find("scenes");
+  const JsonValue* accessors = gltf.find("accessors");
+  if (accessors != nullptr && !accessors->is_array()) accessors = nullptr;
+  std::vector<std::uint64_t> triangles;
+  if (meshes != nullptr && meshes->is_array()) {
+    for (const JsonValue& mesh : meshes->items)
+      triangles.push_back(mesh_triangles(mesh, accessors));
+  }
+  const std::size_t node_count = nodes != nullptr && nodes->is_array() ? nodes->items.size() : 0;
+  // Visits of each node: roots as often as the scenes list them, children as often as their
+  // parent (check_nodes proved a forest, so parents can be walked up).
+  std::vector<std::optional<std::size_t>> parent(node_count);
+  for (std::size_t n = 0; n < node_count; ++n) {
+    const JsonValue* children = nodes->items[n].find("children");
+    if (children == nullptr || !children->is_array()) continue;
+    for (const JsonValue& child : children->items) {
+      if (is_index(child, node_count)) parent[static_cast<std::size_t>(*child.integer)] = n;
+    }
+  }
+  std::vector<std::uint64_t> root_visits(node_count, 0);
+  if (scenes != nullptr && scenes->is_array()) {
+    for (const JsonValue& scene : scenes->items) {
+      const JsonValue* roots = scene.find("nodes");
+      if (roots == nullptr || !roots->is_array()) continue;
+      for (const JsonValue& root : roots->items) {
+        if (is_index(root, node_count)) ++root_visits[static_cast<std::size_t>(*root.integer)];
+      }
+    }
+  }
+  std::uint64_t total = 0;
+  for (std::size_t n = 0; n < node_count; ++n) {
+    const JsonValue* mesh = nodes->items[n].find("mesh");
+    if (mesh == nullptr || !is_index(*mesh, triangles.size())) continue;
+    std::size_t root = n;
+    while (parent[root]) root = *parent[root];
+    total = saturating_add(
+        total,
+        saturating_mul(root_visits[root], triangles[static_cast<std::size_t>(*mesh->integer)]));
+  }
+  if (total > static_cast<std::uint64_t>(std::max<std::int64_t>(max_faces, 0))) {
+    return limit_exceeded("the GLB decodes to " + std::to_string(total) +
+                          " triangles (meshes times the scene nodes that place them); at most " +
+                          std::to_string(max_faces) + " are allowed");
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
-Status check_glb_container(std::span<const std::uint8_t> bytes) {
+Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
   const Result<Chunks> chunks = read_chunks(bytes);
   if (!chunks) return chunks.status();
   const Result<JsonValue> gltf = read_json(chunks->json);
@@ -206,7 +296,8 @@ Status check_glb_container(std::span<const std::uint8_t> bytes) {
   if (Status s = check_uris(*gltf); !s) return s;
   if (Status s = check_nodes(*gltf); !s) return s;
   if (Status s = check_material_references(*gltf); !s) return s;
-  return check_glb_accessors(*gltf, chunks->bin);
+  if (Status s = check_glb_accessors(*gltf, chunks->bin); !s) return s;
+  return check_decoded_size(*gltf, max_faces);
 }
 
 }  // namespace tp::detail

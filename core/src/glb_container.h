@@ -9,7 +9,9 @@
 // header and the JSON chunk (json_reader.h, with bounded depth and size), then checks every
 // reference Draco follows (scene and child nodes, meshes, materials' textures, images,
 // bufferViews; a node hierarchy without cycles, shared children or more than 64 levels) and every
-// byte range it reads (glb_accessors.h).
+// byte range it reads (glb_accessors.h). Third, Draco decodes a mesh once per scene node that
+// places it, so a small file can ask for a huge mesh: the triangles it would build are counted
+// and bounded first.
 #pragma once
 
 #include <cstdint>
@@ -21,7 +23,8 @@ namespace tp::detail {
 
 // kParseError for a malformed container or document, a dangling reference or data out of
 // bounds (the message names the object); kUnsupported for an external reference, a GLB
-// version other than 2 or a sparse accessor.
-Status check_glb_container(std::span<const std::uint8_t> bytes);
+// version other than 2 or a sparse accessor; kLimitExceeded when Draco would build more than
+// `max_faces` triangles.
+Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
 
 }  // namespace tp::detail

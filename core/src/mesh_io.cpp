@@ -80,7 +80,7 @@ Result<LoadedMesh> load_mesh_bytes(std::span<const std::uint8_t> bytes, MeshForm
   Result<detail::PolygonSoup> soup = [&]() -> Result<detail::PolygonSoup> {
     if (is_openmesh_format(format)) return detail::read_openmesh(bytes, format, options);
     if (format == MeshFormat::kDrc) return detail::read_drc(bytes);
-    if (format == MeshFormat::kGlb) return detail::read_glb(bytes);
+    if (format == MeshFormat::kGlb) return detail::read_glb(bytes, options.max_faces);
     return unsupported(
         "glTF text cannot be loaded from memory (its buffers may be separate files); "
         "use GLB or load the .gltf from a file");

@@ -153,8 +153,8 @@ Result<PolygonSoup> read_gltf_file(const std::string& path) {
   return soup_from_draco(*decoded.value(), "glTF");
 }
 
-Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes) {
-  if (Status checked = check_glb_container(bytes); !checked) return checked;
+Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  if (Status checked = check_glb_container(bytes, max_faces); !checked) return checked;
   std::string path = (std::filesystem::temp_directory_path() / "tensepose-upload-XXXXXX.glb");
   const int fd = mkstemps(path.data(), 4);
   if (fd < 0) return Status(StatusCode::kInternal, "cannot create a temporary file for the GLB");

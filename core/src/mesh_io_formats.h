@@ -24,8 +24,9 @@ Result<Bytes> write_openmesh(const Mesh& mesh, const Positions& positions, MeshF
 Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes);
 Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions);
 
-// glTF 2.0 through Draco's glTF decoder and encoder.
-Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes);
+// glTF 2.0 through Draco's glTF decoder and encoder; a GLB that would decode to more than
+// `max_faces` triangles is refused before decoding (kLimitExceeded).
+Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
 Result<PolygonSoup> read_gltf_file(const std::string& path);
 Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions);
 Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions);

@@ -162,5 +162,28 @@ TEST(GlbContainer, SparseAccessorIsUnsupported) {
   EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
 }
 
+TEST(GlbContainer, SceneNodesMultiplyingTheGeometryAreRefusedBeforeDracoDecodes) {
+  // 4 triangles placed 300 times by one scene and 200 more by a second: Draco would build 2000
+  // triangles (the repair step would refuse them too, but only after Draco allocated them; the
+  // message says which check refused).
+  std::string roots = "0";
+  for (int i = 1; i < 300; ++i) roots += ",0";
+  std::string second = "0";
+  for (int i = 1; i < 200; ++i) second += ",0";
+  const Bytes glb = make_glb(
+      tetrahedron_json(R"("scenes":[{"nodes":[0]}])",
+                       R"("scenes":[{"nodes":[)" + roots + R"(]},{"nodes":[)" + second + "]}]"),
+      tetrahedron_bin());
+  LoadOptions options;
+  options.max_faces = 1999;
+  const Result<LoadedMesh> refused = load_mesh_bytes(glb, MeshFormat::kGlb, options);
+  EXPECT_EQ(refused.status().code(), StatusCode::kLimitExceeded) << refused.status().to_string();
+  EXPECT_NE(refused.status().message().find("decodes to 2000 triangles"), std::string::npos)
+      << refused.status().message();
+  options.max_faces = 4;  // the tetrahedron placed once fits exactly
+  EXPECT_TRUE(
+      load_mesh_bytes(make_glb(tetrahedron_json(), tetrahedron_bin()), MeshFormat::kGlb, options));
+}
+
 }  // namespace
 }  // namespace tp

@@ -7,9 +7,11 @@
 // file (repairs that must add vertices append them after the input's). The decisions:
 // - refused: no vertices found (kParseError), no faces, a non-finite coordinate (names the
 //   vertex), an out-of-range index (names the face) (kInvalidArgument); more than max_faces
-//   triangles (kLimitExceeded); unparsable, truncated or header-inconsistent data
-//   (kParseError); unknown formats, glTF text from memory, GLB files that refer to external
-//   files (kUnsupported);
+//   triangles (kLimitExceeded; for GLB counted from the document before Draco decodes, with
+//   every scene node that places a mesh); unparsable, truncated or header-inconsistent data,
+//   GLB data out of its bounds or dangling references (kParseError); unknown formats, glTF text
+//   from memory, GLB files that refer to external files or use sparse accessors, integer-typed
+//   Draco positions (kUnsupported);
 // - repaired: polygons fan-triangulated; faces with a repeated corner or zero area removed;
 //   duplicate faces (same three vertices in any order) removed; non-manifold edges (more than
 //   two faces) cut open and non-manifold vertices (several fans of faces) split, one copy per
