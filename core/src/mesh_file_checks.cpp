@@ -1,6 +1,7 @@
 // Header and line checks for OFF, PLY, OBJ and STL bytes; see mesh_file_checks.h.
 #include "mesh_file_checks.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -240,6 +241,18 @@ std::optional<std::int64_t> integer(std::string_view token) {
   return token[0] == '-' ? -value : value;
 }
 
+// A token read as a number in full: an optional sign, then digits, point and exponent, or
+// "inf" / "nan" (OpenMesh reads those too; the non-finite value is refused after reading,
+// naming the vertex).
+std::optional<double> number(std::string_view token) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  if (token.empty() || token[0] == '+') return std::nullopt;
+  double value = 0;
+  const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (error != std::errc() || end != token.data() + token.size()) return std::nullopt;
+  return value;
+}
+
 }  // namespace
 
 Status check_obj_face_lines(std::span<const std::uint8_t> bytes) {
@@ -262,6 +275,15 @@ Status check_obj_face_lines(std::span<const std::uint8_t> bytes) {
   return status;
 }
 
+// OpenMesh's ASCII OFF reader (9.0) discards the keyword line, reads the three counts with
+// operator>>, reads each vertex's 3 coordinates (and 3 normal components for NOFF) with >>
+// and drops the rest of its line, then reads every face's corner count and corners with >>
+// (as we drive it, it never reads face colours, even for COFF). Anything it would read
+// differently from the file's evident layout is refused here, so that what it reads is what the
+// file says: counts on the keyword line or fewer than three counts (it would take vertex
+// coordinates as counts), non-numeric coordinates, and face lines with other than exactly their
+// corners (a stray value becomes the next face's corner count: "-9.18" read as an unsigned
+// count of four billion corners).
 Status check_off_elements(std::span<const std::uint8_t> bytes) {
   const std::string_view text = as_text(bytes);
   std::vector<std::vector<std::string_view>> lines;
@@ -271,24 +293,35 @@ Status check_off_elements(std::span<const std::uint8_t> bytes) {
     return true;
   });
   if (lines.empty() || !off_keyword(lines[0][0])) return parse_error("not an OFF file");
-  if (lines[0][0].find('n') != std::string_view::npos ||
-      (lines[0].size() > 1 && lines[0][1] == "BINARY")) {
-    return Status::ok();  // nOFF and binary OFF: check_off_header's bounds apply
+  const std::string_view keyword = lines[0][0];
+  if (keyword.find_first_of("4n") != std::string_view::npos) {
+    // OpenMesh has no reader for them (its own check refuses them) but reads them as 3D if told.
+    return unsupported("OFF files with 4D or n-dimensional vertices ('" + std::string(keyword) +
+                       "') are not supported");
   }
-  // Counts on the keyword line or on the next one.
-  std::size_t row = lines[0].size() >= 3 ? 0 : 1;
-  const std::size_t first = row == 0 ? 1 : 0;
-  if (row >= lines.size() || lines[row].size() < first + 2)
-    return parse_error("the OFF header has no counts");
-  const std::optional<std::int64_t> nv = integer(lines[row][first]),
-                                    nf = integer(lines[row][first + 1]);
+  if (lines[0].size() > 1 && lines[0][1] == "BINARY") {
+    return Status::ok();  // binary OFF: check_off_header's bounds apply
+  }
+  if (lines[0].size() > 1) {
+    return parse_error("the OFF counts must be on their own line after the '" +
+                       std::string(keyword) + "' keyword");
+  }
+  if (lines.size() < 2 || lines[1].size() != 3 || !integer(lines[1][2]))
+    return parse_error("the OFF header needs a line of three counts: vertices, faces, edges");
+  const std::optional<std::int64_t> nv = integer(lines[1][0]), nf = integer(lines[1][1]);
   if (!nv || !nf || *nv < 0 || *nf < 0) return parse_error("the OFF header has no counts");
-  ++row;
+  const std::size_t numbers_per_vertex =
+      keyword.find('N') != std::string_view::npos ? 6 : 3;  // NOFF: a normal after the point
+  std::size_t row = 2;
   for (std::int64_t v = 0; v < *nv; ++v, ++row) {
     if (row >= lines.size())
       return parse_error("the OFF file ends after " + std::to_string(v) + " vertices");
-    if (lines[row].size() < 3) {
-      return parse_error("OFF vertex " + std::to_string(v) + " does not have three coordinates");
+    const auto& t = lines[row];
+    bool good = t.size() >= numbers_per_vertex;
+    for (std::size_t c = 0; good && c < numbers_per_vertex; ++c) good = number(t[c]).has_value();
+    if (!good) {
+      return parse_error("OFF vertex " + std::to_string(v) + " does not start with " +
+                         std::to_string(numbers_per_vertex) + " numbers");
     }
   }
   for (std::int64_t f = 0; f < *nf; ++f, ++row) {
@@ -296,23 +329,44 @@ Status check_off_elements(std::span<const std::uint8_t> bytes) {
       return parse_error("the OFF file ends after " + std::to_string(f) + " faces");
     const auto& t = lines[row];
     const std::optional<std::int64_t> k = integer(t[0]);
-    bool good = k && *k >= 1 && *k <= *nv && static_cast<std::int64_t>(t.size()) > *k;
-    for (std::int64_t c = 1; good && c <= *k; ++c) {
-      const std::optional<std::int64_t> index = integer(t[static_cast<std::size_t>(c)]);
-      good = index.has_value();  // the range is checked after reading, naming the face
+    const auto corners = static_cast<std::size_t>(k.value_or(0));
+    bool good = k && *k >= 1 && *k <= *nv && t.size() == corners + 1;
+    for (std::size_t c = 1; good && c <= corners; ++c) {
+      good = integer(t[c]).has_value();  // the range is checked after reading, naming the face
     }
     if (!good) {
       return parse_error("OFF face " + std::to_string(f) + " must give a corner count from 1 to " +
-                         std::to_string(*nv) + " and that many vertex indices");
+                         std::to_string(*nv) +
+                         " and exactly that many vertex indices (face colours are not read)");
     }
   }
   return Status::ok();
 }
 
+namespace {
+
+// Offset of the first line reading "end_header" (surrounding blanks and '\r' allowed), or npos.
+std::size_t end_header_line(std::string_view text) {
+  for (std::size_t begin = 0; begin < text.size() && begin <= 65536;) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    const std::vector<std::string_view> t = tokens(text.substr(begin, end - begin));
+    if (t.size() == 1 && t[0] == "end_header") return begin;
+    begin = end + 1;
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
 Status check_ply_header(std::span<const std::uint8_t> bytes) {
   const std::string_view text = as_text(bytes);
-  const std::size_t header_end = text.find("end_header");
-  if (text.substr(0, 3) != "ply" || header_end == std::string_view::npos || header_end > 65536) {
+  // The header ends at the first line that is "end_header"; that text anywhere before it (in a
+  // name or comment) is refused, so readers that look for the word and readers that look for
+  // the line agree on where the data starts.
+  const std::size_t header_end = end_header_line(text);
+  if (text.substr(0, 3) != "ply" || header_end == std::string_view::npos || header_end > 65536 ||
+      text.substr(0, header_end).find("end_header") != std::string_view::npos) {
     return parse_error("not a PLY file (no 'ply' ... 'end_header' header)");
   }
   const std::size_t body = text.find('\n', header_end);
@@ -322,7 +376,7 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
       {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
       {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
       {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
-  bool binary = false, format_seen = false;
+  bool binary = false, format_seen = false, in_element = false, vertex_element_seen = false;
   std::int64_t elements_bytes = 0, element_count = 0, element_record = 0;
   Status status;
   std::size_t line_number = 0;
@@ -345,10 +399,14 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
     } else if (t[0] == "element") {
       const std::optional<std::int64_t> count = t.size() == 3 ? integer(t[2]) : std::nullopt;
       if (!count || *count < 0) return parse_error(where + ": expected 'element NAME COUNT'");
+      vertex_element_seen = vertex_element_seen || t[1] == "vertex";
+      in_element = true;
       elements_bytes += element_count * element_record;
       element_count = *count;
       element_record = 0;
     } else if (t[0] == "property") {
+      // OpenMesh's header reader crashes on a property that belongs to no element.
+      if (!in_element) return parse_error(where + ": a property before any element");
       const bool list = t.size() == 5 && t[1] == "list";
       if (list ? !(kTypeBytes.count(t[2]) && kTypeBytes.count(t[3]))
                : !(t.size() == 3 && kTypeBytes.count(t[1]))) {
@@ -362,6 +420,7 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
     }
   }
   if (!format_seen) return parse_error("the PLY header has no format line");
+  if (!vertex_element_seen) return parse_error("the PLY header has no 'element vertex' line");
   elements_bytes += element_count * element_record;
   if (elements_bytes > body_bytes) {
     return parse_error("the PLY header declares more elements than its " +

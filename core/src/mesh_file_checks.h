@@ -26,13 +26,16 @@ Status check_off_header(std::span<const std::uint8_t> bytes);
 // aborts on a face without any).
 Status check_obj_face_lines(std::span<const std::uint8_t> bytes);
 
-// Before reading an ASCII OFF: the declared vertices have three coordinates and every face a
-// corner count in [1, #V] followed by that many integers (OpenMesh would
-// otherwise allocate a face of 312 million corners from a garbled line).
+// Before reading an ASCII OFF: the file reads the same way in OpenMesh's token-by-token reader
+// as its lines say: counts alone on the line after the keyword, three of them; every declared
+// vertex starts with three numbers (six for NOFF); every face is a corner count in [1, #V] and
+// exactly that many integers (no face colours). Otherwise OpenMesh would take
+// coordinates for counts, or a stray value for a corner count of billions (and allocate it).
 Status check_off_elements(std::span<const std::uint8_t> bytes);
 
-// Before reading a PLY: a well-formed header (format, element and property lines, end_header
-// within 64 KiB) whose elements fit in the data that follows (OpenMesh crashes or loops on
+// Before reading a PLY: a well-formed header (format, element and property lines, an
+// "end_header" line within 64 KiB and that word nowhere before it) whose elements fit in the
+// data that follows (OpenMesh crashes or loops on
 // malformed headers).
 Status check_ply_header(std::span<const std::uint8_t> bytes);
 

@@ -209,6 +209,40 @@ TEST(MeshIo, TruncatedTextFilesAreAParseError) {
   EXPECT_EQ(load_text(off, MeshFormat::kOff).status().code(), StatusCode::kParseError);
 }
 
+// OpenMesh reads an ASCII OFF token by token; files whose lines say something else than what it
+// would read are refused before it runs, with what is wrong.
+TEST(MeshIo, OffLaidOutUnlikeItsReaderWouldReadItIsRefused) {
+  const std::string tetra = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  ASSERT_TRUE(load_text("OFF\n4 4 0\n" + tetra, MeshFormat::kOff));
+  const auto message = [](const std::string& off) {
+    const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
+    EXPECT_EQ(r.status().code(), StatusCode::kParseError) << r.status().to_string();
+    return r.status().message();
+  };
+  EXPECT_NE(message("OFF 4 4 0\n" + tetra).find("own line"), std::string::npos);
+  EXPECT_NE(message("OFF\n4 4\n" + tetra).find("three counts"), std::string::npos);
+  EXPECT_NE(message("OFF\n4 4 0\n0 0 x\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n"
+                    "3 1 2 3\n")
+                .find("vertex 0"),
+            std::string::npos);
+  // A colour after the corners: OpenMesh would read 255 as the next face's corner count.
+  const std::string coloured =
+      "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1 255 0 0\n3 0 1 3 255 0 0\n"
+      "3 0 3 2 255 0 0\n3 1 2 3 255 0 0\n";
+  EXPECT_NE(message("COFF\n4 4 0\n" + coloured).find("face colours"), std::string::npos);
+}
+
+TEST(MeshIo, PlyHeaderEndsOnlyAtAnEndHeaderLine) {
+  const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int ";
+  ASSERT_TRUE(load_text(header + "vertex_indices\nend_header\n" + body, MeshFormat::kPly));
+  const Result<LoadedMesh> r =
+      load_text(header + "vertex_inend_header\nend_header\n" + body, MeshFormat::kPly);
+  EXPECT_EQ(r.status().code(), StatusCode::kParseError) << r.status().to_string();
+}
+
 TEST(MeshIo, OutOfRangeIndexIsRefusedWithTheFace) {
   const std::string off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 7\n";
   const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
@@ -455,9 +489,13 @@ namespace {
 
 // Inputs the fuzzers found (tests/fuzz/regressions): OpenMesh aborted on an OBJ face without
 // vertices, crashed on a malformed PLY format line, and spun allocating on a garbled OFF face
-// count or a PLY without end_header; Draco's glTF decoder read the heap past its position array
-// for a GLB whose indices name missing vertices. Each is now refused with a parse error before
-// the library runs, the GLB one naming the index.
+// count, on OFF counts next to the keyword (it read the next line's numbers as counts and a
+// "-9.18" as a corner count of four billion), on a PLY without end_header and on one with
+// "end_header" inside a property name; Draco's glTF decoder read the heap past its position
+// array for a GLB whose indices name missing vertices; OpenMesh's PLY header reader crashed on
+// a property before any element, its OFF reader spun on an n-dimensional "STnOFF". Each is now
+// refused (a parse error, or unsupported for nOFF) before the library runs, the GLB one naming
+// the index.
 TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
   int checked = 0;
@@ -468,12 +506,13 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
       const Result<LoadedMesh> r =
           load_mesh_bytes(bytes, *mesh_format_from_name(std::string(dir).substr(5)));
-      EXPECT_EQ(r.status().code(), StatusCode::kParseError)
+      EXPECT_TRUE(r.status().code() == StatusCode::kParseError ||
+                  r.status().code() == StatusCode::kUnsupported)
           << entry.path() << ": " << r.status().to_string();
       ++checked;
     }
   }
-  EXPECT_GE(checked, 5);
+  EXPECT_GE(checked, 9);
   const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());

@@ -30,6 +30,7 @@ for t in "${targets[@]}"; do
     fi
   fi
   log="$out/$t.log"
+  rm -f "$out/artifacts/$t-"*  # only this run's findings are kept below
   "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$out/artifacts/$t-" "${dict[@]}" "$corpus" "$out/seeds/$t" >"$log" 2>&1
   rc=$?
