@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite, as the README gives it and CI runs it: builds the release preset with
 # warnings as errors, runs every C++ test (CTest), the web client's unit tests (node) and its
-# end-to-end browser tests (headless Debian chromium), then the address/undefined-behaviour
-# sanitizer build of the C++ tests. Ends with one PASS/FAIL line per stage.
+# end-to-end browser tests (headless Debian chromium and firefox-esr), a short libFuzzer run of
+# every parser of user input, then the address/undefined-behaviour sanitizer build of the C++
+# tests. Ends with one PASS/FAIL line per stage.
 #
 #   tests/run_all.sh            everything
+#   TENSEPOSE_SKIP_FUZZ=1 ...   skip the fuzzing stage; FUZZ_RUNS=N sets its inputs per target
 #   TENSEPOSE_SKIP_ASAN=1 ...   skip the sanitizer stage (faster local runs)
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -45,6 +47,14 @@ stage "tests: web client units (node)" bash -c "cd web_client && npm test --sile
 if [ -d web_client/e2e ]; then
   stage "tests: web end-to-end (chromium)" bash -c \
     "cd web_client && TENSEPOSE_SERVER=\$PWD/../build/ci/bin/tensepose-server npm run e2e --silent"
+  stage "tests: web end-to-end (firefox)" bash -c \
+    "cd web_client && TENSEPOSE_SERVER=\$PWD/../build/ci/bin/tensepose-server npm run e2e:firefox --silent"
+fi
+if [ -z "${TENSEPOSE_SKIP_FUZZ:-}" ]; then
+  # Every parser of user input under libFuzzer: the kept crash inputs replayed, then a short run
+  # of fixed inputs (seeded, from the seed corpus alone: a pass here is a pass everywhere).
+  stage "tests: fuzz (regressions, then ${FUZZ_RUNS:-20000} seeded inputs per target)" \
+    env FUZZ_RUNS="${FUZZ_RUNS:-20000}" tests/fuzz/run.sh
 fi
 if [ -z "${TENSEPOSE_SKIP_ASAN:-}" ]; then
   # The engine and the wire codecs, where user input is parsed and geometry computed.
