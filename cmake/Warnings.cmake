@@ -8,6 +8,11 @@ function(tensepose_warnings target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE -Wno-restrict)
   endif()
+  # Under -fsanitize=address GCC 12 reports -Wmaybe-uninitialized inside libstdc++'s std::regex
+  # and std::function (instrumentation defeats its flow analysis; cpp-httplib's routes use regex).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND TENSEPOSE_SANITIZE)
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
   if(TENSEPOSE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
