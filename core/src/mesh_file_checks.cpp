@@ -54,11 +54,6 @@ bool off_keyword(std::string_view keyword) {
   return prefix.empty();
 }
 
-std::uint32_t big_endian_u32(const std::uint8_t* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
-         std::uint32_t{p[3]};
-}
-
 Status check_off(std::string_view text, std::int64_t vertices_read, std::int64_t polygons_read) {
   // Header: a keyword ending in "OFF", then the vertex, face and edge counts.
   std::istringstream header{std::string(text.substr(0, std::min<std::size_t>(text.size(), 4096)))};
@@ -183,22 +178,9 @@ Status check_off_header(std::span<const std::uint8_t> bytes) {
   const std::size_t after = text.find_first_not_of(" \t\r\n", end);
   const auto size = static_cast<std::int64_t>(bytes.size());
   if (after != std::string_view::npos && text.substr(after, 6) == "BINARY") {
-    // Vertex, face and edge counts as 32-bit integers after the header line; every vertex
-    // takes at least 12 bytes and every face at least 4.
-    const std::size_t data = text.find('\n', after);
-    if (data == std::string_view::npos || data + 13 > text.size()) {
-      return parse_error("the binary OFF header is truncated");
-    }
-    const std::uint8_t* p = bytes.data() + data + 1;
-    const std::uint32_t nv = big_endian_u32(p), nf = big_endian_u32(p + 4);
-    const std::uint32_t nv_le = __builtin_bswap32(nv), nf_le = __builtin_bswap32(nf);
-    auto fits = [&](std::uint64_t v, std::uint64_t f) {
-      return v * 12 + f * 4 <= static_cast<std::uint64_t>(size);
-    };
-    if (!fits(nv, nf) && !fits(nv_le, nf_le)) {
-      return parse_error("the binary OFF header declares more elements than the file can hold");
-    }
-    return Status::ok();
+    // OpenMesh's binary OFF reader loops over whatever counts and corner counts the data holds
+    // (read in one byte order whatever the file's), so a few bytes make it spin for minutes.
+    return unsupported("binary OFF is not supported; use ASCII OFF, PLY, OBJ, STL, DRC or GLB");
   }
   // ASCII: the counts must be plausible for the file's size (a vertex line takes at least
   // 6 bytes, a face line at least 8), or OpenMesh would loop over data that is not there.
@@ -298,9 +280,6 @@ Status check_off_elements(std::span<const std::uint8_t> bytes) {
     // OpenMesh has no reader for them (its own check refuses them) but reads them as 3D if told.
     return unsupported("OFF files with 4D or n-dimensional vertices ('" + std::string(keyword) +
                        "') are not supported");
-  }
-  if (lines[0].size() > 1 && lines[0][1] == "BINARY") {
-    return Status::ok();  // binary OFF: check_off_header's bounds apply
   }
   if (lines[0].size() > 1) {
     return parse_error("the OFF counts must be on their own line after the '" +

@@ -19,7 +19,8 @@ bool is_binary_stl(std::span<const std::uint8_t> bytes);
 Status check_obj_vertex_lines(std::span<const std::uint8_t> bytes);
 
 // Before reading an OFF: the keyword is an OFF variant and the declared counts fit in the
-// file (OpenMesh's reader would otherwise spend minutes on garbage), else kParseError.
+// file (OpenMesh's reader would otherwise spend minutes on garbage), else kParseError; binary
+// OFF is kUnsupported (its reader cannot be made safe from outside).
 Status check_off_header(std::span<const std::uint8_t> bytes);
 
 // Before reading an OBJ: every face line has three or more valid vertex references (OpenMesh

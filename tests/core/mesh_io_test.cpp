@@ -493,9 +493,9 @@ namespace {
 // "-9.18" as a corner count of four billion), on a PLY without end_header and on one with
 // "end_header" inside a property name; Draco's glTF decoder read the heap past its position
 // array for a GLB whose indices name missing vertices; OpenMesh's PLY header reader crashed on
-// a property before any element, its OFF reader spun on an n-dimensional "STnOFF". Each is now
-// refused (a parse error, or unsupported for nOFF) before the library runs, the GLB one naming
-// the index.
+// a property before any element, its OFF reader spun on an n-dimensional "STnOFF" and on
+// binary OFF counts. Each is now refused (a parse error, or unsupported for nOFF and binary OFF)
+// before the library runs, the GLB one naming the index.
 TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
   int checked = 0;
@@ -512,7 +512,7 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 9);
+  EXPECT_GE(checked, 10);
   const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
