@@ -160,20 +160,11 @@ Status check_reader_counts(std::span<const std::uint8_t> bytes, MeshFormat forma
 
 Status check_off_header(std::span<const std::uint8_t> bytes) {
   const std::string_view text = as_text(bytes);
-  std::size_t pos = 0;
-  // Leading blank and comment lines.
-  while (pos < text.size()) {
-    const std::size_t next = text.find_first_not_of(" \t\r\n\f\v", pos);
-    if (next == std::string_view::npos || text[next] != '#') {
-      pos = next == std::string_view::npos ? text.size() : next;
-      break;
-    }
-    pos = text.find('\n', next);
-    if (pos == std::string_view::npos) pos = text.size();
-  }
+  // The keyword on the first line (OpenMesh discards that line whatever it holds).
+  const std::size_t pos = std::min(text.find_first_not_of(" \t\r\f\v"), text.size());
   const std::size_t end = std::min(text.find_first_of(" \t\r\n", pos), text.size());
   if (!off_keyword(text.substr(pos, end - pos))) {
-    return parse_error("not an OFF file (no OFF keyword at the start)");
+    return parse_error("not an OFF file (the first line must be the OFF keyword)");
   }
   const std::size_t after = text.find_first_not_of(" \t\r\n", end);
   const auto size = static_cast<std::int64_t>(bytes.size());
@@ -268,13 +259,20 @@ Status check_obj_face_lines(std::span<const std::uint8_t> bytes) {
 // count of four billion corners).
 Status check_off_elements(std::span<const std::uint8_t> bytes) {
   const std::string_view text = as_text(bytes);
+  // Lines as OpenMesh meets them: the keyword must be the very first line (it discards exactly
+  // one line), blank lines are skipped (>> skips them) and '#' is data (it knows no comments:
+  // a comment where a number belongs leaves its stream failed and its counts uninitialised).
   std::vector<std::vector<std::string_view>> lines;
-  for_each_line(text, [&](std::string_view line, std::size_t) {
-    std::vector<std::string_view> t = tokens(line);
-    if (!t.empty()) lines.push_back(std::move(t));
-    return true;
-  });
-  if (lines.empty() || !off_keyword(lines[0][0])) return parse_error("not an OFF file");
+  for (std::size_t begin = 0; begin < text.size();) {
+    std::size_t end = text.find('\n', begin);
+    if (end == std::string_view::npos) end = text.size();
+    std::vector<std::string_view> t = tokens(text.substr(begin, end - begin));
+    if (!t.empty() || begin == 0) lines.push_back(std::move(t));
+    begin = end + 1;
+  }
+  if (lines.empty() || lines[0].empty() || !off_keyword(lines[0][0])) {
+    return parse_error("not an OFF file (the first line must be the OFF keyword)");
+  }
   const std::string_view keyword = lines[0][0];
   if (keyword.find_first_of("4n") != std::string_view::npos) {
     // OpenMesh has no reader for them (its own check refuses them) but reads them as 3D if told.

@@ -221,6 +221,9 @@ TEST(MeshIo, OffLaidOutUnlikeItsReaderWouldReadItIsRefused) {
   };
   EXPECT_NE(message("OFF 4 4 0\n" + tetra).find("own line"), std::string::npos);
   EXPECT_NE(message("OFF\n4 4\n" + tetra).find("three counts"), std::string::npos);
+  // OpenMesh discards exactly the first line and knows no comments.
+  EXPECT_NE(message("\nOFF\n4 4 0\n" + tetra).find("first line"), std::string::npos);
+  EXPECT_NE(message("OFF\n# by hand\n4 4 0\n" + tetra).find("counts"), std::string::npos);
   EXPECT_NE(message("OFF\n4 4 0\n0 0 x\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n"
                     "3 1 2 3\n")
                 .find("vertex 0"),
@@ -494,8 +497,9 @@ namespace {
 // "end_header" inside a property name; Draco's glTF decoder read the heap past its position
 // array for a GLB whose indices name missing vertices; OpenMesh's PLY header reader crashed on
 // a property before any element, its OFF reader spun on an n-dimensional "STnOFF" and on
-// binary OFF counts. Each is now refused (a parse error, or unsupported for nOFF and binary OFF)
-// before the library runs, the GLB one naming the index.
+// binary OFF counts and on an OFF whose keyword was not on the first line. Each is now refused (a
+// parse error, or unsupported for nOFF and binary OFF) before the library runs, the GLB one naming
+// the index.
 TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
   int checked = 0;
@@ -512,7 +516,7 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 10);
+  EXPECT_GE(checked, 11);
   const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
