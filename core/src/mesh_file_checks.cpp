@@ -334,6 +334,103 @@ std::size_t end_header_line(std::string_view text) {
   return std::string_view::npos;
 }
 
+struct PlyProperty {
+  bool list = false;
+  int count_bytes = 0;  // list count type size
+  bool count_signed = false, count_float = false;
+  int item_bytes = 0;  // scalar or list item type size
+};
+struct PlyElement {
+  std::string name;
+  std::int64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+std::span<const std::uint8_t> as_bytes(std::string_view text) {
+  return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
+}
+
+Status ply_short(const PlyElement& element, std::int64_t record) {
+  return parse_error("the PLY data ends or is malformed at " + element.name + " " +
+                     std::to_string(record) + " (of " + std::to_string(element.count) + ")");
+}
+
+// ASCII data as OpenMesh reads it, value by value with >>: every record on its own line, its
+// scalars numbers, each list a count and that many numbers, nothing else on the line (a stray
+// value would shift every later record; a shifted "-3" becomes a list of billions).
+Status check_ply_ascii_body(std::string_view data, const std::vector<PlyElement>& elements) {
+  std::size_t begin = 0;
+  const auto next_line = [&]() -> std::optional<std::vector<std::string_view>> {
+    while (begin < data.size()) {
+      std::size_t end = data.find('\n', begin);
+      if (end == std::string_view::npos) end = data.size();
+      std::vector<std::string_view> t = tokens(data.substr(begin, end - begin));
+      begin = end + 1;
+      if (!t.empty()) return t;
+    }
+    return std::nullopt;
+  };
+  for (const PlyElement& element : elements) {
+    for (std::int64_t r = 0; r < element.count; ++r) {
+      const std::optional<std::vector<std::string_view>> t = next_line();
+      if (!t) return ply_short(element, r);
+      std::size_t at = 0;
+      for (const PlyProperty& property : element.properties) {
+        std::int64_t values = 1;
+        if (property.list) {
+          const std::optional<std::int64_t> n = at < t->size() ? integer((*t)[at]) : std::nullopt;
+          if (!n || *n < 0) return ply_short(element, r);
+          values = *n;
+          ++at;
+        }
+        for (std::int64_t v = 0; v < values; ++v, ++at) {
+          if (at >= t->size() || !number((*t)[at])) return ply_short(element, r);
+        }
+      }
+      if (at != t->size()) return ply_short(element, r);
+    }
+  }
+  return Status::ok();
+}
+
+// Binary data walked record by record: every list count readable, non-negative and within the
+// bytes left, so the reader never runs past the data or allocates from a garbage count.
+Status check_ply_binary_body(std::span<const std::uint8_t> data,
+                             const std::vector<PlyElement>& elements, bool big_endian) {
+  std::size_t at = 0;
+  const auto read_count = [&](const PlyProperty& p) -> std::optional<std::int64_t> {
+    if (p.count_float || at + static_cast<std::size_t>(p.count_bytes) > data.size()) {
+      return std::nullopt;
+    }
+    std::uint64_t raw = 0;
+    for (int i = 0; i < p.count_bytes; ++i) {
+      const std::size_t byte =
+          at + static_cast<std::size_t>(big_endian ? i : p.count_bytes - 1 - i);
+      raw = (raw << 8) | data[byte];
+    }
+    at += static_cast<std::size_t>(p.count_bytes);
+    const int bits = 8 * p.count_bytes;
+    if (p.count_signed && (raw >> (bits - 1)) != 0) return std::nullopt;  // negative
+    return static_cast<std::int64_t>(raw);
+  };
+  for (const PlyElement& element : elements) {
+    for (std::int64_t r = 0; r < element.count; ++r) {
+      for (const PlyProperty& property : element.properties) {
+        std::int64_t values = 1;
+        if (property.list) {
+          const std::optional<std::int64_t> n = read_count(property);
+          if (!n) return ply_short(element, r);
+          values = *n;
+        }
+        const auto left = static_cast<std::int64_t>(data.size() - at);
+        if (values > left / property.item_bytes) return ply_short(element, r);
+        at += static_cast<std::size_t>(values * property.item_bytes);
+      }
+    }
+  }
+  return Status::ok();
+}
+
 }  // namespace
 
 Status check_ply_header(std::span<const std::uint8_t> bytes) {
@@ -353,8 +450,10 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
       {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
       {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
       {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
-  bool binary = false, format_seen = false, in_element = false, vertex_element_seen = false;
+  bool binary = false, big_endian = false, format_seen = false, in_element = false,
+       vertex_element_seen = false;
   std::int64_t elements_bytes = 0, element_count = 0, element_record = 0;
+  std::vector<PlyElement> elements;
   Status status;
   std::size_t line_number = 0;
   for (std::size_t begin = 0; begin < header_end;) {
@@ -372,6 +471,7 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
                            ": expected 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       }
       binary = t[1] != "ascii";
+      big_endian = t[1] == "binary_big_endian";
       format_seen = true;
     } else if (t[0] == "element") {
       const std::optional<std::int64_t> count = t.size() == 3 ? integer(t[2]) : std::nullopt;
@@ -381,6 +481,7 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
       elements_bytes += element_count * element_record;
       element_count = *count;
       element_record = 0;
+      elements.push_back({std::string(t[1]), *count, {}});
     } else if (t[0] == "property") {
       // OpenMesh's header reader crashes on a property that belongs to no element.
       if (!in_element) return parse_error(where + ": a property before any element");
@@ -392,6 +493,13 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
       }
       // Smallest record: the list's count alone (binary) or one digit and a space (ASCII).
       element_record += binary ? kTypeBytes.at(list ? t[2] : t[1]) : 2;
+      PlyProperty property;
+      property.list = list;
+      property.count_bytes = list ? kTypeBytes.at(t[2]) : 0;
+      property.count_signed = list && (t[2][0] != 'u');
+      property.count_float = list && (t[2][0] == 'f' || t[2][0] == 'd');
+      property.item_bytes = kTypeBytes.at(list ? t[3] : t[1]);
+      elements.back().properties.push_back(property);
     } else {
       return parse_error(where + ": unknown keyword '" + std::string(t[0].substr(0, 40)) + "'");
     }
@@ -403,7 +511,10 @@ Status check_ply_header(std::span<const std::uint8_t> bytes) {
     return parse_error("the PLY header declares more elements than its " +
                        std::to_string(body_bytes) + " bytes of data can hold");
   }
-  return status;
+  if (!status) return status;
+  const std::string_view data = body == std::string_view::npos ? "" : text.substr(body + 1);
+  return binary ? check_ply_binary_body(as_bytes(data), elements, big_endian)
+                : check_ply_ascii_body(data, elements);
 }
 
 }  // namespace tp::detail

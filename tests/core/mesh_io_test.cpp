@@ -235,6 +235,20 @@ TEST(MeshIo, OffLaidOutUnlikeItsReaderWouldReadItIsRefused) {
   EXPECT_NE(message("COFF\n4 4 0\n" + coloured).find("face colours"), std::string::npos);
 }
 
+// OpenMesh reads PLY data value by value: a record that does not match the header (here a
+// coordinate glued to the next line's list count) would shift every later record.
+TEST(MeshIo, PlyRecordsThatDoNotMatchTheHeaderAreRefused) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  ASSERT_TRUE(load_text(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kPly));
+  for (const std::string body : {"0 0 0\n1 0 0\n0 1 0-3 0 1 2\n", "0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+                                 "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n", "0 0 0\n1 0 0\n0 1 0\n"}) {
+    const Result<LoadedMesh> r = load_text(header + body, MeshFormat::kPly);
+    EXPECT_EQ(r.status().code(), StatusCode::kParseError) << body << r.status().to_string();
+  }
+}
+
 TEST(MeshIo, PlyHeaderEndsOnlyAtAnEndHeaderLine) {
   const std::string body = "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
   const std::string header =
@@ -497,7 +511,8 @@ namespace {
 // "end_header" inside a property name; Draco's glTF decoder read the heap past its position
 // array for a GLB whose indices name missing vertices; OpenMesh's PLY header reader crashed on
 // a property before any element, its OFF reader spun on an n-dimensional "STnOFF" and on
-// binary OFF counts and on an OFF whose keyword was not on the first line. Each is now refused (a
+// binary OFF counts and on an OFF whose keyword was not on the first line, and its ASCII PLY
+// reader allocated gigabytes for a record with a stray value. Each is now refused (a
 // parse error, or unsupported for nOFF and binary OFF) before the library runs, the GLB one naming
 // the index.
 TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
@@ -516,7 +531,7 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 11);
+  EXPECT_GE(checked, 12);
   const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
