@@ -3,7 +3,7 @@
 # warnings as errors, runs every C++ test (CTest), the web client's unit tests (node) and its
 # end-to-end browser tests (headless Debian chromium and firefox-esr), a short libFuzzer run of
 # every parser of user input, then the address/undefined-behaviour sanitizer build of the C++
-# tests. Ends with one PASS/FAIL line per stage.
+# tests (all but the socket integration tests). Ends with one PASS/FAIL line per stage.
 #
 #   tests/run_all.sh            everything
 #   TENSEPOSE_SKIP_FUZZ=1 ...   skip the fuzzing stage; FUZZ_RUNS=N sets its inputs per target
@@ -57,9 +57,13 @@ if [ -z "${TENSEPOSE_SKIP_FUZZ:-}" ]; then
     env FUZZ_RUNS="${FUZZ_RUNS:-20000}" tests/fuzz/run.sh
 fi
 if [ -z "${TENSEPOSE_SKIP_ASAN:-}" ]; then
-  # The engine and the wire codecs, where user input is parsed and geometry computed.
-  stage "build: asan + ubsan (core, protocol)" build asan --target core_tests protocol_tests
-  stage "tests: core and protocol under asan + ubsan" ctest --preset asan -j "$jobs" --timeout 900 -L "core|protocol"
+  # The engine, the wire codecs and the service (sessions, persistence, bridge) in-process:
+  # where user input is parsed, geometry computed and sessions shared between threads. The
+  # socket integration tests stay out (they would add the HTTP/WebSocket server build).
+  stage "build: asan + ubsan (core, protocol, service)" \
+    build asan --target core_tests protocol_tests server_service_tests
+  stage "tests: core, protocol and service under asan + ubsan" \
+    ctest --preset asan -j "$jobs" --timeout 900 -L "core|protocol|server" -LE integration
 fi
 
 echo
