@@ -59,11 +59,11 @@ fi
 if [ -z "${TENSEPOSE_SKIP_ASAN:-}" ]; then
   # The engine, the wire codecs and the service (sessions, persistence, bridge) in-process:
   # where user input is parsed, geometry computed and sessions shared between threads. The
-  # socket integration tests stay out (they would add the HTTP/WebSocket server build).
+  # socket integration tests are not built here (they would add the HTTP/WebSocket server).
   stage "build: asan + ubsan (core, protocol, service)" \
     build asan --target core_tests protocol_tests server_service_tests
   stage "tests: core, protocol and service under asan + ubsan" \
-    ctest --preset asan -j "$jobs" --timeout 900 -L "core|protocol|server" -LE integration
+    ctest --preset asan -j "$jobs" --timeout 900 -L "core|protocol|server"
 fi
 
 echo
