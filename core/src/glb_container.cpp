@@ -123,12 +123,13 @@ Status check_index(const JsonValue& object, std::string_view key, std::size_t li
 
 // Scenes name existing root nodes; nodes name existing meshes and children; every node has at
 // most one parent and at most kMaxNodeDepth ancestors (so no cycle): Draco recurses down the
-// hierarchy once per scene root.
-Status check_nodes(const JsonValue& gltf) {
+// hierarchy once per scene root. Returns each node's parent.
+using Parents = std::vector<std::optional<std::size_t>>;
+Result<Parents> check_nodes(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "GLB");
   if (!nodes) return nodes.status();
   const std::size_t meshes = array_size(gltf, "meshes");
-  std::vector<std::optional<std::size_t>> parent(nodes->size());
+  Parents parent(nodes->size());
   for (std::size_t n = 0; n < nodes->size(); ++n) {
     const std::string what = "GLB node " + std::to_string(n);
     if (Status s = check_index((*nodes)[n], "mesh", meshes, what); !s) return s;
@@ -165,7 +166,7 @@ Status check_nodes(const JsonValue& gltf) {
       }
     }
   }
-  return Status::ok();
+  return parent;
 }
 
 // Primitives name existing materials, materials existing textures, textures existing images
@@ -235,7 +236,7 @@ std::uint64_t mesh_triangles(const JsonValue& mesh, const JsonValue* accessors) 
 // Draco decodes a mesh once per time its node is reached from a scene root, for every scene:
 // a few bytes of JSON listing a root many times, or in many scenes, multiply the geometry it
 // allocates. The total is bounded by the load's face limit before Draco starts.
-Status check_decoded_size(const JsonValue& gltf, std::int64_t max_faces) {
+Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int64_t max_faces) {
   const JsonValue* meshes = gltf.find("meshes");
   const JsonValue* nodes = gltf.find("nodes");
   const JsonValue* scenes = gltf.find("scenes");
@@ -246,17 +247,9 @@ Status check_decoded_size(const JsonValue& gltf, std::int64_t max_faces) {
     for (const JsonValue& mesh : meshes->items)
       triangles.push_back(mesh_triangles(mesh, accessors));
   }
-  const std::size_t node_count = nodes != nullptr && nodes->is_array() ? nodes->items.size() : 0;
+  const std::size_t node_count = parent.size();
   // Visits of each node: roots as often as the scenes list them, children as often as their
   // parent (check_nodes proved a forest, so parents can be walked up).
-  std::vector<std::optional<std::size_t>> parent(node_count);
-  for (std::size_t n = 0; n < node_count; ++n) {
-    const JsonValue* children = nodes->items[n].find("children");
-    if (children == nullptr || !children->is_array()) continue;
-    for (const JsonValue& child : children->items) {
-      if (is_index(child, node_count)) parent[static_cast<std::size_t>(*child.integer)] = n;
-    }
-  }
   std::vector<std::uint64_t> root_visits(node_count, 0);
   if (scenes != nullptr && scenes->is_array()) {
     for (const JsonValue& scene : scenes->items) {
@@ -294,10 +287,11 @@ Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max
   if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.status().message());
   if (!gltf->is_object()) return parse_error("the GLB JSON chunk is not a JSON object");
   if (Status s = check_uris(*gltf); !s) return s;
-  if (Status s = check_nodes(*gltf); !s) return s;
+  const Result<Parents> parents = check_nodes(*gltf);
+  if (!parents) return parents.status();
   if (Status s = check_material_references(*gltf); !s) return s;
   if (Status s = check_glb_accessors(*gltf, chunks->bin); !s) return s;
-  return check_decoded_size(*gltf, max_faces);
+  return check_decoded_size(*gltf, *parents, max_faces);
 }
 
 }  // namespace tp::detail
