@@ -11,7 +11,7 @@
 //   every scene node that places a mesh); unparsable, truncated or header-inconsistent data,
 //   GLB data out of its bounds or dangling references (kParseError); unknown formats, glTF text
 //   from memory, GLB files that refer to external files or use sparse accessors, integer-typed
-//   Draco positions (kUnsupported);
+//   Draco positions, binary, 4D and n-dimensional OFF (kUnsupported);
 // - repaired: polygons fan-triangulated; faces with a repeated corner or zero area removed;
 //   duplicate faces (same three vertices in any order) removed; non-manifold edges (more than
 //   two faces) cut open and non-manifold vertices (several fans of faces) split, one copy per
