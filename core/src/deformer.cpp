@@ -56,9 +56,23 @@ Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
 }
 
 std::vector<WeightJoint> Deformer::weight_joints() const {
+  // Each joint's smoothing scale is the mean length of its segments; degree-1 joints are limb
+  // ends (core/src/smoothing_radius.h).
   std::vector<WeightJoint> joints;
-  for (const Joint& j : skeleton_.joints)
-    joints.push_back({j.rest_position, j.alpha, j.beta, j.seed_faces});
+  const std::vector<std::vector<std::int32_t>> incident = skeleton_.incident_segments();
+  for (std::size_t k = 0; k < skeleton_.joints.size(); ++k) {
+    const Joint& j = skeleton_.joints[k];
+    double length = 0.0;
+    for (std::int32_t s : incident[k]) {
+      const Segment& seg = skeleton_.segments[static_cast<std::size_t>(s)];
+      length += (skeleton_.joints[static_cast<std::size_t>(seg.a)].rest_position -
+                 skeleton_.joints[static_cast<std::size_t>(seg.b)].rest_position)
+                    .norm();
+    }
+    if (!incident[k].empty()) length /= static_cast<double>(incident[k].size());
+    joints.push_back(
+        {j.rest_position, j.alpha, j.beta, j.seed_faces, length, incident[k].size() == 1});
+  }
   return joints;
 }
 

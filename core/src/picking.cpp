@@ -108,11 +108,33 @@ NearestFace nearest_face(const Mesh& mesh, const Eigen::Vector3d& position) {
   return best;
 }
 
+// Seed faces of a joint given by position: what a click's ray through the joint across the
+// local thickness would cross (paper 3.3.1 step 1). The first is the nearest face; the second is
+// the nearest face whose closest point lies on the other side of the joint: beyond the plane
+// through the joint perpendicular to the direction of the first closest point. Then r_i (Eqn.
+// 3.1) measures the shape's thickness at the joint, whatever the direction to the surface: a
+// ray along the first face's normal would, for a joint near a cap, run the length of the shape
+// and make r_i span the mesh. A joint on the surface (no direction) uses that ray.
 JointPlacement place_joint_near(const Mesh& mesh, const Eigen::Vector3d& position,
                                 const NearestFace& nearest) {
   JointPlacement placement;
   placement.position = position;
   placement.seed_faces[0] = nearest.face;
+  const Eigen::Vector3d towards = nearest.point - position;
+  if (towards.norm() > 1e-9 * bounding_box(mesh).diagonal()) {
+    double best = std::numeric_limits<double>::infinity();
+    for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
+      const Eigen::Vector3d q = closest_on_triangle(position, corner(mesh.positions, mesh, f, 0),
+                                                    corner(mesh.positions, mesh, f, 1),
+                                                    corner(mesh.positions, mesh, f, 2));
+      const double dist = (q - position).norm();
+      if (dist < best && (q - position).dot(towards) < 0.0) {
+        best = dist;
+        placement.seed_faces[1] = static_cast<std::int32_t>(f);
+      }
+    }
+    return placement;
+  }
   const Eigen::Vector3d a = corner(mesh.positions, mesh, nearest.face, 0);
   const Eigen::Vector3d normal = (corner(mesh.positions, mesh, nearest.face, 1) - a)
                                      .cross(corner(mesh.positions, mesh, nearest.face, 2) - a);

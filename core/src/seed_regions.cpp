@@ -115,20 +115,32 @@ std::int64_t remove_islands(const Mesh& mesh, const MeshTopology& topology,
       ++removed;
     }
   }
+  // A joint left without seed vertices claims the vertex of its seed faces nearest to it, taken
+  // from another seed region when that region keeps at least one other vertex.
+  std::vector<std::int64_t> count(joints.size(), 0);
+  for (std::int32_t j : labels.joint) {
+    if (j >= 0) ++count[static_cast<std::size_t>(j)];
+  }
   for (std::size_t i = 0; i < joints.size(); ++i) {
-    if (kept[i] >= 0) continue;
+    if (count[i] > 0) continue;
     std::int32_t nearest = -1;
     double nearest_d = std::numeric_limits<double>::infinity();
     for (std::int32_t f : joints[i].seed_faces) {
       for (std::int32_t v : face_vertices(mesh, f)) {
+        const std::int32_t owner = labels.joint[v];
+        if (topology.component[v] < 0 || (owner >= 0 && count[owner] < 2)) continue;
         const double d = (vertex(mesh, v) - joints[i].position).norm();
-        if (labels.joint[v] < 0 && d < nearest_d) {
+        if (d < nearest_d) {
           nearest = v;
           nearest_d = d;
         }
       }
     }
-    if (nearest >= 0) labels.joint[nearest] = static_cast<std::int32_t>(i);
+    if (nearest < 0) continue;
+    if (labels.joint[nearest] >= 0) --count[labels.joint[nearest]];
+    labels.joint[nearest] = static_cast<std::int32_t>(i);
+    labels.potential[nearest] = 0.0;
+    ++count[i];
   }
   return removed;
 }

@@ -7,8 +7,10 @@
 //    E_i > 0 joins the seed region of the joint with the largest E_i (lowest index on ties).
 //  - remove_islands: each joint's seed region is split into edge-connected pieces; the piece
 //    with the largest X = sum of vertex_area * E_i is kept, the others ("islands") are dropped.
-//    A joint left with no seed vertex keeps the vertex of its seed faces nearest to p_i that no
-//    other seed region holds (if all are held, the joint has no region and gets no weight).
+//    A joint left with no seed vertex claims the vertex of its seed faces nearest to p_i, from
+//    another seed region if that one keeps other vertices: every joint owns a seed region
+//    unless its seed faces' vertices are all sole seeds of other joints (compute_weights then
+//    reports it in WeightResult::regionless_joints).
 #pragma once
 
 #include <cstdint>

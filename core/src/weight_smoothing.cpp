@@ -123,18 +123,26 @@ struct Contribution {
 class Smoother {
  public:
   Smoother(const MeshTopology& topology, const std::vector<std::int32_t>& region,
-           std::int32_t num_joints, const WeightOptions& options, ProgressReporter& progress,
-           double lo, double hi)
+           const std::vector<double>& radius, std::int32_t num_joints, const WeightOptions& options,
+           ProgressReporter& progress, double lo, double hi)
       : topology_(topology),
         region_(region),
+        radius_(radius),
         options_(options),
         progress_(progress),
         lo_(lo),
         hi_(hi),
         n_(static_cast<std::int32_t>(region.size())),
-        gamma_(options.gamma * options.segment_length),
         threads_(worker_count(options.threads)) {
     for (int t = 0; t < threads_; ++t) scratch_.emplace_back(topology, num_joints);
+    double sum = 0.0;
+    std::int64_t count = 0;
+    for (std::int32_t v = 0; v < n_; ++v) {
+      if (region_[v] < 0) continue;
+      sum += radius_[v];
+      ++count;
+    }
+    gamma_ = count ? sum / static_cast<double>(count) : 0.0;
   }
 
   bool run(SmoothedWeights& out) {
@@ -169,7 +177,7 @@ class Smoother {
     std::vector<std::int64_t> size(samples, 0);
     const bool ok = chunks(samples, 1, [&](int w, std::int64_t b, std::int64_t) {
       const std::int32_t v = referenced[(2 * b + 1) * referenced.size() / (2 * samples)];
-      size[b] = scratch_[w].search.run(std::span(&v, 1), gamma_);
+      size[b] = scratch_[w].search.run(std::span(&v, 1), radius_[v]);
     });
     if (!ok) return -1.0;
     double total = 0.0;
@@ -188,8 +196,9 @@ class Smoother {
           block.count.push_back(0);
           continue;
         }
-        s.search.run(std::span(&v, 1), gamma_, [&](std::int32_t u, double t) {
-          if (t < gamma_) s.acc.add(region_[u], topology_.vertex_area[u] * (1.0 - t / gamma_));
+        const double r = radius_[v];
+        s.search.run(std::span(&v, 1), r, [&](std::int32_t u, double t) {
+          if (t < r) s.acc.add(region_[u], topology_.vertex_area[u] * (1.0 - t / r));
           return true;
         });
         block.count.push_back(
@@ -248,8 +257,7 @@ class Smoother {
 
     // Exact Eqn. 3.3 at each centre, and the distance to the first vertex of another region.
     phase(0.1, 0.75);
-    const double reach = gamma_ + h;
-    std::vector<double> foreign(nc, reach);
+    std::vector<double> foreign(nc);
     std::vector<RowBlock> blocks((nc + kCentreChunk - 1) / kCentreChunk);
     const auto all = std::numeric_limits<int>::max();
     bool ok = chunks(nc, kCentreChunk, [&](int w, std::int64_t b, std::int64_t e) {
@@ -257,14 +265,16 @@ class Smoother {
       RowBlock& block = blocks[b / kCentreChunk];
       for (std::int64_t c = b; c < e; ++c) {
         const std::int32_t v = centres[c];
+        const double r = radius_[v], reach = r + h;
         bool found = false;
+        foreign[c] = reach;
         s.search.run(std::span(&v, 1), reach, [&](std::int32_t u, double t) {
-          if (t < gamma_) s.acc.add(region_[u], topology_.vertex_area[u] * (1.0 - t / gamma_));
+          if (t < r) s.acc.add(region_[u], topology_.vertex_area[u] * (1.0 - t / r));
           if (!found && region_[u] != region_[v]) {
             found = true;
             foreign[c] = t;
           }
-          return !(found && t >= gamma_);
+          return !(found && t >= r);
         });
         block.count.push_back(s.acc.emit(all, region_[v], block.joint, block.weight));
       }
@@ -283,7 +293,8 @@ class Smoother {
         scratch_[w].search.run(std::span(&v, 1), tent_radius, [&](std::int32_t u, double t) {
           if (t < tent_radius) {
             list.push_back({u, static_cast<std::int32_t>(c),
-                            static_cast<float>(1.0 - t / tent_radius), t + gamma_ <= foreign[c]});
+                            static_cast<float>(1.0 - t / tent_radius),
+                            t + radius_[u] <= foreign[c]});
           }
           return true;
         });
@@ -341,11 +352,12 @@ class Smoother {
 
   const MeshTopology& topology_;
   const std::vector<std::int32_t>& region_;
+  const std::vector<double>& radius_;
   const WeightOptions& options_;
   ProgressReporter& progress_;
   double lo_, hi_;
   std::int32_t n_;
-  double gamma_;
+  double gamma_;  // mean of radius_ over the referenced vertices: the scale of h
   int threads_;
   std::vector<Scratch> scratch_;
 };
@@ -353,14 +365,15 @@ class Smoother {
 }  // namespace
 
 bool smooth_weights(const MeshTopology& topology, const std::vector<std::int32_t>& region,
-                    std::int32_t num_joints, const WeightOptions& options,
-                    ProgressReporter& progress, double progress_lo, double progress_hi,
-                    SmoothedWeights& out) {
+                    const std::vector<double>& radius, std::int32_t num_joints,
+                    const WeightOptions& options, ProgressReporter& progress, double progress_lo,
+                    double progress_hi, SmoothedWeights& out) {
   if (options.gamma == 0.0) {
     out.weights = one_hot(region);
     return true;
   }
-  Smoother smoother(topology, region, num_joints, options, progress, progress_lo, progress_hi);
+  Smoother smoother(topology, region, radius, num_joints, options, progress, progress_lo,
+                    progress_hi);
   return smoother.run(out);
 }
 

@@ -1,7 +1,9 @@
 // Weight smoothing (paper 3.3.2, Eqn. 3.3; STGM.md section 4), built for 1M-face meshes.
 //
 // Exact definition: for a vertex q, over the vertices q_j with edge-graph distance t_j < Gamma
-// (Gamma = gamma * l_s), wt_k(q) = sum_{q_j in R_k} a_j D_j / sum_j a_j D_j, D_j = 1 - t_j/Gamma.
+// (Gamma = Gamma(q), the radius field of smoothing_radius.h; gamma * l_s everywhere in the
+// paper), wt_k(q) = sum_{q_j in R_k} a_j D_j / sum_j a_j D_j, D_j = 1 - t_j/Gamma. In (b) below
+// Gamma stands for the mean radius when h is chosen; each search uses its own vertex's radius.
 // One bounded Dijkstra per vertex costs V * B visits, B = vertices in a Gamma-ball; on dense
 // meshes B reaches 1e4-1e5 and that is the paper's named weak point. So:
 //
@@ -40,9 +42,10 @@ struct SmoothedWeights {
 };
 
 // Returns false when cancelled. Progress is reported in [progress_lo, progress_hi].
+// radius: Gamma(v) per vertex (smoothing_radius.h).
 bool smooth_weights(const MeshTopology& topology, const std::vector<std::int32_t>& region,
-                    std::int32_t num_joints, const WeightOptions& options,
-                    ProgressReporter& progress, double progress_lo, double progress_hi,
-                    SmoothedWeights& out);
+                    const std::vector<double>& radius, std::int32_t num_joints,
+                    const WeightOptions& options, ProgressReporter& progress, double progress_lo,
+                    double progress_hi, SmoothedWeights& out);
 
 }  // namespace tp

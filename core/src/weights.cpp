@@ -9,6 +9,7 @@
 #include "parallel_chunks.h"
 #include "region_growth.h"
 #include "seed_regions.h"
+#include "smoothing_radius.h"
 #include "tensepose/core/weights.h"
 #include "weight_smoothing.h"
 
@@ -43,6 +44,9 @@ Status validate(const Mesh& mesh, const MeshTopology& topology,
     }
     if (!(j.beta > 0.0) || !std::isfinite(j.beta)) {
       return invalid_argument(name + "beta must be finite and > 0");
+    }
+    if (!(j.smoothing_length >= 0.0) || !std::isfinite(j.smoothing_length)) {
+      return invalid_argument(name + "smoothing_length must be finite and >= 0");
     }
     if (j.seed_faces[0] < 0 || j.seed_faces[0] >= mesh.num_faces()) {
       return invalid_argument(name + "seed face " + std::to_string(j.seed_faces[0]) +
@@ -100,12 +104,21 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
                     result.region, options.cancel)) {
     return cancelled();
   }
+  std::vector<char> owns(joints.size(), 0);
+  for (std::int32_t r : result.region) {
+    if (r >= 0) owns[static_cast<std::size_t>(r)] = 1;
+  }
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    if (!owns[i]) result.regionless_joints.push_back(static_cast<std::int32_t>(i));
+  }
   result.timings.growth_ms = clock.lap_ms();
   progress.report(0.2);
 
+  const std::vector<double> radius =
+      smoothing_radii(mesh, topology, joints, result.region, options);
   SmoothedWeights smoothed;
-  if (!smooth_weights(topology, result.region, static_cast<std::int32_t>(joints.size()), options,
-                      progress, 0.2, 1.0, smoothed)) {
+  if (!smooth_weights(topology, result.region, radius, static_cast<std::int32_t>(joints.size()),
+                      options, progress, 0.2, 1.0, smoothed)) {
     return cancelled();
   }
   result.weights = std::move(smoothed.weights);

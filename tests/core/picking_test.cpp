@@ -58,10 +58,29 @@ TEST(Picking, PositionInsideGetsTheNearestFaceAndTheFaceAcross) {
   EXPECT_EQ(p->seed_faces[0], nearest.face);
   EXPECT_NEAR(nearest.distance, 0.3, 1e-2);  // radius 0.5 minus 0.2, up to the polygonal section
   ASSERT_GE(p->seed_faces[1], 0);
-  // The face across lies on the other side of the bar (y < 0).
-  double y = 0;
-  for (int c = 0; c < 3; ++c) y += bar.mesh.positions(bar.mesh.faces(p->seed_faces[1], c), 1) / 3.0;
-  EXPECT_LT(y, 0.0);
+  // The second face is the nearest one on the other side of the joint: its closest point lies
+  // below the plane y = 0.2 (the nearest point is at y = 0.5), at most a bar radius away (the
+  // faces beside the joint at y just below 0.2 are at ~0.46; the face across at 0.7).
+  Mesh second;
+  second.positions = bar.mesh.positions;
+  second.faces = bar.mesh.faces.row(p->seed_faces[1]);
+  const NearestFace across = nearest_face(second, {3.0, 0.2, 0.0});
+  EXPECT_LT(across.point.y(), 0.2);
+  EXPECT_LT(across.distance, 0.5 + 1e-9);
+}
+
+TEST(Picking, PositionNearACapGetsASecondFaceAcrossTheLocalThickness) {
+  // A joint 0.25 from the cap of a bar of radius 0.5: the nearest face is on the cap; the
+  // second must be on the wall nearby (within the bar's diameter), not on the far cap 5.75
+  // away, which a ray along the cap's normal would hit.
+  const GeneratedShape bar = make_bar({.rings = 40, .sides = 32});
+  Result<JointPlacement> p = place_joint_from_position(bar.mesh, {0.25, 0.0, 0.0});
+  ASSERT_TRUE(p.is_ok());
+  ASSERT_GE(p->seed_faces[1], 0);
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Vector3d v = bar.mesh.positions.row(bar.mesh.faces(p->seed_faces[1], c));
+    EXPECT_LT((v - Eigen::Vector3d(0.25, 0.0, 0.0)).norm(), 1.0);
+  }
 }
 
 }  // namespace

@@ -2,8 +2,10 @@
 //
 // A click is a ray. The joint goes midway between the first two faces the ray crosses (entry
 // and exit of the local shape); those two faces become the joint's seed faces. With a single
-// hit the joint goes at that hit. A joint given as a 3D position gets as seed faces the nearest
-// face and the first face hit by a ray from the position along minus that face's normal.
+// hit the joint goes at that hit. A joint given as a 3D position gets the two faces such a ray
+// across the local thickness would cross: the nearest face, and the nearest face on the other
+// side of the joint (its closest point beyond the plane through the joint perpendicular to the
+// direction of the first); see place_joint_near in picking.cpp for why.
 // Brute force over all faces (a click is rare; 1M faces take ~20 ms).
 #pragma once
 

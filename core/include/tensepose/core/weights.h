@@ -6,7 +6,9 @@
 //     g_i = beta_i l_s (Eqn. 3.2). Every vertex ends in exactly one region.
 // (II) Smoothing (3.3.2): wt_k(q) = sum_{j in R_k} a_j D_j / sum_j a_j D_j,
 //     D_j = 1 - t_j / Gamma, Gamma = gamma l_s (Eqn. 3.3), over the vertices q_j within
-//     geodesic distance Gamma of q.
+//     geodesic distance Gamma of q. By default Gamma depends on q: each joint's region gets a
+//     radius scaled to its own segments, blended by a 1-Lipschitz field (smoothing_radius.h);
+//     per_joint_radius = false gives the paper's single Gamma.
 //
 // Geodesic distance is Dijkstra on the mesh edge graph (paper ref. [11]).
 // Weights are stored sparsely, one row per vertex (CSR), nonzero entries only.
@@ -30,13 +32,21 @@ struct WeightJoint {
   double alpha = 1.0;
   double beta = 1.0;
   std::array<std::int32_t, 2> seed_faces = {-1, -1};  // second may be -1 (single hit)
+  // Smoothing radius of this joint's region (core/src/smoothing_radius.h): Gamma_k =
+  // gamma * smoothing_length (l_s when 0); an end joint's radius is also at most the depth of
+  // its region, so that the surface nearest it gets its full weight.
+  double smoothing_length = 0.0;
+  bool limb_end = false;
 };
 
 struct WeightOptions {
   double gamma = 1.5;           // Gamma = gamma * l_s; 0 disables smoothing
   double segment_length = 0.0;  // l_s; must be > 0
-  int threads = 0;              // worker threads for the smoothing; 0 = hardware concurrency
-  int max_influences = 8;       // keep the largest weights per vertex, renormalised
+  // true: each joint's region is smoothed with its own radius (WeightJoint::smoothing_length,
+  // limb_end); false: the paper's single Gamma = gamma * l_s for every joint.
+  bool per_joint_radius = true;
+  int threads = 0;         // worker threads for the smoothing; 0 = hardware concurrency
+  int max_influences = 8;  // keep the largest weights per vertex, renormalised
   // Smoothing (Eqn. 3.3) is exact per vertex when that fits an internal visit budget, else
   // evaluated exactly at sampling centres h apart and interpolated (core/src/weight_smoothing.h).
   // 0 = automatic; > 0 forces the sampled method with h = smoothing_spacing * Gamma.
@@ -65,9 +75,11 @@ struct WeightTimings {
 struct WeightResult {
   std::vector<double> seed_radius;  // r_i per joint (Eqn. 3.1)
   std::vector<std::int32_t>
-      seed_region;                     // #V: joint of the seed region (after island removal) or -1
-  std::vector<std::int32_t> region;    // #V: final region R_i (-1 only for unreferenced vertices)
-  std::int64_t islands_removed = 0;    // vertices dropped from seed regions as islands
+      seed_region;                   // #V: joint of the seed region (after island removal) or -1
+  std::vector<std::int32_t> region;  // #V: final region R_i (-1 only for unreferenced vertices)
+  std::int64_t islands_removed = 0;  // vertices dropped from seed regions as islands
+  // Joints whose region R_i is empty (they get no weight): reported, never silently dropped.
+  std::vector<std::int32_t> regionless_joints;
   std::int64_t smoothing_centres = 0;  // sampling centres used; 0 = exact per vertex
   double smoothing_spacing = 0.0;      // centre spacing h (world units) when sampled
   SkinWeights weights;
