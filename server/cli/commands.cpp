@@ -183,20 +183,56 @@ std::optional<Session> open_session(const Parsed& p, std::string& error) {
   const auto t1 = Clock::now();
   WeightOptions wo;
   wo.gamma = gamma.value_or(skeleton->gamma);
+  if (auto smoothing = p.options.find("--smoothing"); smoothing != p.options.end()) {
+    if (smoothing->second != "per-joint" && smoothing->second != "global") {
+      error = "--smoothing expects per-joint or global";
+      return std::nullopt;
+    }
+    wo.per_joint_radius = smoothing->second == "per-joint";
+  }
   if (Status st = deformer->compute_weights(wo); !st) {
     error = "weights: " + st.message();
     return std::nullopt;
   }
   s.weights_ms = ms_since(t1);
   s.deformer = std::move(deformer).value();
+  for (std::int32_t j : s.deformer->weights()->regionless_joints) {
+    std::fprintf(stderr, "tensepose: warning: joint \"%s\" owns no region and gets no weight\n",
+                 s.deformer->skeleton().joints[static_cast<std::size_t>(j)].name.c_str());
+  }
   return s;
+}
+
+// Names of the joints whose region is empty (weights.h, WeightResult::regionless_joints).
+nlohmann::json regionless_names(const Deformer& d) {
+  nlohmann::json names = nlohmann::json::array();
+  for (std::int32_t j : d.weights()->regionless_joints)
+    names.push_back(d.skeleton().joints[static_cast<std::size_t>(j)].name);
+  return names;
+}
+
+// The solved joint transforms, for other tools to apply the same pose: each maps a rest point x
+// to position + rotation * (x - rest_position) (rotation [x,y,z,w], as in pose documents).
+nlohmann::json joints_json(const Deformer& d) {
+  nlohmann::json joints = nlohmann::json::array();
+  for (std::size_t j = 0; j < d.skeleton().joints.size(); ++j) {
+    const JointState st = d.joint_state(static_cast<std::int32_t>(j));
+    const Eigen::Vector3d& rest = d.skeleton().joints[j].rest_position;
+    joints.push_back(
+        {{"name", d.skeleton().joints[j].name},
+         {"rest_position", {rest.x(), rest.y(), rest.z()}},
+         {"position", {st.position.x(), st.position.y(), st.position.z()}},
+         {"rotation", {st.rotation.x(), st.rotation.y(), st.rotation.z(), st.rotation.w()}},
+         {"fixed", st.fixed}});
+  }
+  return {{"joints", joints}};
 }
 
 }  // namespace
 
 int deform(const Args& args) {
-  const Parsed p =
-      parse(args, {"--skeleton", "--pose", "--output", "--gamma", "--stiffness", "--blend"});
+  const Parsed p = parse(args, {"--skeleton", "--pose", "--output", "--gamma", "--stiffness",
+                                "--blend", "--smoothing", "--joints-out"});
   if (!p.error.empty()) return fail(p.error);
   if (!p.options.count("--pose")) return fail("missing --pose");
   if (!p.options.count("--output")) return fail("missing -o OUT");
@@ -226,8 +262,17 @@ int deform(const Args& args) {
   Positions deformed;
   d.deform(deformed);
   const double blend_ms = ms_since(t0);
+  std::ofstream joints_out;
+  if (auto j = p.options.find("--joints-out"); j != p.options.end()) {
+    joints_out.open(j->second);
+    if (!joints_out) return fail("cannot write " + j->second);
+  }
   if (Status st = save_mesh_file(out_path, d.mesh(), deformed); !st)
     return fail(out_path + ": " + st.message());
+  if (joints_out.is_open()) {
+    joints_out << joints_json(d).dump(2) << '\n';
+    if (!joints_out) return fail("error writing " + p.options.at("--joints-out"));
+  }
   if (!report.converged)
     std::fprintf(stderr, "tensepose: warning: the STGM solver did not converge\n");
   if (p.stats) {
@@ -240,14 +285,15 @@ int deform(const Args& args) {
                                   {"solver_iterations", report.iterations},
                                   {"solver_substeps", report.substeps},
                                   {"residual", report.residual},
-                                  {"converged", report.converged}};
+                                  {"converged", report.converged},
+                                  {"regionless_joints", regionless_names(d)}};
     std::printf("%s\n", stats.dump().c_str());
   }
   return 0;
 }
 
 int weights(const Args& args) {
-  const Parsed p = parse(args, {"--skeleton", "--output", "--gamma"});
+  const Parsed p = parse(args, {"--skeleton", "--output", "--gamma", "--smoothing"});
   if (!p.error.empty()) return fail(p.error);
   if (!p.options.count("--output")) return fail("missing -o W.csv");
   std::string error;
@@ -268,7 +314,16 @@ int weights(const Args& args) {
           << number_text << '\n';
     }
   }
-  return out ? 0 : fail("error writing " + out_path);
+  if (!out) return fail("error writing " + out_path);
+  if (p.stats) {
+    const nlohmann::json stats = {{"vertices", s->deformer->mesh().num_vertices()},
+                                  {"faces", s->deformer->mesh().num_faces()},
+                                  {"weights_ms", s->weights_ms},
+                                  {"nonzeros", w.nonzeros()},
+                                  {"regionless_joints", regionless_names(*s->deformer)}};
+    std::printf("%s\n", stats.dump().c_str());
+  }
+  return 0;
 }
 
 int info(const Args& args) {

@@ -11,7 +11,9 @@ constexpr const char* kUsage =
     "  tensepose deform MESH --skeleton S.json|S.tgf --pose P.json -o "
     "OUT.{obj,ply,off,stl,drc,glb}\n"
     "                   [--gamma G] [--stiffness C] [--blend linear|dq] [--stats]\n"
+    "                   [--smoothing per-joint|global] [--joints-out J.json]\n"
     "  tensepose weights MESH --skeleton S.json|S.tgf -o W.csv [--gamma G]\n"
+    "                   [--smoothing per-joint|global] [--stats]\n"
     "  tensepose info MESH\n"
     "Meshes: obj, off, ply, stl, drc, glb, gltf. The output keeps the input's vertex order.\n";
 

@@ -229,6 +229,9 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
   const WeightTimings timings = result->timings;
   const std::int64_t islands = result->islands_removed;
   const std::int64_t nonzeros = result->weights.nonzeros();
+  nlohmann::json regionless = nlohmann::json::array();
+  for (std::int32_t j : result->regionless_joints)
+    regionless.push_back(updated.joints[static_cast<std::size_t>(j)].id);
   std::uint32_t frame = 0, edit_seq = 0;
   {
     std::lock_guard state(state_mutex_);
@@ -252,6 +255,7 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
                         {"smoothing_ms", timings.smoothing_ms},
                         {"islands_removed", islands},
                         {"nonzeros", nonzeros},
+                        {"regionless_joints", regionless},
                         {"edit_seq", edit_seq},
                         {"frame", frame}};
 }
