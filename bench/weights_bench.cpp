@@ -5,7 +5,8 @@
 //    built directly at ~10k, ~100k and ~1M faces.
 //  - BM_WeightsArm/<level>: the shared arm (16.6k faces) with the 5 joints of arm.tgf,
 //    subdivided 1-to-4 level times (66k, 266k, 1.06M faces); skipped without shared meshes.
-// gamma = 1.5, all hardware threads. Run with --benchmark_repetitions=3 for medians.
+// gamma = 1.5 with per-joint smoothing radii (the default), all hardware threads. Run with
+// --benchmark_repetitions=3 for medians.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -30,19 +31,32 @@ struct Case {
   double segment_length = 0.0;
 };
 
-// Seed faces by position (STGM.md section 2), the average segment length of a chain.
+// Seed faces by position (picking.h), the average segment length of a chain; each joint's
+// smoothing scale is the mean of its segments and the two ends are limb ends, as the Deformer
+// sets them (smoothing_radius.h).
 Case bind_joints(Mesh mesh, const std::vector<Eigen::Vector3d>& points) {
   Case c;
   c.mesh = std::move(mesh);
   c.topology = build_topology(c.mesh);
-  for (std::size_t k = 0; k < points.size(); ++k) {
+  const std::size_t n = points.size();
+  for (std::size_t k = 0; k < n; ++k) {
     WeightJoint j;
     j.position = points[k];
     j.seed_faces = place_joint_from_position(c.mesh, points[k])->seed_faces;
+    double sum = 0.0;
+    int segments = 0;
+    for (std::size_t other : {k - 1, k + 1}) {
+      if (other < n) {
+        sum += (points[other] - points[k]).norm();
+        ++segments;
+      }
+    }
+    j.smoothing_length = segments ? sum / segments : 0.0;
+    j.limb_end = segments == 1;
     c.joints.push_back(j);
     if (k > 0) c.segment_length += (points[k] - points[k - 1]).norm();
   }
-  c.segment_length /= static_cast<double>(points.size() - 1);
+  c.segment_length /= static_cast<double>(n - 1);
   return c;
 }
 

@@ -50,7 +50,9 @@ std::vector<double> smoothing_radii(const Mesh& mesh, const MeshTopology& topolo
     GeodesicSearch search(topology);
     for (std::size_t k = 0; k < joints.size(); ++k) {
       const WeightJoint& j = joints[k];
-      if (j.smoothing_length > 0.0) joint_radius[k] = options.gamma * j.smoothing_length;
+      if (j.smoothing_length > 0.0) {
+        joint_radius[k] = options.gamma * std::min(j.smoothing_length, options.segment_length);
+      }
       if (j.limb_end) {
         joint_radius[k] =
             std::min(joint_radius[k],

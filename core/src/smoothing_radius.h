@@ -5,8 +5,10 @@
 // foot so that the foot's nearest surface never gets full weight and stays behind when the foot
 // moves. So each joint k gets its own radius, scaled to its region's own size:
 //
-//   Gamma_k = gamma * l_k, l_k = mean length of the segments that meet at joint k
-//             (WeightJoint::smoothing_length; l_s when 0);
+//   Gamma_k = gamma * min(l_k, l_s), l_k = mean length of the segments that meet at joint k
+//             (WeightJoint::smoothing_length; l_s when 0): joints with short segments get a
+//             tighter blend, joints with long ones keep the paper's (and its cost: no smoothing
+//             ball is larger than the paper's, so the smoothing costs at most what it did);
 //   for an end joint (WeightJoint::limb_end), Gamma_k is also at most the depth of its region:
 //             the edge-graph distance from the region's vertex nearest the joint to the nearest
 //             vertex of another region, so the surface nearest the joint has weight 1.

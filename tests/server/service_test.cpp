@@ -77,7 +77,9 @@ TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
       moved = std::max(moved, std::abs(decoded->positions[3 * v + a] - s.mesh().positions(v, a)));
     }
   }
-  EXPECT_GT(moved, 0.5);  // a 1.2 rad bend of a 6-long bar moves its end by metres, not noise
+  // A 1.2 rad turn of the end joint moves the ring at that joint (radius 0.5, 0.25 from the
+  // cap, weight 1 there) by ~0.5; noise would be micrometres.
+  EXPECT_GT(moved, 0.3);
 }
 
 // A session's frame for `pose` and the core's own deformation of the same pose, computed

@@ -33,8 +33,8 @@ struct WeightJoint {
   double beta = 1.0;
   std::array<std::int32_t, 2> seed_faces = {-1, -1};  // second may be -1 (single hit)
   // Smoothing radius of this joint's region (core/src/smoothing_radius.h): Gamma_k =
-  // gamma * smoothing_length (l_s when 0); an end joint's radius is also at most the depth of
-  // its region, so that the surface nearest it gets its full weight.
+  // gamma * min(smoothing_length, l_s) (l_s when 0); an end joint's radius is also at most the
+  // depth of its region, so that the surface nearest it gets its full weight.
   double smoothing_length = 0.0;
   bool limb_end = false;
 };
