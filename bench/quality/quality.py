@@ -173,14 +173,22 @@ def edges(f):
     return e
 
 
+def angle(u, v):
+    nu, nv = norm(u), norm(v)
+    if nu == 0 or nv == 0:
+        return 0.0
+    return math.acos(max(-1.0, min(1.0, dot(u, v) / (nu * nv))))
+
+
 def folded(rest, moved, f, edge_faces):
-    """Faces that fold over a neighbour (normals more than 90 degrees apart) where rest did not."""
+    """Faces that fold over a neighbour: the angle between their normals grew by more than 90
+    degrees from rest (a crease of a flat region, or a right-angle edge turned inside out)."""
     nr, nm = normals(rest, f), normals(moved, f)
     bad = set()
     for fs in edge_faces.values():
         if len(fs) == 2:
             a, b = fs
-            if dot(nm[a], nm[b]) < 0 <= dot(nr[a], nr[b]):
+            if angle(nm[a], nm[b]) > angle(nr[a], nr[b]) + math.pi / 2:
                 bad.update(fs)
     return len(bad)
 

@@ -135,14 +135,10 @@ class Smoother {
         n_(static_cast<std::int32_t>(region.size())),
         threads_(worker_count(options.threads)) {
     for (int t = 0; t < threads_; ++t) scratch_.emplace_back(topology, num_joints);
-    double sum = 0.0;
-    std::int64_t count = 0;
+    gamma_ = 0.0;
     for (std::int32_t v = 0; v < n_; ++v) {
-      if (region_[v] < 0) continue;
-      sum += radius_[v];
-      ++count;
+      if (region_[v] >= 0) gamma_ = std::max(gamma_, radius_[v]);
     }
-    gamma_ = count ? sum / static_cast<double>(count) : 0.0;
   }
 
   bool run(SmoothedWeights& out) {
@@ -168,8 +164,9 @@ class Smoother {
     return parallel_chunks(n, chunk, threads_, task, progress_, options_.cancel);
   }
 
-  // Mean number of vertices in a Gamma-ball, over kBallSamples evenly spread vertices;
-  // -1 when cancelled.
+  // Mean number of vertices in a ball of the largest radius, over kBallSamples evenly spread
+  // vertices (an upper bound of the searches' cost, as with the paper's single Gamma); -1 when
+  // cancelled.
   double mean_ball_size(const std::vector<std::int32_t>& referenced) {
     if (referenced.empty()) return 0.0;
     phase(0.0, 0.02);
@@ -177,7 +174,7 @@ class Smoother {
     std::vector<std::int64_t> size(samples, 0);
     const bool ok = chunks(samples, 1, [&](int w, std::int64_t b, std::int64_t) {
       const std::int32_t v = referenced[(2 * b + 1) * referenced.size() / (2 * samples)];
-      size[b] = scratch_[w].search.run(std::span(&v, 1), radius_[v]);
+      size[b] = scratch_[w].search.run(std::span(&v, 1), gamma_);
     });
     if (!ok) return -1.0;
     double total = 0.0;
@@ -357,7 +354,7 @@ class Smoother {
   ProgressReporter& progress_;
   double lo_, hi_;
   std::int32_t n_;
-  double gamma_;  // mean of radius_ over the referenced vertices: the scale of h
+  double gamma_;  // largest radius_ of a referenced vertex: the scale of h
   int threads_;
   std::vector<Scratch> scratch_;
 };

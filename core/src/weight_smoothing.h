@@ -3,7 +3,8 @@
 // Exact definition: for a vertex q, over the vertices q_j with edge-graph distance t_j < Gamma
 // (Gamma = Gamma(q), the radius field of smoothing_radius.h; gamma * l_s everywhere in the
 // paper), wt_k(q) = sum_{q_j in R_k} a_j D_j / sum_j a_j D_j, D_j = 1 - t_j/Gamma. In (b) below
-// Gamma stands for the mean radius when h is chosen; each search uses its own vertex's radius.
+// Gamma stands for the largest radius when B and h are chosen (the choice the paper's single
+// Gamma would give, so the cost is at most that); each search uses its own vertex's radius.
 // One bounded Dijkstra per vertex costs V * B visits, B = vertices in a Gamma-ball; on dense
 // meshes B reaches 1e4-1e5 and that is the paper's named weak point. So:
 //
