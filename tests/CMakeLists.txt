@@ -31,3 +31,6 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME cli.tensepose COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.py
          $<TARGET_FILE:tensepose>)
 set_tests_properties(cli.tensepose PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME cli.joints_out COMMAND Python3::Interpreter
+         ${CMAKE_CURRENT_SOURCE_DIR}/cli/joints_out_test.py $<TARGET_FILE:tensepose>)
+set_tests_properties(cli.joints_out PROPERTIES LABELS cli TIMEOUT 120)

@@ -10,6 +10,7 @@ volume change, folded faces, edge-length distortion (RMS of log length ratio), t
 cross-section along the chain under twist relative to rest, and the time to compute weights.
 
 usage: quality.py --tensepose build/release/bin/tensepose [--blender blender] [--meshes DIR]
+                  [--only CASE] [--smoothing per-joint|global]
 """
 import argparse
 import json
@@ -244,7 +245,8 @@ def run_case(args, tmp, name, mesh, joints, segments, chain):
     free = os.path.join(tmp, "free.json")
     json.dump({"joints": []}, open(free, "w"))
     stats = json.loads(subprocess.run(
-        [args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", free, "-o", rest_obj, "--stats"],
+        [args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", free, "-o", rest_obj, "--stats",
+         "--smoothing", args.smoothing],
         check=True, capture_output=True, text=True).stdout)
     rest, faces = read_obj(rest_obj)
     used = sorted({v for f in faces for v in f})
@@ -259,7 +261,8 @@ def run_case(args, tmp, name, mesh, joints, segments, chain):
         for blend in ("linear", "dq"):
             out, jfile = os.path.join(tmp, "out.obj"), os.path.join(tmp, "joints.json")
             subprocess.run([args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", doc, "-o", out,
-                            "--blend", blend, "--joints-out", jfile], check=True, capture_output=True)
+                            "--blend", blend, "--joints-out", jfile, "--smoothing", args.smoothing],
+                           check=True, capture_output=True)
             results[(pose_name, "tensepose " + blend)] = read_obj(out)[0]
             frames[pose_name] = {j["name"]: j for j in json.load(open(jfile))["joints"]}
     # Blender: one bone per segment, from the joint nearer the chain root (tree order).
@@ -319,6 +322,8 @@ def main():
     parser.add_argument("--blender", default="blender")
     parser.add_argument("--meshes", default=os.path.join(here, "..", "..", "..", "shared", "meshes"))
     parser.add_argument("--only", help="run only the cases whose name starts with this")
+    parser.add_argument("--smoothing", default="per-joint", choices=["per-joint", "global"],
+                        help="Tensepose's smoothing radius (global: the paper's single Gamma)")
     args = parser.parse_args()
     print("| case | pose | method | volume change | folded faces | edge RMS log | min section (twist) | weights ms |")
     print("|---|---|---|---|---|---|---|---|")
