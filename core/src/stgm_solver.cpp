@@ -3,6 +3,9 @@
 // structure, so it is built and analysed once; each iteration refills values in place.
 #include "tensepose/core/stgm_solver.h"
 
+#include "tensepose/core/stgm_branches.h"
+#include "tensepose/core/stgm_unit.h"
+
 #include <Eigen/SVD>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
@@ -58,6 +61,7 @@ struct StgmSolver::Impl {
 
   struct MemberSlots {
     std::int32_t member;
+    int unit;
     int ba, bb;                // blocks of the two nodes
     int aa, bbp, ab, ba_pair;  // indices into pair_slots
   };
@@ -72,8 +76,9 @@ struct StgmSolver::Impl {
   std::vector<Eigen::Vector3d> node_world;
   std::vector<Eigen::Matrix3d> hub_matrix;
   Eigen::VectorXd gradient, step, diag;
-  StgmState trial;  // scratch of relax(), kept to avoid allocating it on every solve
-  std::vector<char> block_fixed;
+  StgmState trial;                // scratch of relax(), kept to avoid allocating it on every solve
+  std::vector<char> block_fixed;  // fixed hubs, and the hanging parts (not solved)
+  HangingBranches hanging;
 
   Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o) : st(std::move(s)), opt(o) {
     build_blocks();
@@ -121,6 +126,7 @@ struct StgmSolver::Impl {
       if (!member.active) continue;
       MemberSlots ms{};
       ms.member = static_cast<std::int32_t>(m);
+      ms.unit = static_cast<int>(m / stgm_unit::members().size());
       ms.ba = node_block[static_cast<std::size_t>(member.a)];
       ms.bb = node_block[static_cast<std::size_t>(member.b)];
       ms.aa = pair_of(ms.ba, ms.ba);
@@ -192,6 +198,7 @@ struct StgmSolver::Impl {
   std::pair<double, double> energy() const {
     double e = 0.0, rel = 0.0;
     for (const MemberSlots& ms : active) {
+      if (hanging.unit_hanging[static_cast<std::size_t>(ms.unit)]) continue;
       const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
       const double l =
           (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)])
@@ -238,6 +245,7 @@ struct StgmSolver::Impl {
     gradient.setZero();
     Eigen::Vector3d qa = Eigen::Vector3d::Zero(), qb = Eigen::Vector3d::Zero();
     for (const MemberSlots& ms : active) {
+      if (hanging.unit_hanging[static_cast<std::size_t>(ms.unit)]) continue;
       const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
       const Eigen::Vector3d d =
           node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
@@ -468,10 +476,19 @@ struct StgmSolver::Impl {
     const auto t0 = std::chrono::steady_clock::now();
     StgmSolveReport report;
     const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+    std::vector<char> hub_fixed(st->hubs.size(), 0);
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) hub_fixed[h] = pose.targets[h] ? 1 : 0;
+    hanging = find_hanging_branches(*st, hub_fixed);
     block_fixed.assign(block_size.size(), 0);
     for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if (pose.targets[h] && hub_block[h] >= 0)
+      if ((hub_fixed[h] || hanging.hub_hanging[h]) && hub_block[h] >= 0)
         block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
+    }
+    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+      const StgmNode& node = st->nodes[n];
+      if (node.interior >= 0 &&
+          hanging.unit_hanging[n / static_cast<std::size_t>(stgm_unit::kNodes)])
+        block_fixed[static_cast<std::size_t>(node_block[n])] = 1;
     }
 
     // The rigid part is used only when it explains the motion of the fixed hubs (what is left
@@ -517,6 +534,7 @@ struct StgmSolver::Impl {
       report.converged = report.converged && converged;
     }
     report.substeps = substeps;
+    place_hanging_branches(*st, hanging, state);
     update_world(state);
     const double rel = energy().second;
     report.residual =

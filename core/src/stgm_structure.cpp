@@ -118,6 +118,7 @@ Result<StgmStructure> build_stgm(const Skeleton& skeleton, double stiffness) {
                           st.nodes[static_cast<std::size_t>(member.b)].hub;
       st.members.push_back(member);
     }
+    st.unit_hubs.push_back({seg.a, seg.b});
     ++st.num_units;
   }
 

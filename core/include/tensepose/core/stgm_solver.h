@@ -15,6 +15,18 @@
 // motions cost no energy. Otherwise the fixed hubs go from their current to their target
 // transforms in substeps of bounded rotation and translation, each warm-started from the
 // previous one, so the structure follows the same branch a slow drag would.
+//
+// Why a free branch could fold, and why it no longer can (issue 10). Members only resist
+// changes of length, and a unit has other realisations with nearly the same member lengths:
+// on the creature, with the head pulled far out and then released, the chest-neck unit
+// settled turned by 88 degrees at 26% of its length with every member within 2% (7% for a
+// slack cable) of its rest length -- a local minimum of E a few percent above zero; random
+// edits also found units turned inside out (far hub mirrored through the near one). Stiffer
+// slack cables do not remove these minima, they are geometry. But a part of the structure that
+// hangs by one joint from the rest (no fixed joint beyond it) carries no load: its global
+// minimum is zero energy, the rest shape moved rigidly with the hub it hangs from. So those
+// parts are taken out of the solve and placed exactly (stgm_branches.h): the loaded core is
+// solved, then every hanging branch follows its hub. That holds whatever the edit history.
 #pragma once
 
 #include <Eigen/Core>

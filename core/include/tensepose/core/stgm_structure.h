@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -52,6 +53,8 @@ struct StgmStructure {
   std::vector<StgmNode> nodes;
   std::vector<StgmMember> members;
   std::vector<StgmHub> hubs;  // hubs[j] belongs to joint j
+  // The two hubs (joints) of every unit, in unit order: unit u owns nodes 12u .. 12u + 11.
+  std::vector<std::array<std::int32_t, 2>> unit_hubs;
   std::int32_t num_interior = 0;
   std::int32_t num_units = 0;
 };
