@@ -104,7 +104,62 @@ Status Deformer::set_pose(const Pose& pose) {
   return Status::ok();
 }
 
-StgmSolveReport Deformer::solve() { return solver_->solve(state_, pose_); }
+namespace {
+
+bool same_pose(const Pose& a, const Pose& b) {
+  if (a.targets.size() != b.targets.size()) return false;
+  for (std::size_t j = 0; j < a.targets.size(); ++j) {
+    const auto &ta = a.targets[j], &tb = b.targets[j];
+    if (ta.has_value() != tb.has_value()) return false;
+    if (ta && (ta->position != tb->position || ta->rotation.coeffs() != tb->rotation.coeffs()))
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+StgmSolveReport Deformer::solve() {
+  if (solved_for_ && same_pose(*solved_for_, pose_)) {
+    StgmSolveReport report = last_report_;
+    report.substeps = report.iterations = 0;
+    report.solve_ms = 0.0;
+    return report;
+  }
+  last_report_ = solver_->solve(state_, pose_);
+  if (last_report_.converged) {
+    solved_for_ = pose_;
+  } else {
+    solved_for_.reset();
+  }
+  return last_report_;
+}
+
+void Deformer::reset_state() {
+  state_ = StgmState::rest(*structure_);
+  solved_for_.reset();
+}
+
+DeformerSnapshot Deformer::snapshot() const {
+  return {state_, solved_for_ ? *solved_for_ : pose_, solved_for_.has_value(), last_report_};
+}
+
+Status Deformer::restore_snapshot(const DeformerSnapshot& snapshot) {
+  const StgmState& s = snapshot.state;
+  if (s.hub_position.size() != structure_->hubs.size() ||
+      s.hub_rotation.size() != structure_->hubs.size() ||
+      s.interior.size() != static_cast<std::size_t>(structure_->num_interior)) {
+    return invalid_argument("the snapshot is of another structure");
+  }
+  if (snapshot.solved) {
+    if (Status v = validate_pose(snapshot.pose, skeleton_); !v) return v;
+  }
+  state_ = s;
+  last_report_ = snapshot.report;
+  solved_for_.reset();
+  if (snapshot.solved) solved_for_ = snapshot.pose;
+  return Status::ok();
+}
 
 JointState Deformer::joint_state(std::int32_t joint) const {
   const auto j = static_cast<std::size_t>(joint);

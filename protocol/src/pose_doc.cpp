@@ -14,7 +14,7 @@ namespace detail {
 // Shared with the WebSocket "pose" message, whose document sits at `path`.
 PoseDoc read_pose(const json& value, const std::string& path) {
   object(value, path);
-  known_members(value, path, {"joints", "replace"});
+  known_members(value, path, {"joints", "replace", "save", "restore", "reset"});
   PoseDoc doc;
   std::string jpath = child(path, "joints");
   const json& joints = array(required_member(value, "joints", path), jpath);
@@ -38,6 +38,13 @@ PoseDoc read_pose(const json& value, const std::string& path) {
   }
   if (const json* r = optional_member(value, "replace"))
     doc.replace = boolean(*r, child(path, "replace"));
+  if (const json* r = optional_member(value, "save")) doc.save = id(*r, child(path, "save"));
+  if (const json* r = optional_member(value, "restore"))
+    doc.restore = id(*r, child(path, "restore"));
+  if (const json* r = optional_member(value, "reset"))
+    doc.reset = boolean(*r, child(path, "reset"));
+  if (doc.reset && doc.restore)
+    fail(child(path, "reset"), "an edit restores a saved state or resets, not both");
   return doc;
 }
 
@@ -57,6 +64,9 @@ json to_json(const PoseDoc& pose) {
   }
   json out = {{"joints", std::move(joints)}};
   if (pose.replace) out["replace"] = true;
+  if (pose.save) out["save"] = *pose.save;
+  if (pose.restore) out["restore"] = *pose.restore;
+  if (pose.reset) out["reset"] = true;
   return out;
 }
 

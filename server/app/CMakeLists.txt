@@ -13,6 +13,7 @@ add_library(tensepose_service STATIC
   src/log.cpp
   src/metrics.cpp
   src/origin_check.cpp
+  src/pose_history.cpp
   src/samples.cpp
   src/service.cpp
   src/session.cpp

@@ -170,6 +170,7 @@ Expected<nlohmann::json> Session::set_skeleton(const protocol::SkeletonDoc& doc)
     std::lock_guard pose(pose_mutex_);
     skeleton_ = std::make_shared<const Skeleton>(deformer_->skeleton());
     target_ = Pose::all_free(*skeleton_);
+    history_.clear();
     current_ = std::move(rest);
     dirty_ = true;
     schedule_locked();
@@ -291,6 +292,7 @@ Expected<Session::EditTicket> Session::apply_edit(const protocol::PoseDoc& doc,
   auto pose = bridge::to_core(doc, *skeleton_, target_, current_);
   if (!pose) return pose.error();
   if (Status s = validate_pose(pose.value(), *skeleton_); !s.is_ok()) return bridge::to_error(s);
+  if (auto e = history_.queue(doc, target_)) return *e;
   target_ = std::move(pose.value());
   edit_seq_ = seq ? *seq : edit_seq_ + 1;
   ++edit_counter_;
@@ -358,6 +360,7 @@ void Session::run_frame_job() {
   for (;;) {
     std::unique_lock state(state_mutex_);
     Pose pose;
+    std::vector<PoseHistory::Op> ops;
     std::uint32_t edit_seq = 0;
     std::uint64_t edit_counter = 0, edits = 0;
     Clock::time_point since{};
@@ -369,6 +372,7 @@ void Session::run_frame_job() {
       }
       dirty_ = false;
       pose = target_;
+      ops = history_.take();
       edit_seq = edit_seq_;
       edit_counter = edit_counter_;
       edits = pending_edits_;
@@ -379,6 +383,7 @@ void Session::run_frame_job() {
     double solve_ms = 0.0, blend_ms = 0.0;
     if (deformer_) {
       auto start = Clock::now();
+      history_.run(ops, *deformer_);
       // The target was validated against this skeleton (skeleton changes reset it under both
       // locks).
       if (deformer_->set_pose(pose).is_ok()) deformer_->solve();

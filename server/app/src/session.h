@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "metrics.h"
+#include "pose_history.h"
 #include "tensepose/core/deformer.h"
 #include "tensepose/core/mesh_io.h"
 #include "tensepose/protocol/error.h"
@@ -168,6 +169,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::chrono::steady_clock::time_point pending_since_{};
   FramePtr latest_;
   SessionStats stats_;
+  PoseHistory history_;  // saved states for undo / redo / reset (leaf lock)
 
   mutable std::mutex listeners_mutex_;
   std::vector<std::weak_ptr<SessionListener>> listeners_;

@@ -46,6 +46,15 @@ struct JointState {
   bool fixed = false;
 };
 
+// The STGM state with the pose it is the equilibrium of (when `solved`): what undo and redo
+// keep, so that going back to a point of the history gives exactly the state it had there.
+struct DeformerSnapshot {
+  StgmState state;
+  Pose pose;
+  bool solved = false;
+  StgmSolveReport report;
+};
+
 class Deformer {
  public:
   // Validates the skeleton against the mesh, fills missing seed faces (picking.h) and builds
@@ -79,8 +88,15 @@ class Deformer {
   Status set_pose(const Pose& pose);
   const Pose& pose() const { return pose_; }
 
-  // Moves the STGM from its current state to the equilibrium of the current pose.
+  // Moves the STGM from its current state to the equilibrium of the current pose. When the
+  // state already is the equilibrium of this very pose (solved for it, or restored with it),
+  // nothing is computed: solving again changes nothing, bit for bit.
   StgmSolveReport solve();
+  // The STGM state goes back to rest (the pose is unchanged; the next solve starts from rest).
+  void reset_state();
+  DeformerSnapshot snapshot() const;
+  // The state (and what it was solved for) of a snapshot of this deformer's structure.
+  Status restore_snapshot(const DeformerSnapshot& snapshot);
   JointState joint_state(std::int32_t joint) const;
   const StgmStructure& structure() const { return *structure_; }
   const StgmState& state() const { return state_; }
@@ -101,6 +117,8 @@ class Deformer {
   std::unique_ptr<StgmSolver> solver_;
   StgmState state_;
   Pose pose_;
+  std::optional<Pose> solved_for_;  // the pose state_ is the converged equilibrium of
+  StgmSolveReport last_report_;
   std::optional<WeightResult> weights_;
   std::optional<Parametrization> parametrization_;
 };

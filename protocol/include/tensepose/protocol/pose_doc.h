@@ -3,6 +3,9 @@
 // A pose lists joints by id: fixed (with an optional world position and rotation relative to
 // rest) or freed. Missing position/rotation mean "as the joint is now"; `replace` says whether
 // unlisted joints become free (a pose file) or stay as they are (a partial update).
+// Over HTTP and WebSocket an edit may also name the STGM state it starts from (undo, redo and
+// reset; protocol/README.md section 3.2): `save` keeps the state as it is before the edit under
+// a name, `restore` goes back to a saved state, `reset` to the rest state; in that order.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -25,6 +28,9 @@ struct JointPoseDoc {
 struct PoseDoc {
   std::vector<JointPoseDoc> joints;  // each id at most once
   bool replace = false;
+  std::optional<std::string> save;     // 1..kMaxIdBytes bytes
+  std::optional<std::string> restore;  // a name saved before
+  bool reset = false;
 };
 
 Parsed<PoseDoc> pose_from_json(const nlohmann::json& json);
