@@ -32,10 +32,10 @@ export class Actions {
       { state: this.#state, change })).catch(this.#fail(`${label} failed.`));
   }
 
-  #editPose(label, ids, after) {
+  #editPose(label, ids, after, options = {}) {
     const before = this.#session.poseEntries(ids);
-    return this.#history.execute(new PoseEditCommand(this.#session, this.#state, label, before, after))
-      .catch(this.#fail(`${label} failed.`));
+    return this.#history.execute(new PoseEditCommand(this.#session, this.#state, label, before,
+      after, options)).catch(this.#fail(`${label} failed.`));
   }
 
   // ---- models and files ----------------------------------------------------------------------
@@ -232,10 +232,11 @@ export class Actions {
     state.select({ kind: 'branch', index: candidates[(current + 1) % candidates.length] });
   }
 
+  // Pinned joints go back to rest and stay pinned; the whole structure returns to rest, also
+  // with nothing pinned.
   resetPose() {
     const entries = this.#session.resetEntries();
-    if (entries.length === 0) return undefined;
-    return this.#editPose('Reset to rest', entries.map((e) => e.id), entries);
+    return this.#editPose('Reset to rest', entries.map((e) => e.id), entries, { reset: true });
   }
 
   pinEnds() {

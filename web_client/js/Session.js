@@ -21,6 +21,12 @@ export class Session {
   #sendTimes = new Map();
   #shownTimes = [];
   #loadTicket = 0;
+  // Saved STGM states (protocol/README.md 3.2): the first pose edit after a history step saves
+  // the state before it, so the step's command can go back to it exactly.
+  #stateNames = 0;
+  #stateEpoch = 0; // bumped when the server drops its saved states (new model, new skeleton)
+  #saveNext = true;
+  #editStart = null;
 
   constructor(state, api, pipeline, meshView) {
     this.#state = state;
@@ -76,6 +82,7 @@ export class Session {
       const meshBytes = await this.#api.restMesh();
       this.#stream?.close(); // the worker is about to take the new mesh: no more old frames
       this.#stream = null;
+      this.#forgetSavedStates();
       const rest = await this.#pipeline.decodeMesh(meshBytes);
       if (previous) this.#api.deleteSession(previous);
       this.#meshView.setRest(rest);
@@ -186,6 +193,7 @@ export class Session {
   // The server drops the weights and frees every joint, so the page does the same.
   async commitSkeleton(skeleton) {
     const bound = skeleton.joints.length > 0 ? await this.#api.putSkeleton(skeleton) : skeleton;
+    this.#forgetSavedStates();
     this.#state.jointStates = new Map();
     this.#state.setSkeleton(bound);
     this.#state.setWeights(WeightsStatus.NONE);
@@ -235,8 +243,42 @@ export class Session {
   // ---- pose ----------------------------------------------------------------------------------
 
   // entries: [{id, fixed, position?, rotation?}]; over the stream when it is open, else HTTP.
-  async sendPose(entries, replace = false) {
-    const doc = poseDocument(entries, replace);
+  #forgetSavedStates() {
+    this.#stateEpoch += 1;
+    this.armStateSave();
+  }
+
+  // A fresh name for a saved STGM state, and the epoch saved names belong to.
+  newStateName() {
+    this.#stateNames += 1;
+    return `state-${this.#stateNames}`;
+  }
+
+  get stateEpoch() {
+    return this.#stateEpoch;
+  }
+
+  // The name the state before the edits since the last history step was saved under (null if
+  // none was sent); the next edit saves again.
+  takeEditStart() {
+    const name = this.#editStart;
+    this.armStateSave();
+    return name;
+  }
+
+  armStateSave() {
+    this.#saveNext = true;
+    this.#editStart = null;
+  }
+
+  // `stateOps`: { save, restore, reset } of the pose document (protocol/README.md 3.2).
+  async sendPose(entries, replace = false, stateOps = {}) {
+    const doc = { ...poseDocument(entries, replace), ...stateOps };
+    if (this.#saveNext && doc.save === undefined && doc.restore === undefined) {
+      doc.save = this.newStateName();
+      this.#editStart = doc.save;
+    }
+    this.#saveNext = false;
     const seq = this.#stream?.sendPose(doc) ?? null;
     if (seq !== null) {
       this.#sendTimes.set(seq, performance.now());
@@ -258,8 +300,8 @@ export class Session {
     });
   }
 
-  // Entries that move every fixed joint back to its rest position and orientation; the free
-  // joints follow, so the server solves to the rest mesh.
+  // Entries that move every fixed joint back to its rest position and orientation; sent with
+  // "reset", which puts the whole structure (the free joints too) back at rest.
   resetEntries() {
     return this.#state.skeleton.joints
       .filter((joint) => this.#state.jointStates.get(joint.id)?.fixed)

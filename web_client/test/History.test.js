@@ -99,15 +99,50 @@ test('SkeletonChangeBuildsOnTheSkeletonCurrentWhenItRuns', async () => {
   assert.deepEqual(state.skeleton.segments, [['a', 'b'], ['b', 'c']]);
 });
 
+// The session side of saved STGM states (Session.js), recording what is sent.
+function fakeSession(sent, editStart = null) {
+  let names = 0;
+  return {
+    stateEpoch: 0,
+    sendPose: async (entries, replace, ops) => sent.push({ entries, ops }),
+    takeEditStart: () => editStart,
+    newStateName: () => `s${++names}`,
+    armStateSave: () => {},
+  };
+}
+
 test('PoseUndoSkipsJointsTheSkeletonNoLongerHas', async () => {
   const sent = [];
-  const session = { sendPose: async (entries) => sent.push(entries) };
+  const session = fakeSession(sent);
   const state = { joint: (id) => (id === 'gone' ? null : { id }) };
   const command = new PoseEditCommand(session, state, 'Move',
     [{ id: 'knee', fixed: false }, { id: 'gone', fixed: false }],
     [{ id: 'knee', fixed: true, position: [1, 2, 3], rotation: [0, 0, 0, 1] }]);
   await command.undo();
-  assert.deepEqual(sent[0], [{ id: 'knee', fixed: false }]);
+  assert.deepEqual(sent[0].entries, [{ id: 'knee', fixed: false }]);
+});
+
+test('PoseUndoAndRedoRestoreTheStatesSavedAroundTheEdit', async () => {
+  const sent = [];
+  const session = fakeSession(sent);
+  const state = { joint: (id) => ({ id }) };
+  const command = new PoseEditCommand(session, state, 'Reset to rest', [], [], { reset: true });
+  await command.execute(); // saves the state before it, resets
+  await command.undo(); // saves the state after it, restores the one before
+  await command.execute(); // redo: restores the state after it
+  assert.deepEqual(sent.map((s) => s.ops), [
+    { save: 's1', reset: true }, { save: 's2', restore: 's1' }, { restore: 's2' }]);
+  session.stateEpoch = 1; // a new skeleton: the server dropped its saved states
+  await command.undo();
+  assert.deepEqual(sent.at(-1).ops, {});
+});
+
+test('AStreamedDragIsUndoneToTheStateItsFirstEditSaved', async () => {
+  const sent = [];
+  const command = new PoseEditCommand(fakeSession(sent, 'drag-start'), { joint: (id) => ({ id }) },
+    'Move joint', [{ id: 'head', fixed: false }], [{ id: 'head', fixed: true, position: [1, 0, 0] }]);
+  await command.undo();
+  assert.deepEqual(sent[0].ops, { save: 's1', restore: 'drag-start' });
 });
 
 test('NewJointsTakeTheFirstFreeNumber', () => {
