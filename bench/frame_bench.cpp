@@ -5,6 +5,12 @@
 // a circle (one substep), the first joint is fixed, the others follow; then the mesh is
 // restored and blended. Counters give the median and p99 of the per-frame time in ms.
 //
+// BM_SolveSkeleton is the STGM solve alone on skeletons of 6 to 24 segments: a 6- and a
+// 24-segment bar (both ends fixed, the last one dragged), the hand of ../shared/meshes
+// (hand.tgf, 21 joints: wrist and the five fingertips fixed, the index tip dragged, so every
+// unit carries load) and a generated branching skeleton (23 joints, the spine ends and all limb
+// ends fixed, one limb end dragged).
+//
 //   build/release/bin/frame_bench --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -12,10 +18,14 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "tensepose/core/deformer.h"
 #include "tensepose/core/shapes.h"
+#include "tensepose/core/stgm_solver.h"
+#include "tensepose/core/tgf.h"
 
 namespace tp {
 namespace {
@@ -93,6 +103,103 @@ BENCHMARK(BM_SolveAndBlend)
     ->Arg(1000000)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
+
+// Skeletons of BM_SolveSkeleton, with the joints to fix and the one to drag (the last fixed).
+struct SkeletonCase {
+  Skeleton skeleton;
+  std::vector<std::size_t> fixed;
+};
+
+Skeleton generated_branching() {
+  Skeleton s;
+  auto add = [&](const Eigen::Vector3d& p) {
+    s.joints.push_back({"j" + std::to_string(s.joints.size()), p});
+    return static_cast<std::int32_t>(s.joints.size() - 1);
+  };
+  std::vector<std::int32_t> spine;
+  for (int i = 0; i < 5; ++i) spine.push_back(add({0.9 * i, 0.1 * i * i, 0}));
+  for (int i = 0; i + 1 < 5; ++i) s.segments.push_back({spine[i], spine[i + 1]});
+  for (int i = 1; i < 4; ++i) {
+    for (double side : {-1.0, 1.0}) {
+      std::int32_t previous = spine[static_cast<std::size_t>(i)];
+      Eigen::Vector3d p = s.joints[static_cast<std::size_t>(previous)].rest_position;
+      for (int k = 1; k <= (i == 2 ? 2 : 3); ++k) {
+        p += Eigen::Vector3d(0.15 * k, -0.5 - 0.1 * k, side * (0.6 + 0.1 * i));
+        const std::int32_t next = add(p);
+        s.segments.push_back({previous, next});
+        previous = next;
+      }
+    }
+  }
+  return s;
+}
+
+// The joints of degree 1 (ends), in index order.
+std::vector<std::size_t> ends(const Skeleton& s) {
+  std::vector<int> degree(s.joints.size(), 0);
+  for (const Segment& seg : s.segments) {
+    ++degree[static_cast<std::size_t>(seg.a)];
+    ++degree[static_cast<std::size_t>(seg.b)];
+  }
+  std::vector<std::size_t> out;
+  for (std::size_t j = 0; j < s.joints.size(); ++j)
+    if (degree[j] == 1) out.push_back(j);
+  return out;
+}
+
+std::optional<SkeletonCase> skeleton_case(int which) {
+  SkeletonCase c;
+  if (which == 0 || which == 1) {
+    c.skeleton =
+        make_bar({.length = which == 0 ? 6.0 : 24.0, .skeleton_segments = which == 0 ? 6 : 24})
+            .skeleton;
+    c.fixed = {0, c.skeleton.joints.size() - 1};
+  } else if (which == 2) {
+    Result<Skeleton> hand = load_tgf_file(std::string(TENSEPOSE_SHARED_MESHES) + "/hand.tgf");
+    if (!hand.is_ok()) return std::nullopt;
+    c.skeleton = std::move(hand).value();
+    c.fixed = ends(c.skeleton);
+  } else {
+    c.skeleton = generated_branching();
+    c.fixed = ends(c.skeleton);
+  }
+  return c;
+}
+
+void BM_SolveSkeleton(benchmark::State& state) {
+  std::optional<SkeletonCase> c = skeleton_case(static_cast<int>(state.range(0)));
+  if (!c) {
+    state.SkipWithError("hand.tgf not found in TENSEPOSE_SHARED_MESHES");
+    return;
+  }
+  auto structure = std::make_shared<const StgmStructure>(build_stgm(c->skeleton, 1.0).value());
+  StgmSolver solver(structure, {});
+  StgmState stgm = StgmState::rest(*structure);
+  Pose pose = Pose::all_free(c->skeleton);
+  for (std::size_t j : c->fixed) {
+    pose.targets[j] =
+        JointTarget{c->skeleton.joints[j].rest_position, Eigen::Quaterniond::Identity()};
+  }
+  const std::size_t drag = c->fixed.back();
+  const double ls = structure->segment_length;
+  std::vector<double> ms;
+  int frame = 0, iterations = 0;
+  for (auto _ : state) {
+    const double a = 0.05 * ++frame;  // ~3 degrees of the drag circle per step
+    pose.targets[drag]->position = c->skeleton.joints[drag].rest_position +
+                                   ls * Eigen::Vector3d(0, std::sin(a), 1.0 - std::cos(a));
+    const StgmSolveReport report = solver.solve(stgm, pose);
+    ms.push_back(report.solve_ms);
+    iterations += report.iterations;
+  }
+  state.counters["joints"] = static_cast<double>(c->skeleton.joints.size());
+  state.counters["unknowns"] = static_cast<double>(
+      6 * c->skeleton.joints.size() + 3 * static_cast<std::size_t>(structure->num_interior));
+  state.counters["iterations"] = static_cast<double>(iterations) / std::max(1, frame);
+  report_percentiles(state, ms);
+}
+// 0: bar, 6 segments; 1: bar, 24 segments; 2: hand.tgf (21 joints); 3: branching (23 joints).
+BENCHMARK(BM_SolveSkeleton)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 }  // namespace
 }  // namespace tp

@@ -3,16 +3,14 @@
 // structure, so it is built and analysed once; each iteration refills values in place.
 #include "tensepose/core/stgm_solver.h"
 
+#include "stgm_condensation.h"
 #include "tensepose/core/stgm_branches.h"
 #include "tensepose/core/stgm_unit.h"
 
 #include <Eigen/SVD>
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <numbers>
 #include <tuple>
 
@@ -47,8 +45,6 @@ Eigen::Vector3d node_position(const StgmStructure& structure, const StgmState& s
 }
 
 struct StgmSolver::Impl {
-  using SpMat = Eigen::SparseMatrix<double>;
-
   std::shared_ptr<const StgmStructure> st;
   StgmSolverOptions opt;
 
@@ -59,18 +55,17 @@ struct StgmSolver::Impl {
   std::vector<int> node_block;  // per node
   int n_vars = 0;
 
+  // An active member and where its nodes sit in its unit's local system (stgm_condensation.h):
+  // offset of the node's block and its width (6 for a hub end, 3 for an interior node).
   struct MemberSlots {
     std::int32_t member;
     int unit;
-    int ba, bb;                // blocks of the two nodes
-    int aa, bbp, ab, ba_pair;  // indices into pair_slots
+    int la, lb;  // local offsets
   };
   std::vector<MemberSlots> active;
-  std::vector<std::vector<int>> pair_slots;  // value indices in H for an ordered block pair
-  std::vector<int> diagonal_slot;            // value index of H(i, i)
-  SpMat H;
-  Eigen::SimplicialLDLT<SpMat> ldlt;
-  bool analysed = false;
+  StgmCondensation condensation;
+  Eigen::VectorXd hub_step;
+  std::vector<StgmCondensation::InteriorStep> interior_step;
 
   // Scratch.
   std::vector<Eigen::Vector3d> node_world;
@@ -80,7 +75,8 @@ struct StgmSolver::Impl {
   std::vector<char> block_fixed;  // fixed hubs, and the hanging parts (not solved)
   HangingBranches hanging;
 
-  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o) : st(std::move(s)), opt(o) {
+  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o)
+      : st(std::move(s)), opt(o), condensation(*st) {
     build_blocks();
     build_pattern();
   }
@@ -112,62 +108,20 @@ struct StgmSolver::Impl {
     }
   }
 
+  // Local offset of a node in its unit's system: hub a, hub b (6 each), interior nodes (3 each).
+  static int local_offset(std::int32_t node) {
+    const int local = node % stgm_unit::kNodes;
+    return local < 3 ? 0 : local < 6 ? 6 : 12 + 3 * (local - 6);
+  }
+
   void build_pattern() {
-    std::map<std::pair<int, int>, int> pair_index;
-    std::vector<std::pair<int, int>> pairs;
-    auto pair_of = [&](int i, int j) {
-      auto [it, inserted] = pair_index.try_emplace({i, j}, static_cast<int>(pairs.size()));
-      if (inserted) pairs.emplace_back(i, j);
-      return it->second;
-    };
-    for (int b = 0; b < static_cast<int>(block_size.size()); ++b) pair_of(b, b);
     for (std::size_t m = 0; m < st->members.size(); ++m) {
       const StgmMember& member = st->members[m];
       if (!member.active) continue;
-      MemberSlots ms{};
-      ms.member = static_cast<std::int32_t>(m);
-      ms.unit = static_cast<int>(m / stgm_unit::members().size());
-      ms.ba = node_block[static_cast<std::size_t>(member.a)];
-      ms.bb = node_block[static_cast<std::size_t>(member.b)];
-      ms.aa = pair_of(ms.ba, ms.ba);
-      ms.bbp = pair_of(ms.bb, ms.bb);
-      ms.ab = pair_of(ms.ba, ms.bb);
-      ms.ba_pair = pair_of(ms.bb, ms.ba);
-      active.push_back(ms);
+      active.push_back({static_cast<std::int32_t>(m),
+                        static_cast<int>(m / stgm_unit::members().size()), local_offset(member.a),
+                        local_offset(member.b)});
     }
-    std::vector<Eigen::Triplet<double>> triplets;
-    for (const auto& [i, j] : pairs) {
-      for (int r = 0; r < block_size[static_cast<std::size_t>(i)]; ++r) {
-        for (int c = 0; c < block_size[static_cast<std::size_t>(j)]; ++c) {
-          triplets.emplace_back(block_offset[static_cast<std::size_t>(i)] + r,
-                                block_offset[static_cast<std::size_t>(j)] + c, 0.0);
-        }
-      }
-    }
-    H.resize(n_vars, n_vars);
-    H.setFromTriplets(triplets.begin(), triplets.end());
-    H.makeCompressed();
-    auto slot = [&](int row, int col) {
-      const int* begin = H.innerIndexPtr() + H.outerIndexPtr()[col];
-      const int* end = H.innerIndexPtr() + H.outerIndexPtr()[col + 1];
-      return static_cast<int>(std::lower_bound(begin, end, row) - H.innerIndexPtr());
-    };
-    pair_slots.resize(pairs.size());
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto [i, j] = pairs[p];
-      const int si = block_size[static_cast<std::size_t>(i)],
-                sj = block_size[static_cast<std::size_t>(j)];
-      pair_slots[p].resize(static_cast<std::size_t>(si * sj));
-      for (int r = 0; r < si; ++r) {
-        for (int c = 0; c < sj; ++c) {
-          pair_slots[p][static_cast<std::size_t>(r * sj + c)] =
-              slot(block_offset[static_cast<std::size_t>(i)] + r,
-                   block_offset[static_cast<std::size_t>(j)] + c);
-        }
-      }
-    }
-    diagonal_slot.resize(static_cast<std::size_t>(n_vars));
-    for (int v = 0; v < n_vars; ++v) diagonal_slot[static_cast<std::size_t>(v)] = slot(v, v);
     gradient.resize(n_vars);
     diag.resize(n_vars);
     step.resize(n_vars);
@@ -210,79 +164,136 @@ struct StgmSolver::Impl {
     return {e, rel};
   }
 
-  using Jac = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 6>;
-  using Blk = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  // Jacobian of a node's world position with respect to its block: I for an interior node
+  // (W = 3), [I, -[q]x] for a hub end (W = 6; x = c + R o, rotation perturbed on the left,
+  // q = R o).
+  template <int W>
+  using Jac = Eigen::Matrix<double, 3, W>;
 
-  // Jacobian of a node's world position with respect to its block: I for an interior node,
-  // [I, -[q]x] for a hub end (x = c + R o, rotation perturbed on the left, q = R o).
-  Jac node_jacobian(std::int32_t node, const StgmState& s, Eigen::Vector3d& q) const {
+  Jac<6> hub_jacobian(std::int32_t node, const StgmState& s, Eigen::Vector3d& q) const {
     const StgmNode& nd = st->nodes[static_cast<std::size_t>(node)];
-    if (nd.interior >= 0) return Eigen::Matrix3d::Identity();
     q = node_world[static_cast<std::size_t>(node)] -
         s.hub_position[static_cast<std::size_t>(nd.hub)];
-    Jac J(3, 6);
+    Jac<6> J;
     J.leftCols<3>().setIdentity();
     J.rightCols<3>() << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
     return J;
   }
 
-  void add_block(int pair, const Blk& block) {
-    double* values = H.valuePtr();
-    const std::vector<int>& slots = pair_slots[static_cast<std::size_t>(pair)];
-    const auto cols = block.cols();
-    for (Eigen::Index r = 0; r < block.rows(); ++r) {
-      for (Eigen::Index c = 0; c < cols; ++c)
-        values[slots[static_cast<std::size_t>(r * cols + c)]] += block(r, c);
+  // One member's terms in its unit's system (fixed sizes: W = 6 hub end, 3 interior node).
+  // Second-order term of the exponential map at a hub end, contracted with the force f:
+  // d2(f . x)/dtheta2 = sym(f q^T) - (f . q) I.
+  template <int WA, int WB>
+  void add_member(StgmCondensation::UnitMatrix& K, StgmCondensation::UnitVector& g,
+                  const MemberSlots& ms, bool fa, bool fb, const Jac<WA>& Ja, const Jac<WB>& Jb,
+                  const Eigen::Vector3d& qa, const Eigen::Vector3d& qb, const Eigen::Vector3d& n,
+                  double k, double tension, double l) const {
+    const Eigen::Matrix<double, WA, 1> ga = Ja.transpose() * n;
+    const Eigen::Matrix<double, WB, 1> gb = -(Jb.transpose() * n);
+    const Eigen::Matrix3d G = tension / l * (Eigen::Matrix3d::Identity() - n * n.transpose());
+    auto rotation_term = [](auto& block, const Eigen::Vector3d& f, const Eigen::Vector3d& q) {
+      block.template bottomRightCorner<3, 3>() +=
+          0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
+    };
+    if (!fa) {
+      Eigen::Matrix<double, WA, WA> haa = k * ga * ga.transpose() + Ja.transpose() * G * Ja;
+      if constexpr (WA == 6) rotation_term(haa, tension * n, qa);
+      K.block<WA, WA>(ms.la, ms.la) += haa;
+      g.segment<WA>(ms.la) += tension * ga;
+    }
+    if (!fb) {
+      Eigen::Matrix<double, WB, WB> hbb = k * gb * gb.transpose() + Jb.transpose() * G * Jb;
+      if constexpr (WB == 6) rotation_term(hbb, -tension * n, qb);
+      K.block<WB, WB>(ms.lb, ms.lb) += hbb;
+      g.segment<WB>(ms.lb) += tension * gb;
+    }
+    if (!fa && !fb) {
+      const Eigen::Matrix<double, WA, WB> hab = k * ga * gb.transpose() - Ja.transpose() * G * Jb;
+      K.block<WA, WB>(ms.la, ms.lb) += hab;
+      K.block<WB, WA>(ms.lb, ms.la) += hab.transpose();
     }
   }
 
-  // Newton system of E = 1/2 sum k (l - L)^2, with the full second-order terms (geometric
-  // stiffness k (l - L) d2l, and the exponential map's curvature at hub ends). It may be
-  // indefinite away from equilibrium (compressed struts); the Levenberg damping in relax()
-  // is raised until the factorisation is positive definite.
+  // Newton system of E = 1/2 sum k (l - L)^2, unit by unit (stgm_condensation.h), with the
+  // full second-order terms (geometric stiffness k (l - L) d2l, and the exponential map's
+  // curvature at hub ends). It may be indefinite away from equilibrium (compressed struts);
+  // the Levenberg damping in relax() is raised until it is positive definite. Also fills the
+  // global gradient and diagonal (per variable) that the stopping tests use.
   void assemble(const StgmState& s) {
-    std::fill(H.valuePtr(), H.valuePtr() + H.nonZeros(), 0.0);
-    gradient.setZero();
+    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
+      condensation.hessian[u].setZero();
+      condensation.gradient[u].setZero();
+    }
     Eigen::Vector3d qa = Eigen::Vector3d::Zero(), qb = Eigen::Vector3d::Zero();
+    const Jac<3> I = Eigen::Matrix3d::Identity();
     for (const MemberSlots& ms : active) {
-      if (hanging.unit_hanging[static_cast<std::size_t>(ms.unit)]) continue;
+      const auto u = static_cast<std::size_t>(ms.unit);
+      if (hanging.unit_hanging[u]) continue;
       const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
       const Eigen::Vector3d d =
           node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
       const double l = d.norm();
       if (l < 1e-300) continue;
       const Eigen::Vector3d n = d / l;
-      const double k = stiffness(m, l), r = l - m.rest_length;
-      const bool fa = block_fixed[static_cast<std::size_t>(ms.ba)] != 0;
-      const bool fb = block_fixed[static_cast<std::size_t>(ms.bb)] != 0;
-      const Jac Ja = node_jacobian(m.a, s, qa);
-      const Jac Jb = node_jacobian(m.b, s, qb);
-      const Eigen::VectorXd ga = Ja.transpose() * n, gb = -(Jb.transpose() * n);
-      const double tension = k * r;
-      const Eigen::Matrix3d G = tension / l * (Eigen::Matrix3d::Identity() - n * n.transpose());
-      // Second-order term of the exponential map at a hub end, contracted with the force f:
-      // d2(f . x)/dtheta2 = sym(f q^T) - (f . q) I.
-      auto rotation_term = [&](Blk& block, const Eigen::Vector3d& f, const Eigen::Vector3d& q) {
-        if (block.rows() < 6) return;
-        block.bottomRightCorner<3, 3>() +=
-            0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
+      const double k = stiffness(m, l), tension = k * (l - m.rest_length);
+      const auto ba = static_cast<std::size_t>(node_block[static_cast<std::size_t>(m.a)]);
+      const auto bb = static_cast<std::size_t>(node_block[static_cast<std::size_t>(m.b)]);
+      const bool fa = block_fixed[ba] != 0, fb = block_fixed[bb] != 0;
+      const bool ha = ms.la < 12, hb = ms.lb < 12;  // hub ends
+      auto& K = condensation.hessian[u];
+      auto& g = condensation.gradient[u];
+      if (ha && !hb) {
+        add_member<6, 3>(K, g, ms, fa, fb, hub_jacobian(m.a, s, qa), I, qa, qb, n, k, tension, l);
+      } else if (!ha && hb) {
+        add_member<3, 6>(K, g, ms, fa, fb, I, hub_jacobian(m.b, s, qb), qa, qb, n, k, tension, l);
+      } else if (!ha && !hb) {
+        add_member<3, 3>(K, g, ms, fa, fb, I, I, qa, qb, n, k, tension, l);
+      } else {
+        add_member<6, 6>(K, g, ms, fa, fb, hub_jacobian(m.a, s, qa), hub_jacobian(m.b, s, qb), qa,
+                         qb, n, k, tension, l);
+      }
+    }
+    scatter_gradient_and_diagonal();
+  }
+
+  // Global gradient and Hessian diagonal from the unit systems.
+  void scatter_gradient_and_diagonal() {
+    gradient.setZero();
+    diag.setZero();
+    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
+      if (hanging.unit_hanging[u]) continue;
+      const auto& K = condensation.hessian[u];
+      const auto& g = condensation.gradient[u];
+      auto add = [&](int block, int local, int width) {
+        const int off = block_offset[static_cast<std::size_t>(block)];
+        for (int v = 0; v < width; ++v) {
+          gradient[off + v] += g[local + v];
+          diag[off + v] += K(local + v, local + v);
+        }
       };
-      if (!fa) {
-        Blk haa = k * ga * ga.transpose() + Ja.transpose() * G * Ja;
-        rotation_term(haa, tension * n, qa);
-        add_block(ms.aa, haa);
-        gradient.segment(block_offset[static_cast<std::size_t>(ms.ba)], ga.size()) += tension * ga;
+      add(hub_block[static_cast<std::size_t>(st->unit_hubs[u][0])], 0, 6);
+      add(hub_block[static_cast<std::size_t>(st->unit_hubs[u][1])], 6, 6);
+      for (int k = 0; k < 6; ++k) {
+        const StgmNode& node = st->nodes[u * stgm_unit::kNodes + 6 + static_cast<std::size_t>(k)];
+        add(interior_block[static_cast<std::size_t>(node.interior)], 12 + 3 * k, 3);
       }
-      if (!fb) {
-        Blk hbb = k * gb * gb.transpose() + Jb.transpose() * G * Jb;
-        rotation_term(hbb, -tension * n, qb);
-        add_block(ms.bbp, hbb);
-        gradient.segment(block_offset[static_cast<std::size_t>(ms.bb)], gb.size()) += tension * gb;
-      }
-      if (!fa && !fb) {
-        const Blk hab = k * ga * gb.transpose() - Ja.transpose() * G * Jb;
-        add_block(ms.ab, hab);
-        add_block(ms.ba_pair, hab.transpose());
+    }
+  }
+
+  // The condensed solution in the global block layout of `step`.
+  void gather_step() {
+    step.setZero();
+    for (std::size_t h = 0; h < hub_block.size(); ++h) {
+      if (hub_block[h] >= 0)
+        step.segment<6>(block_offset[static_cast<std::size_t>(hub_block[h])]) =
+            hub_step.segment<6>(6 * static_cast<Eigen::Index>(h));
+    }
+    for (std::size_t u = 0; u < interior_step.size(); ++u) {
+      for (int k = 0; k < 6; ++k) {
+        const StgmNode& node = st->nodes[u * stgm_unit::kNodes + 6 + static_cast<std::size_t>(k)];
+        const auto b =
+            static_cast<std::size_t>(interior_block[static_cast<std::size_t>(node.interior)]);
+        step.segment<3>(block_offset[b]) = interior_step[u].segment<3>(3 * k);
       }
     }
   }
@@ -339,31 +350,16 @@ struct StgmSolver::Impl {
       }
       assemble(s);
       double mean_diag = 0.0;
-      for (int v = 0; v < n_vars; ++v)
-        mean_diag += H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
+      for (int v = 0; v < n_vars; ++v) mean_diag += diag[v];
       mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
-      for (int v = 0; v < n_vars; ++v)
-        diag[v] = H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]];
       bool accepted = false, stalled = false;
       double max_step = 0.0;
       while (!accepted) {
-        for (std::size_t b = 0; b < block_size.size(); ++b) {
-          for (int i = 0; i < block_size[b]; ++i) {
-            const int v = block_offset[b] + i;
-            H.valuePtr()[diagonal_slot[static_cast<std::size_t>(v)]] =
-                block_fixed[b] ? 1.0 : diag[v] + lambda * mean_diag;
-          }
-        }
-        if (!analysed) {
-          ldlt.analyzePattern(H);
-          analysed = true;
-        }
-        ldlt.factorize(H);
         // Only a positive definite system gives a descent step; otherwise damp more.
-        const bool definite = ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > 0;
+        const bool definite = condensation.solve(lambda * mean_diag, hub_step, interior_step);
         double et = e, relt = rel;
         if (definite) {
-          step = ldlt.solve(-gradient);
+          gather_step();
           apply_step(s, trial);
           update_world(trial);
           std::tie(et, relt) = energy();
@@ -484,6 +480,9 @@ struct StgmSolver::Impl {
       if ((hub_fixed[h] || hanging.hub_hanging[h]) && hub_block[h] >= 0)
         block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
     }
+    for (std::size_t h = 0; h < st->hubs.size(); ++h)
+      condensation.hub_held[h] = hub_fixed[h] || hanging.hub_hanging[h] || hub_block[h] < 0;
+    condensation.unit_skipped = hanging.unit_hanging;
     for (std::size_t n = 0; n < st->nodes.size(); ++n) {
       const StgmNode& node = st->nodes[n];
       if (node.interior >= 0 &&
