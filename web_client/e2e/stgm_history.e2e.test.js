@@ -42,7 +42,7 @@ test(`StgmHistoryUndoRedoAndResetAreExact (${BROWSER})`, { skip: skip ?? false, 
   };
 
   try {
-    await page.goto(server.base);
+    await page.goto(server.base, WAIT);
     await page.waitForSelector('[data-sample=creature]', WAIT);
     await page.click('[data-sample=creature]');
     await waitFor(() => window.tensepose.state.connection.state === 'open');
