@@ -1,4 +1,4 @@
-// Frame header and Draco point-cloud frames (README section 6).
+// Frame header and Draco displacement frames (README section 6).
 #include "tensepose/protocol/frame_codec.h"
 
 #include <draco/compression/decode.h>
@@ -7,11 +7,15 @@
 #include <draco/core/encoder_buffer.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 #include "draco_geometry.h"
+#include "tensepose/protocol/frame_order.h"
+#include "tensepose/protocol/mesh_codec.h"
 
 namespace tp::protocol {
 namespace {
@@ -23,12 +27,18 @@ void put16(std::uint8_t* p, std::uint16_t v) {
 void put32(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
+void put64(std::uint8_t* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
 std::uint16_t get16(const std::uint8_t* p) {
   return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
 }
 std::uint32_t get32(const std::uint8_t* p) {
   return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+std::uint64_t get64(const std::uint8_t* p) {
+  return static_cast<std::uint64_t>(get32(p)) | (static_cast<std::uint64_t>(get32(p + 4)) << 32);
 }
 
 Error frame_error(std::string message) {
@@ -45,6 +55,7 @@ void write_frame_header(const FrameHeader& h, std::span<std::uint8_t, kFrameHead
   put32(&out[12], h.edit_seq);
   put32(&out[16], h.vertex_count);
   put32(&out[20], h.payload_bytes);
+  put64(&out[24], std::bit_cast<std::uint64_t>(h.step));
 }
 
 Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
@@ -59,36 +70,49 @@ Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
   h.edit_seq = get32(&frame[12]);
   h.vertex_count = get32(&frame[16]);
   h.payload_bytes = get32(&frame[20]);
+  h.step = std::bit_cast<double>(get64(&frame[24]));
   if (h.version != kProtocolVersion) {
     return frame_error("frame protocol version " + std::to_string(h.version));
   }
-  if (h.codec != kCodecDracoPointCloud) return frame_error("unknown frame codec");
+  if (h.codec != kCodecDracoDisplacements) return frame_error("unknown frame codec");
+  if (!std::isfinite(h.step) || !(h.step > 0.0)) return frame_error("frame step is not positive");
   if (frame.size() != kFrameHeaderBytes + h.payload_bytes) {
     return frame_error("frame length does not match its payload length");
   }
   return h;
 }
 
+Parsed<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc) {
+  auto mesh = decode_draco_mesh(mesh_drc);
+  if (!mesh) return mesh.error();
+  if (mesh->frame_order.empty() && !mesh->positions.empty()) {
+    return frame_error("the mesh has no frame order");
+  }
+  return FrameBasis{std::move(mesh->positions), std::move(mesh->frame_order)};
+}
+
 struct FrameEncoder::Impl {
   QuantizationGrid grid;
+  FrameBasis basis;
   std::uint32_t vertex_count = 0;
+  std::vector<std::int32_t> steps;  // 3 per point, in frame order
   draco::PointCloud cloud;
-  draco::PointAttribute* positions = nullptr;
+  draco::PointAttribute* displacements = nullptr;
   draco::Encoder encoder;
   draco::EncoderBuffer buffer;
 };
 
-FrameEncoder::FrameEncoder(const QuantizationGrid& grid, std::uint32_t vertex_count, int speed)
+FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int speed)
     : impl_(std::make_unique<Impl>()) {
   impl_->grid = grid;
-  impl_->vertex_count = vertex_count;
-  int id = detail::add_positions(impl_->cloud, vertex_count);
-  impl_->positions = impl_->cloud.attribute(id);
-  const std::array<float, 3> origin = {static_cast<float>(grid.origin[0]),
-                                       static_cast<float>(grid.origin[1]),
-                                       static_cast<float>(grid.origin[2])};
-  impl_->encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, grid.bits, 3,
-                                                  origin.data(), static_cast<float>(grid.range));
+  impl_->vertex_count = static_cast<std::uint32_t>(basis.order.size());
+  if (basis.rest.size() != 3 * basis.order.size()) {
+    throw std::logic_error("frame basis: rest positions and order differ in length");
+  }
+  impl_->basis = std::move(basis);
+  impl_->steps.resize(3 * std::size_t{impl_->vertex_count});
+  int id = detail::add_ints(impl_->cloud, impl_->vertex_count, 3);
+  impl_->displacements = impl_->cloud.attribute(id);
   impl_->encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
   impl_->encoder.SetSpeedOptions(speed, speed);
 }
@@ -102,10 +126,20 @@ std::uint32_t FrameEncoder::vertex_count() const { return impl_->vertex_count; }
 
 std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_t edit_seq,
                                                std::span<const double> xyz) {
-  detail::set_positions(*impl_->positions, xyz.first(3 * std::size_t{impl_->vertex_count}),
-                        &impl_->grid);
-  impl_->buffer.Clear();
-  draco::Status status = impl_->encoder.EncodePointCloudToBuffer(impl_->cloud, &impl_->buffer);
+  Impl& m = *impl_;
+  const double step = m.grid.step();
+  for (std::size_t k = 0; k < m.vertex_count; ++k) {
+    const std::size_t v = m.basis.order[k];
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t i = 3 * v + static_cast<std::size_t>(a);
+      const double p = m.grid.clamp(a, xyz[i]);
+      m.steps[3 * k + static_cast<std::size_t>(a)] =
+          static_cast<std::int32_t>(std::floor((p - m.basis.rest[i]) / step + 0.5));
+    }
+  }
+  detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.steps));
+  m.buffer.Clear();
+  draco::Status status = m.encoder.EncodePointCloudToBuffer(m.cloud, &m.buffer);
   if (!status.ok()) {
     // Only a misconfiguration can fail here (valid geometry, fixed options): a bug.
     throw std::logic_error("Draco frame encoding failed: " + status.error_msg_string());
@@ -113,30 +147,44 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
   FrameHeader header;
   header.frame = frame;
   header.edit_seq = edit_seq;
-  header.vertex_count = impl_->vertex_count;
-  header.payload_bytes = static_cast<std::uint32_t>(impl_->buffer.size());
-  std::vector<std::uint8_t> out(kFrameHeaderBytes + impl_->buffer.size());
+  header.vertex_count = m.vertex_count;
+  header.payload_bytes = static_cast<std::uint32_t>(m.buffer.size());
+  header.step = step;
+  std::vector<std::uint8_t> out(kFrameHeaderBytes + m.buffer.size());
   write_frame_header(header,
                      std::span<std::uint8_t, kFrameHeaderBytes>(out.data(), kFrameHeaderBytes));
-  std::memcpy(out.data() + kFrameHeaderBytes, impl_->buffer.data(), impl_->buffer.size());
+  std::memcpy(out.data() + kFrameHeaderBytes, m.buffer.data(), m.buffer.size());
   return out;
 }
 
-Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame) {
+Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis) {
   auto header = read_frame_header(frame);
   if (!header) return header.error();
+  if (header->vertex_count != basis.order.size() ||
+      basis.rest.size() != 3 * std::size_t{header->vertex_count}) {
+    return frame_error("frame vertex count differs from the session's");
+  }
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes),
               header->payload_bytes);
   draco::Decoder decoder;
   auto cloud = decoder.DecodePointCloudFromBuffer(&buffer);
   if (!cloud.ok()) return frame_error("bad Draco payload: " + cloud.status().error_msg_string());
-  if (cloud.value()->num_points() != header->vertex_count) {
-    return frame_error("Draco point count differs from the header's vertex count");
+  if (cloud.value()->num_points() != header->vertex_count || cloud.value()->num_attributes() != 1) {
+    return frame_error("Draco payload is not one attribute of vertex count points");
   }
-  auto positions = detail::read_positions(*cloud.value());
-  if (!positions) return frame_error("Draco payload has no 3D positions");
-  return DecodedFrame{header.value(), std::move(*positions)};
+  auto steps = detail::read_ints(*cloud.value(), *cloud.value()->attribute(0), 3);
+  if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
+  DecodedFrame out{header.value(), std::vector<float>(basis.rest.size())};
+  for (std::size_t k = 0; k < basis.order.size(); ++k) {
+    const std::size_t v = basis.order[k];
+    for (std::size_t a = 0; a < 3; ++a) {
+      out.positions[3 * v + a] =
+          static_cast<float>(static_cast<double>(basis.rest[3 * v + a]) +
+                             static_cast<double>((*steps)[3 * k + a]) * header->step);
+    }
+  }
+  return out;
 }
 
 }  // namespace tp::protocol

@@ -6,22 +6,32 @@
 #include <draco/core/decoder_buffer.h>
 #include <draco/core/encoder_buffer.h>
 #include <draco/mesh/mesh.h>
+#include <draco/metadata/geometry_metadata.h>
 
 #include <array>
 #include <stdexcept>
 #include <string>
 
 #include "draco_geometry.h"
+#include "tensepose/protocol/frame_order.h"
 
 namespace tp::protocol {
 
 std::vector<std::uint8_t> encode_draco_mesh(std::span<const double> xyz,
                                             std::span<const std::int32_t> faces,
-                                            const QuantizationGrid* grid) {
+                                            const QuantizationGrid* grid,
+                                            std::span<const std::uint32_t> frame_order) {
   draco::Mesh mesh;
   const auto count = static_cast<std::uint32_t>(xyz.size() / 3);
   int id = detail::add_positions(mesh, count);
   detail::set_positions(*mesh.attribute(id), xyz, grid);
+  if (!frame_order.empty()) {
+    const int order_id = detail::add_ints(mesh, count, 1);
+    detail::set_ints(*mesh.attribute(order_id), frame_order);
+    auto metadata = std::make_unique<draco::AttributeMetadata>();
+    metadata->AddEntryString("name", kFrameOrderAttributeName);
+    mesh.AddAttributeMetadata(order_id, std::move(metadata));
+  }
   const std::size_t num_faces = faces.size() / 3;
   mesh.SetNumFaces(num_faces);
   for (std::size_t f = 0; f < num_faces; ++f) {
@@ -61,6 +71,19 @@ Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
   if (!positions) return Error{ErrorCode::kParseError, "Draco mesh has no 3D positions", ""};
   DecodedMesh out;
   out.positions = std::move(*positions);
+  const int order_id =
+      mesh.value()->GetAttributeIdByMetadataEntry("name", kFrameOrderAttributeName);
+  if (order_id >= 0) {
+    auto order = detail::read_ints(*mesh.value(), *mesh.value()->attribute(order_id), 1);
+    const auto vertices = static_cast<std::uint32_t>(out.positions.size() / 3);
+    if (!order ||
+        !is_vertex_permutation(
+            {reinterpret_cast<const std::uint32_t*>(order->data()), order->size()}, vertices)) {
+      return Error{ErrorCode::kParseError, "Draco mesh frame order is not a vertex permutation",
+                   ""};
+    }
+    out.frame_order.assign(order->begin(), order->end());
+  }
   out.faces.reserve(mesh.value()->num_faces() * 3);
   for (draco::FaceIndex f(0); f < mesh.value()->num_faces(); ++f) {
     for (int c = 0; c < 3; ++c) {

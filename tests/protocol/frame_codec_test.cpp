@@ -1,25 +1,69 @@
 // Frames and Draco meshes: the byte layout of the header, vertex order kept, positions within
-// the documented quantization bound, bad frames refused.
+// the documented quantization bound, the frame order coherent, bad frames refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "tensepose/protocol/frame_codec.h"
+#include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
 
 namespace tp::protocol {
 namespace {
 
-std::vector<double> random_points(std::size_t n, unsigned seed) {
+const Box kBox{{-1, -1, -1}, {2, 2, 2}};
+
+// A (cols x rows) grid of vertices in [-1, 2]^2 at height z, triangulated, with its vertex
+// indices shuffled (files are rarely stored in a surface-coherent order) and `extra` vertices no
+// face uses.
+struct TestMesh {
+  std::vector<double> xyz;
+  std::vector<std::int32_t> faces;
+};
+TestMesh shuffled_grid(int cols, int rows, int extra, unsigned seed) {
+  const int n = cols * rows;
+  std::vector<std::int32_t> label(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) label[static_cast<std::size_t>(i)] = i;
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 2.0);
-  std::vector<double> xyz(3 * n);
-  for (auto& v : xyz) v = u(rng);
-  return xyz;
+  std::shuffle(label.begin(), label.end(), rng);
+  TestMesh m;
+  m.xyz.resize(3 * static_cast<std::size_t>(n + extra));
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const auto v = static_cast<std::size_t>(label[static_cast<std::size_t>(r * cols + c)]);
+      m.xyz[3 * v] = -1.0 + 3.0 * c / (cols - 1);
+      m.xyz[3 * v + 1] = -1.0 + 3.0 * r / (rows - 1);
+      m.xyz[3 * v + 2] = 0.3 * std::sin(2.0 * c / cols) * std::cos(3.0 * r / rows);
+    }
+  }
+  for (int e = 0; e < extra; ++e) m.xyz[3 * static_cast<std::size_t>(n + e)] = 0.5;
+  auto at = [&](int r, int c) { return label[static_cast<std::size_t>(r * cols + c)]; };
+  for (int r = 0; r + 1 < rows; ++r) {
+    for (int c = 0; c + 1 < cols; ++c) {
+      m.faces.insert(m.faces.end(), {at(r, c), at(r, c + 1), at(r + 1, c + 1)});
+      m.faces.insert(m.faces.end(), {at(r, c), at(r + 1, c + 1), at(r + 1, c)});
+    }
+  }
+  return m;
 }
 
-const Box kBox{{-1, -1, -1}, {2, 2, 2}};
+// What a session serves (GET /mesh with its frame order) and the basis a client reads from it.
+struct Served {
+  std::vector<std::uint8_t> mesh_drc;
+  FrameBasis basis;
+};
+Served serve(const TestMesh& m, const QuantizationGrid& grid) {
+  const auto vertices = static_cast<std::uint32_t>(m.xyz.size() / 3);
+  Served s;
+  s.mesh_drc = encode_draco_mesh(m.xyz, m.faces, &grid, coherent_vertex_order(m.faces, vertices));
+  auto basis = read_frame_basis(s.mesh_drc);
+  EXPECT_TRUE(basis.is_ok()) << basis.error().message;
+  if (basis) s.basis = std::move(basis.value());
+  return s;
+}
 
 TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   FrameHeader h;
@@ -27,25 +71,33 @@ TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   h.edit_seq = 41;
   h.vertex_count = 1442;
   h.payload_bytes = 2210;
+  h.step = 0.5;  // IEEE 754 double 0x3FE0000000000000
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   write_frame_header(h, bytes);
   const std::array<std::uint8_t, kFrameHeaderBytes> expected = {
-      'T', 'P', 'F', 'R', 1, 0, 1, 0, 14, 0, 0, 0, 41, 0, 0, 0, 0xa2, 0x05, 0, 0, 0xa2, 0x08, 0, 0};
+      'T',  'P',  'F', 'R', 2,    0,    2, 0, 14, 0, 0, 0, 41, 0, 0,    0,
+      0xa2, 0x05, 0,   0,   0xa2, 0x08, 0, 0, 0,  0, 0, 0, 0,  0, 0xe0, 0x3f};
   EXPECT_EQ(bytes, expected);
 }
 
 TEST(FrameCodec, DecodedPositionsAreInVertexOrderWithinTheQuantizationBound) {
-  // Random points: any reordering by the encoder would show up as a large error.
-  const std::size_t n = 5000;
-  auto xyz = random_points(n, 1);
+  // Random displacements of every vertex: any reordering would show up as a large error.
+  const TestMesh mesh = shuffled_grid(60, 50, 7, 1);
+  const std::size_t n = mesh.xyz.size() / 3;
   auto grid = QuantizationGrid::around(kBox, 14);
-  FrameEncoder encoder(grid, n);
+  Served served = serve(mesh, grid);
+  auto xyz = mesh.xyz;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  for (auto& v : xyz) v += u(rng);
+  FrameEncoder encoder(grid, served.basis);
   auto bytes = encoder.encode(3, 99, xyz);
-  auto decoded = decode_frame(bytes);
+  auto decoded = decode_frame(bytes, served.basis);
   ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
   EXPECT_EQ(decoded->header.frame, 3u);
   EXPECT_EQ(decoded->header.edit_seq, 99u);
   EXPECT_EQ(decoded->header.vertex_count, n);
+  EXPECT_EQ(decoded->header.step, grid.step());
   ASSERT_EQ(decoded->positions.size(), 3 * n);
   // Bound: step / 2, plus float32 rounding of values of magnitude <= 8 (about 1e-6).
   const double bound = grid.max_error() + 1e-6;
@@ -54,6 +106,18 @@ TEST(FrameCodec, DecodedPositionsAreInVertexOrderWithinTheQuantizationBound) {
     worst = std::max(worst, std::abs(decoded->positions[i] - xyz[i]));
   }
   EXPECT_LE(worst, bound);
+}
+
+TEST(FrameCodec, RestPoseFrameDecodesToExactlyTheServedMesh) {
+  const TestMesh mesh = shuffled_grid(30, 20, 3, 2);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  FrameEncoder encoder(grid, served.basis);
+  auto frame = decode_frame(encoder.encode(1, 0, mesh.xyz), served.basis);
+  ASSERT_TRUE(frame.is_ok());
+  auto quantized = decode_draco_mesh(served.mesh_drc);
+  ASSERT_TRUE(quantized.is_ok());
+  EXPECT_EQ(frame->positions, quantized->positions);
 }
 
 TEST(FrameCodec, GridIsTheRestBoxGrownByItsDiagonal) {
@@ -68,64 +132,125 @@ TEST(FrameCodec, GridIsTheRestBoxGrownByItsDiagonal) {
 
 TEST(FrameCodec, PointsOutsideTheGridAreClampedToItsEdge) {
   auto grid = QuantizationGrid::around(kBox, 14);
-  std::vector<double> xyz = {1000.0, 0.0, -1000.0};
-  FrameEncoder encoder(grid, 1);
-  auto decoded = decode_frame(encoder.encode(1, 1, xyz));
+  const TestMesh mesh = shuffled_grid(3, 3, 0, 3);
+  Served served = serve(mesh, grid);
+  auto xyz = mesh.xyz;
+  xyz[0] = 1000.0;
+  xyz[2] = -1000.0;
+  FrameEncoder encoder(grid, served.basis);
+  auto decoded = decode_frame(encoder.encode(1, 1, xyz), served.basis);
   ASSERT_TRUE(decoded.is_ok());
   EXPECT_NEAR(decoded->positions[0], grid.origin[0] + grid.range, grid.max_error() + 1e-5);
   EXPECT_NEAR(decoded->positions[2], grid.origin[2], grid.max_error() + 1e-5);
 }
 
 TEST(FrameCodec, SamePositionsGiveIdenticalBytes) {
-  auto xyz = random_points(100, 2);
-  FrameEncoder encoder(QuantizationGrid::around(kBox), 100);
-  auto a = encoder.encode(1, 1, xyz);
-  auto b = encoder.encode(1, 1, xyz);
+  const TestMesh mesh = shuffled_grid(10, 10, 0, 4);
+  Served served = serve(mesh, QuantizationGrid::around(kBox));
+  FrameEncoder encoder(QuantizationGrid::around(kBox), served.basis);
+  auto a = encoder.encode(1, 1, mesh.xyz);
+  auto b = encoder.encode(1, 1, mesh.xyz);
   EXPECT_EQ(a, b);
 }
 
 TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
-  auto xyz = random_points(200, 3);
-  FrameEncoder encoder(QuantizationGrid::around(kBox), 200);
-  auto bytes = encoder.encode(1, 1, xyz);
+  const TestMesh mesh = shuffled_grid(20, 10, 0, 5);
+  Served served = serve(mesh, QuantizationGrid::around(kBox));
+  FrameEncoder encoder(QuantizationGrid::around(kBox), served.basis);
+  auto bytes = encoder.encode(1, 1, mesh.xyz);
+  ASSERT_TRUE(decode_frame(bytes, served.basis).is_ok());
   auto truncated = bytes;
   truncated.resize(bytes.size() - 5);
-  EXPECT_FALSE(decode_frame(truncated).is_ok());
-  EXPECT_FALSE(decode_frame(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 10)).is_ok());
+  EXPECT_FALSE(decode_frame(truncated, served.basis).is_ok());
+  EXPECT_FALSE(
+      decode_frame(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + 10), served.basis)
+          .is_ok());
   auto bad_magic = bytes;
   bad_magic[0] = 'X';
-  EXPECT_FALSE(decode_frame(bad_magic).is_ok());
-  auto bad_version = bytes;
-  bad_version[4] = 2;
-  EXPECT_FALSE(decode_frame(bad_version).is_ok());
+  EXPECT_FALSE(decode_frame(bad_magic, served.basis).is_ok());
+  auto old_version = bytes;
+  old_version[4] = 1;
+  EXPECT_FALSE(decode_frame(old_version, served.basis).is_ok());
+  auto bad_step = bytes;
+  bad_step[31] = 0xff;  // NaN
+  bad_step[30] = 0xff;
+  EXPECT_FALSE(decode_frame(bad_step, served.basis).is_ok());
   auto garbage = bytes;
   for (std::size_t i = kFrameHeaderBytes; i < garbage.size(); ++i) garbage[i] = 0x5a;
-  EXPECT_FALSE(decode_frame(garbage).is_ok());
+  EXPECT_FALSE(decode_frame(garbage, served.basis).is_ok());
+  FrameBasis other = served.basis;
+  other.order.pop_back();
+  other.rest.resize(3 * other.order.size());
+  EXPECT_FALSE(decode_frame(bytes, other).is_ok());
 }
 
-TEST(MeshCodec, SequentialMeshKeepsVertexOrderAndFaces) {
-  const std::size_t n = 300;
-  auto xyz = random_points(n, 4);
-  std::vector<std::int32_t> faces;
-  for (std::int32_t i = 0; i + 2 < static_cast<std::int32_t>(n); i += 3) {
-    faces.insert(faces.end(), {i + 2, i, i + 1});
+TEST(FrameOrder, IsAPermutationWhoseNeighboursInOrderAreNeighboursOnTheSurface) {
+  const TestMesh mesh = shuffled_grid(80, 60, 11, 6);
+  const auto n = static_cast<std::uint32_t>(mesh.xyz.size() / 3);
+  const auto order = coherent_vertex_order(mesh.faces, n);
+  ASSERT_TRUE(is_vertex_permutation(order, n));
+  // Unreferenced vertices (the last 11 indices) come last, in index order.
+  for (std::uint32_t e = 0; e < 11; ++e) EXPECT_EQ(order[n - 11 + e], n - 11 + e);
+  std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+  for (std::size_t f = 0; f < mesh.faces.size(); f += 3) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      auto a = static_cast<std::uint32_t>(mesh.faces[f + c]);
+      auto b = static_cast<std::uint32_t>(mesh.faces[f + (c + 1) % 3]);
+      edges.insert({std::min(a, b), std::max(a, b)});
+    }
   }
-  auto lossless = decode_draco_mesh(encode_draco_mesh(xyz, faces, nullptr));
+  std::size_t adjacent = 0;
+  for (std::uint32_t k = 0; k + 12 < n; ++k) {
+    adjacent += edges.count({std::min(order[k], order[k + 1]), std::max(order[k], order[k + 1])});
+  }
+  // The walk leaves the surface only at dead ends; the shuffled file order almost never is an
+  // edge. 90% leaves room for the dead ends of a 4,800-vertex grid (a few dozen).
+  EXPECT_GE(static_cast<double>(adjacent), 0.9 * (n - 12));
+}
+
+TEST(FrameCodec, CoherentOrderMakesAMovedPatchCheaperThanFileOrder) {
+  // Half the surface displaced rigidly: in file (shuffled) order consecutive displacements jump
+  // between moved and still vertices; in the frame order they mostly do not.
+  const TestMesh mesh = shuffled_grid(100, 100, 0, 7);
+  const auto n = static_cast<std::uint32_t>(mesh.xyz.size() / 3);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  FrameBasis file_order = served.basis;
+  for (std::uint32_t v = 0; v < n; ++v) file_order.order[v] = v;
+  auto xyz = mesh.xyz;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (xyz[3 * v] > 0.5) xyz[3 * v + 2] += 0.1 * (xyz[3 * v] - 0.5);
+  }
+  const auto coherent = FrameEncoder(grid, served.basis).encode(1, 1, xyz).size();
+  const auto shuffled = FrameEncoder(grid, file_order).encode(1, 1, xyz).size();
+  EXPECT_LT(2 * coherent, shuffled) << coherent << " vs " << shuffled << " bytes";
+}
+
+TEST(MeshCodec, SequentialMeshKeepsVertexOrderFacesAndFrameOrder) {
+  const TestMesh mesh = shuffled_grid(20, 15, 2, 8);
+  const std::size_t n = mesh.xyz.size() / 3;
+  auto lossless = decode_draco_mesh(encode_draco_mesh(mesh.xyz, mesh.faces, nullptr));
   ASSERT_TRUE(lossless.is_ok()) << lossless.error().message;
   ASSERT_EQ(lossless->positions.size(), 3 * n);
   for (std::size_t i = 0; i < 3 * n; ++i) {
-    EXPECT_EQ(lossless->positions[i], static_cast<float>(xyz[i]));
+    EXPECT_EQ(lossless->positions[i], static_cast<float>(mesh.xyz[i]));
   }
-  EXPECT_EQ(lossless->faces, faces);
-
+  EXPECT_EQ(lossless->faces, mesh.faces);
+  EXPECT_TRUE(lossless->frame_order.empty());
+  const auto order = coherent_vertex_order(mesh.faces, static_cast<std::uint32_t>(n));
   auto grid = QuantizationGrid::around(kBox, 14);
-  auto quantized = decode_draco_mesh(encode_draco_mesh(xyz, faces, &grid));
-  ASSERT_TRUE(quantized.is_ok());
-  FrameEncoder encoder(grid, static_cast<std::uint32_t>(n));
-  auto frame = decode_frame(encoder.encode(1, 0, xyz));
-  ASSERT_TRUE(frame.is_ok());
-  // Same grid: a frame of the rest positions decodes to exactly the served mesh.
-  EXPECT_EQ(frame->positions, quantized->positions);
+  auto served = decode_draco_mesh(encode_draco_mesh(mesh.xyz, mesh.faces, &grid, order));
+  ASSERT_TRUE(served.is_ok());
+  EXPECT_EQ(served->frame_order, order);
+  EXPECT_EQ(served->faces, mesh.faces);
+}
+
+TEST(MeshCodec, FrameOrderThatIsNotAPermutationIsAParseError) {
+  const TestMesh mesh = shuffled_grid(5, 5, 0, 9);
+  std::vector<std::uint32_t> order(mesh.xyz.size() / 3, 0);
+  auto decoded = decode_draco_mesh(encode_draco_mesh(mesh.xyz, mesh.faces, nullptr, order));
+  ASSERT_FALSE(decoded.is_ok());
+  EXPECT_EQ(decoded.error().code, ErrorCode::kParseError);
 }
 
 TEST(MeshCodec, CorruptBytesAreAParseError) {

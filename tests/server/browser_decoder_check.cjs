@@ -1,15 +1,19 @@
-// Decodes a tensepose frame with the browser's Draco decoder (three.js
-// examples/jsm/libs/draco/draco_decoder.js, the one the web client loads) and compares it,
-// vertex by vertex, with expected positions.
+// Decodes a tensepose frame with the web client's own frame-decoding code (web_client/js/
+// FrameDecoding.js, the logic of its frame worker) running three.js's Draco decoder
+// (examples/jsm/libs/draco/, the files the page loads), after the served rest mesh, and compares
+// the positions vertex by vertex with expected ones.
 //
-//   node browser_decoder_check.cjs FRAME.bin EXPECTED.f64 BOUND DRACO_DECODER_JS
+//   node browser_decoder_check.cjs MESH.drc FRAME.bin EXPECTED.f64 BOUND DRACO_DECODER_JS
 //
-// EXPECTED.f64: 3 * V little-endian doubles. Exit 0 when every coordinate is within BOUND;
-// prints one JSON line {"vertices", "worst", "bound"} either way.
+// MESH.drc: GET /mesh of the session; EXPECTED.f64: 3 * V little-endian doubles; the decoder
+// directory is that of DRACO_DECODER_JS. Exit 0 when every coordinate is within BOUND; prints
+// one JSON line {"vertices", "worst", "bound", "bytes_per_vertex"} either way.
 'use strict';
 const fs = require('fs');
+const path = require('path');
+const { pathToFileURL } = require('url');
 
-const [frameFile, expectedFile, boundText, decoderPath] = process.argv.slice(2);
+const [meshFile, frameFile, expectedFile, boundText, decoderJs] = process.argv.slice(2);
 const bound = Number(boundText);
 
 function fail(message) {
@@ -17,46 +21,37 @@ function fail(message) {
   process.exit(1);
 }
 
-// The decoder is a classic script (the browser loads it with a <script>/importScripts), and
-// web_client/package.json declares ES modules, so evaluate it as a script rather than require it.
-function loadDecoderModule(path) {
-  const module = { exports: {} };
-  new Function('module', 'exports', 'require', '__filename', '__dirname', fs.readFileSync(path, 'utf8'))(
-    module, module.exports, require, path, require('path').dirname(path));
-  return module.exports;
+function arrayBuffer(file) {
+  const b = fs.readFileSync(file);
+  return b.buffer.slice(b.byteOffset, b.byteOffset + b.byteLength);
 }
 
-loadDecoderModule(decoderPath)().then((draco) => {
-  const bytes = fs.readFileSync(frameFile);
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  if (view.getUint32(0, true) !== 0x52465054) fail('not a TPFR frame');
-  if (view.getUint16(4, true) !== 1 || view.getUint16(6, true) !== 1) fail('unknown version or codec');
-  const vertices = view.getUint32(16, true);
-  const payloadBytes = view.getUint32(20, true);
-  if (bytes.byteLength !== 24 + payloadBytes) fail('length does not match the header');
-  const payload = new Int8Array(bytes.buffer, bytes.byteOffset + 24, payloadBytes);
-
-  const decoder = new draco.Decoder();
-  const buffer = new draco.DecoderBuffer();
-  buffer.Init(payload, payloadBytes);
-  if (decoder.GetEncodedGeometryType(buffer) !== draco.POINT_CLOUD) fail('payload is not a point cloud');
-  const cloud = new draco.PointCloud();
-  const status = decoder.DecodeBufferToPointCloud(buffer, cloud);
-  if (!status.ok()) fail('decode failed: ' + status.error_msg());
-  if (cloud.num_points() !== vertices) fail('point count ' + cloud.num_points() + ' != ' + vertices);
-  const attribute = decoder.GetAttribute(cloud, decoder.GetAttributeId(cloud, draco.POSITION));
-  const values = new draco.DracoFloat32Array();
-  decoder.GetAttributeFloatForAllPoints(cloud, attribute, values);
-
+(async () => {
+  const js = path.join(__dirname, '..', '..', 'web_client', 'js', 'FrameDecoding.js');
+  const { FrameDecodingCore, instantiateDraco } = await import(pathToFileURL(js).href);
+  const dir = path.dirname(decoderJs);
+  const posted = [];
+  const core = new FrameDecodingCore((message) => posted.push(message), async () =>
+    instantiateDraco(fs.readFileSync(path.join(dir, 'draco_wasm_wrapper.js'), 'utf8'),
+      fs.readFileSync(path.join(dir, 'draco_decoder.wasm'))));
+  await core.handle({ type: 'init', decoderPath: dir + '/' });
+  if (posted.shift()?.type !== 'ready') fail('decoder did not load');
+  await core.handle({ type: 'mesh', id: 1, buffer: arrayBuffer(meshFile) });
+  const mesh = posted.shift();
+  if (mesh?.type !== 'mesh') fail('mesh: ' + mesh?.message);
+  const frameBytes = arrayBuffer(frameFile);
+  await core.handle({ type: 'frame', buffer: frameBytes });
+  const frame = posted.shift();
+  if (frame?.type !== 'frame') fail('frame: ' + frame?.message);
   const raw = fs.readFileSync(expectedFile);
   const expected = new Float64Array(raw.buffer.slice(raw.byteOffset, raw.byteOffset + raw.byteLength));
-  if (expected.length !== 3 * vertices || values.size() !== 3 * vertices) fail('sizes differ');
+  if (expected.length !== frame.positions.length) fail('sizes differ');
   let worst = 0;
-  for (let i = 0; i < expected.length; ++i) worst = Math.max(worst, Math.abs(values.GetValue(i) - expected[i]));
-  console.log(JSON.stringify({ vertices, worst, bound }));
-  draco.destroy(values);
-  draco.destroy(cloud);
-  draco.destroy(buffer);
-  draco.destroy(decoder);
+  for (let i = 0; i < expected.length; ++i) {
+    worst = Math.max(worst, Math.abs(frame.positions[i] - expected[i]));
+  }
+  const vertices = frame.vertexCount;
+  console.log(JSON.stringify({ vertices, worst, bound,
+    bytes_per_vertex: (frameBytes.byteLength - 32) / vertices }));
   process.exit(worst <= bound ? 0 : 1);
-});
+})().catch((error) => fail(String(error.stack ?? error)));

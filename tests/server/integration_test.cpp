@@ -118,10 +118,13 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
       protocol::decode_draco_mesh(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
   ASSERT_TRUE(decoded_mesh.is_ok());
   EXPECT_EQ(decoded_mesh->positions.size(), 3u * vertices);
+  auto basis =
+      protocol::read_frame_basis(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
+  ASSERT_TRUE(basis.is_ok());
 
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":1})");
+  ws.send_text(R"({"type":"hello","protocol":2})");
   auto welcome =
       ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
   ASSERT_TRUE(welcome);
@@ -138,13 +141,13 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
       if (j["type"] == "joints") joints = j;
       return false;
     }
-    auto f = protocol::decode_frame(m.bytes());
+    auto f = protocol::decode_frame(m.bytes(), *basis);
     return f.is_ok() && f->header.edit_seq == 7;
   });
   ASSERT_TRUE(frame);
   ASSERT_TRUE(joints.has_value());
   EXPECT_EQ((*joints)["edit_seq"], 7);
-  auto decoded = protocol::decode_frame(frame->bytes());
+  auto decoded = protocol::decode_frame(frame->bytes(), *basis);
   ASSERT_TRUE(decoded.is_ok());
   EXPECT_EQ((*joints)["frame"], decoded->header.frame);
   EXPECT_EQ(decoded->header.vertex_count, vertices);
@@ -154,11 +157,11 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
                       {{"Accept", "application/octet-stream"}});
   ASSERT_EQ(put->status, 200) << put->body;
   auto http_frame =
-      protocol::decode_frame(std::vector<std::uint8_t>(put->body.begin(), put->body.end()));
+      protocol::decode_frame(std::vector<std::uint8_t>(put->body.begin(), put->body.end()), *basis);
   ASSERT_TRUE(http_frame.is_ok());
   EXPECT_EQ(http_frame->header.edit_seq, 8u);  // previous + 1
   auto pushed = ws.read_until([](const WsMessage& m) {
-    return m.binary && protocol::decode_frame(m.bytes())->header.edit_seq == 8;
+    return m.binary && protocol::decode_frame(m.bytes(), *basis)->header.edit_seq == 8;
   });
   EXPECT_TRUE(pushed);
   auto stats =
@@ -199,7 +202,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
   WsClient last;
   ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
-  last.send_text(R"({"type":"hello","protocol":1})");
+  last.send_text(R"({"type":"hello","protocol":2})");
   ASSERT_TRUE(last.read_until(
       [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
@@ -385,7 +388,7 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
   ASSERT_TRUE(early);
   EXPECT_EQ(early->json()["error"]["code"], "conflict");
-  ws.send_text(R"({"type":"hello","protocol":1})");
+  ws.send_text(R"({"type":"hello","protocol":2})");
   ws.send_text("not json");
   ws.send_binary("\x01\x02");
   ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");
@@ -416,7 +419,7 @@ TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
   WsClient wa, wb;
   ASSERT_EQ(wa.connect(server.ws_port(), stream_target(a)), 101);
   ASSERT_EQ(wb.connect(server.ws_port(), stream_target(b)), 101);
-  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":1})");
+  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":2})");
   auto ids = joint_ids(api, a);
   wa.send_text(json{{"type", "pose"}, {"seq", 100}, {"pose", pose_for(ids, 0.9)}}.dump());
   wb.send_text(json{{"type", "pose"}, {"seq", 200}, {"pose", pose_for(ids, -0.9)}}.dump());
@@ -424,9 +427,9 @@ TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
   auto collect = [](WsClient& w, std::set<std::uint32_t>& seen, std::uint32_t until) {
     return w.read_until([&](const WsMessage& m) {
       if (!m.binary) return false;
-      auto f = protocol::decode_frame(m.bytes());
-      seen.insert(f->header.edit_seq);
-      return f->header.edit_seq == until;
+      auto f = protocol::read_frame_header(m.bytes());
+      seen.insert(f->edit_seq);
+      return f->edit_seq == until;
     });
   };
   auto fa = collect(wa, seen_a, 100);
@@ -434,9 +437,10 @@ TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
   ASSERT_TRUE(fa && fb);
   EXPECT_FALSE(seen_a.contains(200));
   EXPECT_FALSE(seen_b.contains(100));
-  // Opposite bends: the frames differ.
-  EXPECT_NE(protocol::decode_frame(fa->bytes())->positions,
-            protocol::decode_frame(fb->bytes())->positions);
+  // Opposite bends: the payloads differ.
+  const auto pa = fa->bytes(), pb = fb->bytes();
+  EXPECT_NE(std::vector<std::uint8_t>(pa.begin() + protocol::kFrameHeaderBytes, pa.end()),
+            std::vector<std::uint8_t>(pb.begin() + protocol::kFrameHeaderBytes, pb.end()));
   // A token opens only its own session.
   expect_error(api.call("GET", "/api/v1/sessions/" + a.id, b.token), 404, "not_found");
 }
@@ -448,7 +452,7 @@ TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
   auto ids = joint_ids(api, s);
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":1})");
+  ws.send_text(R"({"type":"hello","protocol":2})");
   const int edits = 200;
   for (int i = 1; i <= edits; ++i) {
     json pose = {{"joints",
@@ -464,9 +468,9 @@ TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
       [&](const WsMessage& m) {
         if (!m.binary) return false;
         ++frames;
-        auto f = protocol::decode_frame(m.bytes());
-        EXPECT_GE(f->header.edit_seq, last_seq);  // never an older pose after a newer one
-        last_seq = f->header.edit_seq;
+        auto f = protocol::read_frame_header(m.bytes());
+        EXPECT_GE(f->edit_seq, last_seq);  // never an older pose after a newer one
+        last_seq = f->edit_seq;
         return last_seq == static_cast<std::uint32_t>(edits);
       },
       std::chrono::seconds(60));

@@ -48,6 +48,13 @@ protocol::PoseDoc bar_pose(const Session& session, double angle) {
   return doc;
 }
 
+// What a client reads from GET /mesh to decode frames.
+protocol::FrameBasis basis_of(const Session& session) {
+  auto basis = protocol::read_frame_basis(*session.mesh_draco());
+  EXPECT_TRUE(basis.is_ok());
+  return basis ? std::move(basis.value()) : protocol::FrameBasis{};
+}
+
 FramePtr edit_and_wait(Session& session, const protocol::PoseDoc& doc) {
   auto ticket = session.apply_edit(doc, std::nullopt);
   EXPECT_TRUE(ticket.is_ok()) << (ticket ? "" : ticket.error().message);
@@ -67,7 +74,7 @@ TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
   EXPECT_TRUE(s.summary()["weights"].get<bool>());
   FramePtr frame = edit_and_wait(s, bar_pose(s, 1.2));
   ASSERT_NE(frame, nullptr);
-  auto decoded = protocol::decode_frame(frame->bytes);
+  auto decoded = protocol::decode_frame(frame->bytes, basis_of(s));
   ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
   EXPECT_EQ(decoded->header.vertex_count, s.mesh().num_vertices());
   EXPECT_EQ(decoded->header.edit_seq, 1u);
@@ -121,7 +128,7 @@ TEST_F(ServiceTest, FrameMatchesTheCoreDeformationWithinTheQuantizationBound) {
   ASSERT_TRUE(session.is_ok());
   FrameAndCore fc = frame_and_core(*session.value(), 0.8);
   ASSERT_NE(fc.frame, nullptr);
-  auto decoded = protocol::decode_frame(fc.frame->bytes);
+  auto decoded = protocol::decode_frame(fc.frame->bytes, basis_of(*session.value()));
   ASSERT_TRUE(decoded.is_ok());
   double worst = 0.0;
   for (Eigen::Index v = 0; v < fc.expected.rows(); ++v) {
@@ -150,14 +157,18 @@ TEST_F(ServiceTest, BrowserDecoderDecodesTheFrameToTheCoreDeformation) {
     std::ofstream frame(dir / "frame.bin", std::ios::binary);
     frame.write(reinterpret_cast<const char*>(fc.frame->bytes.data()),
                 static_cast<std::streamsize>(fc.frame->bytes.size()));
+    std::ofstream mesh(dir / "mesh.drc", std::ios::binary);
+    const auto& served = *session.value()->mesh_draco();
+    mesh.write(reinterpret_cast<const char*>(served.data()),
+               static_cast<std::streamsize>(served.size()));
     std::ofstream expected(dir / "expected.f64", std::ios::binary);
     expected.write(reinterpret_cast<const char*>(fc.expected.data()),
                    static_cast<std::streamsize>(fc.expected.size() * sizeof(double)));
   }
-  const std::string command = "node " + std::string(TENSEPOSE_SOURCE_DIR) +
-                              "/tests/server/browser_decoder_check.cjs " +
-                              (dir / "frame.bin").string() + " " + (dir / "expected.f64").string() +
-                              " " + std::to_string(fc.bound) + " " + decoder.string();
+  const std::string command =
+      "node " + std::string(TENSEPOSE_SOURCE_DIR) + "/tests/server/browser_decoder_check.cjs " +
+      (dir / "mesh.drc").string() + " " + (dir / "frame.bin").string() + " " +
+      (dir / "expected.f64").string() + " " + std::to_string(fc.bound) + " " + decoder.string();
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   std::filesystem::remove_all(dir);
 }

@@ -1,5 +1,7 @@
 // FrameDecoding: the frame worker's logic, apart from the Worker global so node can test it.
-// The worker owns the Draco decoder and the rest mesh's triangles; the main thread sends it
+// The worker owns the Draco decoder and the rest mesh (positions, triangles and frame order: a
+// frame is each vertex's displacement from rest in grid steps, listed in frame order, so
+// vertex order[k] = rest + steps[k] * step; protocol/README.md section 6); the main thread sends it
 // binary frames (transferred, not copied) and gets back positions, vertex normals and bounds in
 // buffers it hands back for reuse, so steady streaming allocates nothing per frame and the main
 // thread only copies arrays into the existing geometry.
@@ -42,11 +44,27 @@ function checked(response) {
 
 const SPARE_SETS = 2;
 
+// Positions of a frame: out[3v + a] = rest[3v + a] + steps[3k + a] * step for v = order[k].
+// rest: Float32Array(3V) as the mesh decoded; steps: Int32Array(3V) in frame order.
+export function applyDisplacements(rest, order, steps, step, out) {
+  for (let k = 0; k < order.length; k++) {
+    const v = 3 * order[k];
+    const s = 3 * k;
+    out[v] = rest[v] + steps[s] * step;
+    out[v + 1] = rest[v + 1] + steps[s + 1] * step;
+    out[v + 2] = rest[v + 2] + steps[s + 2] * step;
+  }
+  return out;
+}
+
 export class FrameDecodingCore {
   #post;
   #load;
   #decoder = null;
   #indices = null;
+  #rest = null;
+  #order = null;
+  #steps = null;
   #vertexCount = 0;
   #spare = [];
 
@@ -86,9 +104,13 @@ export class FrameDecodingCore {
   #decodeMesh(id, buffer) {
     try {
       if (!this.#decoder) throw new Error('mesh before the decoder was ready');
-      const { positions, indices } = this.#decoder.decodeMesh(new Uint8Array(buffer));
+      const { positions, indices, frameOrder } = this.#decoder.decodeMesh(new Uint8Array(buffer));
+      if (!frameOrder) throw new Error('the mesh has no frame order (a protocol 1 server?)');
       const normals = computeVertexNormals(positions, indices, new Float32Array(positions.length));
       this.#indices = indices.slice();
+      this.#rest = positions.slice();
+      this.#order = frameOrder;
+      this.#steps = null;
       this.#vertexCount = positions.length / 3;
       this.#spare = [];
       this.#post({ type: 'mesh', id, positions, normals, indices, bounds: computeBounds(positions) },
@@ -111,8 +133,9 @@ export class FrameDecodingCore {
       const length = header.vertexCount * 3;
       const index = this.#spare.findIndex((set) => set.positions.length === length);
       const reuse = index >= 0 ? this.#spare.splice(index, 1)[0] : null;
-      const positions = this.#decoder.decodePositions(payload, header.vertexCount,
-        reuse?.positions);
+      this.#steps = this.#decoder.decodeDisplacements(payload, header.vertexCount, this.#steps);
+      const positions = applyDisplacements(this.#rest, this.#order, this.#steps, header.step,
+        reuse?.positions ?? new Float32Array(length));
       const normals = computeVertexNormals(positions, this.#indices,
         reuse?.normals ?? new Float32Array(length));
       this.#post({

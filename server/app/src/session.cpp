@@ -9,6 +9,7 @@
 #include "tensepose/bridge/skeleton_convert.h"
 #include "tensepose/core/picking.h"
 #include "tensepose/core/weights.h"
+#include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
 
 namespace tp::server {
@@ -37,6 +38,23 @@ std::span<const std::int32_t> flat(const Faces& f) {
 
 Error conflict(std::string message) { return Error{ErrorCode::kConflict, std::move(message), ""}; }
 
+// GET /mesh: quantized on the grid, with the frame order computed once here.
+std::shared_ptr<const std::vector<std::uint8_t>> served_mesh(
+    const Mesh& mesh, const protocol::QuantizationGrid& grid) {
+  const auto order = protocol::coherent_vertex_order(
+      flat(mesh.faces), static_cast<std::uint32_t>(mesh.num_vertices()));
+  return std::make_shared<const std::vector<std::uint8_t>>(
+      protocol::encode_draco_mesh(flat(mesh.positions), flat(mesh.faces), &grid, order));
+}
+
+// The frame encoder's reference is the served mesh as a client decodes it, so displacements are
+// counted from exactly the positions the client holds.
+protocol::FrameBasis basis_of(const std::vector<std::uint8_t>& served) {
+  auto basis = protocol::read_frame_basis(served);
+  if (!basis) throw std::logic_error("the served mesh does not decode: " + basis.error().message);
+  return std::move(basis.value());
+}
+
 }  // namespace
 
 Session::Session(std::string id, std::string token, LoadedMesh loaded, SessionLimits limits,
@@ -50,10 +68,12 @@ Session::Session(std::string id, std::string token, LoadedMesh loaded, SessionLi
       limits_(limits),
       mesh_lossless_(
           protocol::encode_draco_mesh(flat(mesh_->positions), flat(mesh_->faces), nullptr)),
+      mesh_draco_(served_mesh(*mesh_, grid_)),
       workers_(workers),
       metrics_(metrics),
-      encoder_(grid_, static_cast<std::uint32_t>(mesh_->num_vertices()), limits.encode_speed),
-      positions_(mesh_->positions) {
+      encoder_(grid_, basis_of(*mesh_draco_), limits.encode_speed),
+      scratch_(std::make_shared<Positions>(mesh_->positions)),
+      latest_positions_(std::make_shared<Positions>(mesh_->positions)) {
   touch();
 }
 
@@ -71,23 +91,15 @@ Clock::time_point Session::last_active() const {
 
 nlohmann::json Session::summary() const {
   protocol::Box box = box_of(*mesh_);
-  std::size_t joints = 0;
-  bool weights = false;
-  {
-    std::lock_guard lock(state_mutex_);
-    if (deformer_) {
-      joints = deformer_->skeleton().joints.size();
-      weights = deformer_->has_weights();
-    }
-  }
   std::lock_guard lock(pose_mutex_);
+  const std::size_t joints = skeleton_ ? skeleton_->joints.size() : 0;
   return {{"id", id_},
           {"vertices", mesh_->num_vertices()},
           {"faces", mesh_->num_faces()},
           {"bbox", {{"min", box.min}, {"max", box.max}}},
           {"skeleton", joints > 0},
           {"joints", joints},
-          {"weights", weights},
+          {"weights", has_weights_},
           {"weights_running", weights_running_.load()},
           {"frame", frame_number_},
           {"edit_seq", edit_seq_},
@@ -101,25 +113,15 @@ protocol::WelcomeMessage Session::welcome() const {
   w.vertices = static_cast<std::uint32_t>(mesh_->num_vertices());
   w.faces = static_cast<std::uint32_t>(mesh_->num_faces());
   w.grid = grid_;
-  {
-    std::lock_guard lock(state_mutex_);
-    w.skeleton = deformer_ != nullptr;
-    w.weights = deformer_ && deformer_->has_weights();
-  }
-  std::lock_guard lock(pose_mutex_);
+  std::lock_guard lock(pose_mutex_);  // never state_mutex_: this runs on the WebSocket I/O thread
+  w.skeleton = skeleton_ != nullptr;
+  w.weights = has_weights_;
   w.frame = frame_number_;
   w.edit_seq = edit_seq_;
   return w;
 }
 
-std::shared_ptr<const std::vector<std::uint8_t>> Session::mesh_draco() const {
-  std::lock_guard lock(mesh_draco_mutex_);
-  if (!mesh_draco_) {
-    mesh_draco_ = std::make_shared<const std::vector<std::uint8_t>>(
-        protocol::encode_draco_mesh(flat(mesh_->positions), flat(mesh_->faces), &grid_));
-  }
-  return mesh_draco_;
-}
+std::shared_ptr<const std::vector<std::uint8_t>> Session::mesh_draco() const { return mesh_draco_; }
 
 Expected<nlohmann::json> Session::pick(const protocol::Ray& ray) const {
   auto placed =
@@ -169,6 +171,7 @@ Expected<nlohmann::json> Session::set_skeleton(const protocol::SkeletonDoc& doc)
     ++skeleton_generation_;
     std::lock_guard pose(pose_mutex_);
     skeleton_ = std::make_shared<const Skeleton>(deformer_->skeleton());
+    has_weights_ = false;
     target_ = Pose::all_free(*skeleton_);
     current_ = std::move(rest);
     dirty_ = true;
@@ -238,6 +241,7 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
     }
     skeleton_doc_ = updated;
     std::lock_guard pose(pose_mutex_);
+    has_weights_ = true;
     dirty_ = true;
     schedule_locked();
     frame = frame_number_ + 1;
@@ -257,10 +261,17 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
 }
 
 Expected<nlohmann::json> Session::weights_json(const std::optional<std::string>& joint) const {
-  std::lock_guard state(state_mutex_);
-  if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
-  const WeightResult& w = *deformer_->weights();
-  const Skeleton& skeleton = deformer_->skeleton();
+  // Copied under the lock, serialised outside it: a frame job waits for the copy only.
+  std::optional<WeightResult> copy;
+  std::shared_ptr<const Skeleton> skeleton_ptr;
+  {
+    std::lock_guard state(state_mutex_);
+    if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
+    copy = *deformer_->weights();
+    skeleton_ptr = std::make_shared<const Skeleton>(deformer_->skeleton());
+  }
+  const WeightResult& w = *copy;
+  const Skeleton& skeleton = *skeleton_ptr;
   if (joint) {
     auto k = skeleton.find(*joint);
     if (!k) return Error{ErrorCode::kUnknownId, "no joint '" + *joint + "'", "?joint"};
@@ -354,13 +365,20 @@ std::vector<protocol::JointStateDoc> Session::joint_docs(
   return out;
 }
 
+// One frame per turn: the job computes a single frame and, if edits arrived meanwhile, queues
+// itself again at the back of the pool, behind every other session waiting (round robin; a
+// session is queued at most once, so it never holds more than one worker). The state lock is held
+// for solve and blend only; encoding and fan-out touch only what the job owns (scratch_, encoder_:
+// one job of a session runs at a time) or what is published under pose_mutex_.
 void Session::run_frame_job() {
-  for (;;) {
-    std::unique_lock state(state_mutex_);
-    Pose pose;
-    std::uint32_t edit_seq = 0;
-    std::uint64_t edit_counter = 0, edits = 0;
-    Clock::time_point since{};
+  Pose pose;
+  std::uint32_t edit_seq = 0;
+  std::uint64_t edit_counter = 0, edits = 0;
+  Clock::time_point since{};
+  std::vector<JointState> states;
+  double solve_ms = 0.0, blend_ms = 0.0;
+  {
+    std::lock_guard state(state_mutex_);
     {
       std::lock_guard lock(pose_mutex_);
       if (!dirty_) {
@@ -375,8 +393,6 @@ void Session::run_frame_job() {
       pending_edits_ = 0;
       since = pending_since_;
     }
-    std::vector<JointState> states;
-    double solve_ms = 0.0, blend_ms = 0.0;
     if (deformer_) {
       auto start = Clock::now();
       // The target was validated against this skeleton (skeleton changes reset it under both
@@ -384,59 +400,72 @@ void Session::run_frame_job() {
       if (deformer_->set_pose(pose).is_ok()) deformer_->solve();
       solve_ms = ms_since(start);
       start = Clock::now();
-      deformer_->deform(positions_);
+      deformer_->deform(*scratch_);
       blend_ms = ms_since(start);
       for (std::size_t j = 0; j < deformer_->skeleton().joints.size(); ++j) {
         states.push_back(deformer_->joint_state(static_cast<std::int32_t>(j)));
       }
+    } else {
+      *scratch_ = mesh_->positions;
     }
-    auto start = Clock::now();
-    auto frame = std::make_shared<Frame>();
-    frame->edit_seq = edit_seq;
-    frame->edit_counter = edit_counter;
-    {
-      std::lock_guard lock(pose_mutex_);
-      frame->number = ++frame_number_;
-    }
-    frame->bytes = encoder_.encode(frame->number, edit_seq, flat(positions_));
-    const double encode_ms = ms_since(start);
-    {
-      std::lock_guard lock(pose_mutex_);
-      if (deformer_) current_ = states;
-      frame->joints = joint_docs(states);
-      frame->joints_message =
-          protocol::to_json(protocol::JointsMessage{frame->number, edit_seq, frame->joints}).dump();
-      latest_ = frame;
-      ++stats_.frames;
-      if (edits > 1) stats_.coalesced += edits - 1;
-      stats_.solve_ms += solve_ms;
-      stats_.blend_ms += blend_ms;
-      stats_.encode_ms += encode_ms;
-      if (edits > 0) stats_.edit_to_frame_ms += ms_since(since);
-    }
-    frame_ready_.notify_all();
-    state.unlock();
-    metrics_.add(Metrics::Counter::kFrames);
-    metrics_.add(Metrics::Counter::kFrameBytes, frame->bytes.size());
-    if (edits > 1) metrics_.add(Metrics::Counter::kEditsCoalesced, edits - 1);
-    metrics_.observe(Metrics::Histogram::kSolve, solve_ms / 1000.0);
-    metrics_.observe(Metrics::Histogram::kBlend, blend_ms / 1000.0);
-    metrics_.observe(Metrics::Histogram::kEncode, encode_ms / 1000.0);
-    if (edits > 0) metrics_.observe(Metrics::Histogram::kEditToFrame, ms_since(since) / 1000.0);
-    std::vector<std::shared_ptr<SessionListener>> targets;
-    {
-      std::lock_guard lock(listeners_mutex_);
-      for (auto& weak : listeners_) {
-        if (auto l = weak.lock()) targets.push_back(std::move(l));
-      }
-    }
-    for (auto& l : targets) l->on_frame(frame);
   }
+  auto start = Clock::now();
+  auto frame = std::make_shared<Frame>();
+  frame->edit_seq = edit_seq;
+  frame->edit_counter = edit_counter;
+  {
+    std::lock_guard lock(pose_mutex_);
+    frame->number = ++frame_number_;
+  }
+  frame->bytes = encoder_.encode(frame->number, edit_seq, flat(*scratch_));
+  const double encode_ms = ms_since(start);
+  bool again = false;
+  {
+    std::lock_guard lock(pose_mutex_);
+    if (!states.empty()) current_ = states;
+    frame->joints = joint_docs(states);
+    frame->joints_message =
+        protocol::to_json(protocol::JointsMessage{frame->number, edit_seq, frame->joints}).dump();
+    latest_ = frame;
+    // Publish the positions; reuse the previous buffer unless an export still reads it.
+    std::shared_ptr<Positions> previous = std::exchange(latest_positions_, std::move(scratch_));
+    scratch_ = previous.use_count() == 1 ? std::move(previous) : std::make_shared<Positions>();
+    ++stats_.frames;
+    if (edits > 1) stats_.coalesced += edits - 1;
+    stats_.solve_ms += solve_ms;
+    stats_.blend_ms += blend_ms;
+    stats_.encode_ms += encode_ms;
+    if (edits > 0) stats_.edit_to_frame_ms += ms_since(since);
+    again = dirty_;
+    if (!again) scheduled_ = false;
+  }
+  frame_ready_.notify_all();
+  metrics_.add(Metrics::Counter::kFrames);
+  metrics_.add(Metrics::Counter::kFrameBytes, frame->bytes.size());
+  if (edits > 1) metrics_.add(Metrics::Counter::kEditsCoalesced, edits - 1);
+  metrics_.observe(Metrics::Histogram::kSolve, solve_ms / 1000.0);
+  metrics_.observe(Metrics::Histogram::kBlend, blend_ms / 1000.0);
+  metrics_.observe(Metrics::Histogram::kEncode, encode_ms / 1000.0);
+  if (edits > 0) metrics_.observe(Metrics::Histogram::kEditToFrame, ms_since(since) / 1000.0);
+  std::vector<std::shared_ptr<SessionListener>> targets;
+  {
+    std::lock_guard lock(listeners_mutex_);
+    for (auto& weak : listeners_) {
+      if (auto l = weak.lock()) targets.push_back(std::move(l));
+    }
+  }
+  for (auto& l : targets) l->on_frame(frame);
+  if (again) workers_.submit([self = shared_from_this()] { self->run_frame_job(); });
 }
 
 Expected<std::vector<std::uint8_t>> Session::export_mesh(MeshFormat format) const {
-  std::lock_guard state(state_mutex_);
-  auto bytes = save_mesh_bytes(*mesh_, positions_, format);
+  std::shared_ptr<const Positions> positions;
+  {
+    std::lock_guard lock(pose_mutex_);
+    positions = latest_positions_;
+  }
+  // Serialised without any lock: a long export delays no frame.
+  auto bytes = save_mesh_bytes(*mesh_, *positions, format);
   if (!bytes.is_ok()) return bridge::to_error(bytes.status(), "?format");
   return std::move(bytes.value());
 }

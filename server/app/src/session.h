@@ -2,9 +2,12 @@
 // grid (immutable), the tp::Deformer, the target pose, and the frames computed from it.
 //
 // Concurrency: edits (HTTP or WebSocket threads) only validate and merge into the target pose
-// under `pose_mutex_` and schedule a frame job; the job (worker pool) takes `state_mutex_`,
-// solves, blends and encodes the newest target, so a burst of edits coalesces into few frames
-// and the I/O threads never compute. Lock order: state_mutex_ before pose_mutex_.
+// under `pose_mutex_` and schedule a frame job; the job (worker pool) solves and blends the
+// newest target under `state_mutex_`, then encodes and fans out with no lock held, so a burst of
+// edits coalesces into few frames and the I/O threads never compute. A job computes one frame
+// per turn and requeues itself behind the other sessions (round robin over the pool's FIFO).
+// The I/O thread (welcome) and exports take only `pose_mutex_`, which is never held while
+// computing. Lock order: state_mutex_ before pose_mutex_.
 // Every mutating call validates everything first and changes nothing on error.
 #pragma once
 
@@ -84,7 +87,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   nlohmann::json summary() const;
   protocol::WelcomeMessage welcome() const;
-  // GET /mesh: Draco, sequential, on the session grid (computed once).
+  // GET /mesh: Draco, sequential, on the session grid, with the frame order (computed at load).
   std::shared_ptr<const std::vector<std::uint8_t>> mesh_draco() const;
 
   Expected<nlohmann::json> pick(const protocol::Ray& ray) const;
@@ -141,22 +144,26 @@ class Session : public std::enable_shared_from_this<Session> {
   const protocol::QuantizationGrid grid_;
   const SessionLimits limits_;
   const std::vector<std::uint8_t> mesh_lossless_;
+  const std::shared_ptr<const std::vector<std::uint8_t>> mesh_draco_;
   WorkerPool& workers_;
   Metrics& metrics_;
 
-  // Deformer, encoder and everything a frame job touches.
+  // The deformer and what describes it.
   mutable std::mutex state_mutex_;
   std::unique_ptr<Deformer> deformer_;
   std::optional<protocol::SkeletonDoc> skeleton_doc_;  // bound; source of alpha/beta/gamma
   std::uint64_t skeleton_generation_ = 0;
-  protocol::FrameEncoder encoder_;
-  Positions positions_;  // of the latest frame
   std::atomic<bool> weights_running_{false};
+
+  // Owned by the running frame job (one per session at a time): no lock.
+  protocol::FrameEncoder encoder_;
+  std::shared_ptr<Positions> scratch_;  // the frame being computed
 
   // The target pose and frame bookkeeping: held briefly, never while computing.
   mutable std::mutex pose_mutex_;
   mutable std::condition_variable frame_ready_;
   std::shared_ptr<const Skeleton> skeleton_;
+  bool has_weights_ = false;  // mirrors the deformer, for callers that must not wait for it
   Pose target_;
   std::vector<JointState> current_;  // solved states of the latest frame
   std::uint32_t edit_seq_ = 0;
@@ -167,13 +174,12 @@ class Session : public std::enable_shared_from_this<Session> {
   std::uint64_t pending_edits_ = 0;
   std::chrono::steady_clock::time_point pending_since_{};
   FramePtr latest_;
+  std::shared_ptr<Positions> latest_positions_;  // of latest_ (exports read it)
   SessionStats stats_;
 
   mutable std::mutex listeners_mutex_;
   std::vector<std::weak_ptr<SessionListener>> listeners_;
 
-  mutable std::shared_ptr<const std::vector<std::uint8_t>> mesh_draco_;
-  mutable std::mutex mesh_draco_mutex_;
   std::atomic<std::int64_t> last_active_ns_{0};
   std::atomic<std::uint64_t> pose_version_{0};
   std::atomic<std::uint64_t> structure_version_{0};

@@ -1,6 +1,8 @@
 // Fixed pool of worker threads for frame jobs (solve + blend + encode): the I/O threads only
-// enqueue. Jobs queued when the pool stops are dropped (they hold their session alive only
-// until then).
+// enqueue. Jobs run in submission order (FIFO); a session keeps at most one job queued or
+// running and a job computes one frame before requeueing at the back, so sessions with work take
+// turns (round robin) and none holds more than one worker. Jobs queued when the pool stops are
+// dropped (they hold their session alive only until then).
 #pragma once
 
 #include <condition_variable>

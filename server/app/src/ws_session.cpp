@@ -149,7 +149,9 @@ void WsConnection::handle_text(const std::string& text) {
   if (!message) return send_error(message.error(), seq);
   if (auto* hello = std::get_if<protocol::HelloMessage>(&message.value())) {
     if (hello->protocol != protocol::kProtocolVersion) {
-      send_error({ErrorCode::kProtocolVersion, "this server speaks protocol 1", "/protocol"},
+      send_error({ErrorCode::kProtocolVersion,
+                  "this server speaks protocol " + std::to_string(protocol::kProtocolVersion),
+                  "/protocol"},
                  std::nullopt);
       return close(websocket::close_code::protocol_error, "protocol version");
     }

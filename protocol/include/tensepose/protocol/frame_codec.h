@@ -1,9 +1,16 @@
-// Binary frames (README section 6): a 24-byte little-endian header followed by a Draco point
-// cloud of the deformed positions in the session's vertex order.
+// Binary frames (README section 6): a 32-byte little-endian header followed by a Draco point
+// cloud of each vertex's displacement from its rest position, in grid steps, in the session's
+// frame order.
 //
-// Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices | u32 payload.
-// The payload uses POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points) and the
-// session's fixed QuantizationGrid, so point i is vertex i and nothing shimmers between frames.
+// Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices |
+//         u32 payload | f64 step.
+// Payload (codec 2): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points) of one
+// 3 x int32 GENERIC attribute; point k is vertex order[k] (frame_order.h) and holds
+// d = round((p - rest) / step) per axis, where rest is the vertex as GET /mesh decodes (on the
+// session's fixed QuantizationGrid) and p the deformed position clamped to the grid's cube. The
+// decoder computes rest + d * step: within step / 2 of p, the grid's max_error. Most of a mesh
+// barely moves in one pose and neighbours move alike, so in a surface-coherent order Draco's
+// delta coder sees mostly small numbers. Every frame decodes on its own, given the rest mesh.
 #pragma once
 
 #include <array>
@@ -19,34 +26,48 @@
 
 namespace tp::protocol {
 
-inline constexpr std::size_t kFrameHeaderBytes = 24;
+inline constexpr std::size_t kFrameHeaderBytes = 32;
 inline constexpr std::array<std::uint8_t, 4> kFrameMagic = {'T', 'P', 'F', 'R'};
-inline constexpr std::uint16_t kCodecDracoPointCloud = 1;
+inline constexpr std::uint16_t kCodecDracoDisplacements = 2;
 
 struct FrameHeader {
   std::uint16_t version = kProtocolVersion;
-  std::uint16_t codec = kCodecDracoPointCloud;
+  std::uint16_t codec = kCodecDracoDisplacements;
   std::uint32_t frame = 0;
   std::uint32_t edit_seq = 0;
   std::uint32_t vertex_count = 0;
   std::uint32_t payload_bytes = 0;
+  double step = 0.0;  // the grid step displacements count in, > 0
 };
 
 void write_frame_header(const FrameHeader& header, std::span<std::uint8_t, kFrameHeaderBytes> out);
-// Checks the magic, version, codec and that `frame` is exactly header + payload long.
+// Checks the magic, version, codec, a finite positive step and that `frame` is exactly header +
+// payload long.
 Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame);
 
-// Encodes frames of one session: fixed vertex count and grid, buffers reused between frames.
-// Not thread-safe; one per worker or per session.
+// What encoder and decoder share for a session, fixed at load: the rest positions exactly as GET
+// /mesh decodes them (3 * V float32, on the grid) and the frame order (payload point k is vertex
+// order[k]).
+struct FrameBasis {
+  std::vector<float> rest;
+  std::vector<std::uint32_t> order;
+};
+
+// From the bytes of GET /sessions/{id}/mesh; a mesh without a frame order is a parse error.
+Parsed<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc);
+
+// Encodes frames of one session: fixed basis and grid, buffers reused between frames.
+// Not thread-safe; one per session, used by one thread at a time.
 class FrameEncoder {
  public:
   // speed: Draco encoding speed 0 (smallest) .. 10 (fastest).
-  FrameEncoder(const QuantizationGrid& grid, std::uint32_t vertex_count, int speed = 5);
+  FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int speed = 5);
   ~FrameEncoder();
   FrameEncoder(FrameEncoder&&) noexcept;
   FrameEncoder& operator=(FrameEncoder&&) noexcept;
 
-  // xyz: 3 * vertex_count coordinates (x0 y0 z0 x1 ...). Coordinates outside the grid are clamped.
+  // xyz: 3 * vertex_count coordinates (x0 y0 z0 x1 ...) in vertex order. Coordinates outside the
+  // grid are clamped.
   std::vector<std::uint8_t> encode(std::uint32_t frame, std::uint32_t edit_seq,
                                    std::span<const double> xyz);
 
@@ -63,8 +84,8 @@ struct DecodedFrame {
   std::vector<float> positions;  // 3 * vertex_count, in vertex order
 };
 
-// Full check: header, Draco point cloud with one 3-component position attribute and exactly
-// vertex_count points.
-Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame);
+// Full check: header, vertex count equal to the basis', Draco point cloud with one 3 x int32
+// attribute and exactly vertex_count points.
+Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis);
 
 }  // namespace tp::protocol

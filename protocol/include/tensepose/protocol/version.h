@@ -1,12 +1,14 @@
 // Protocol version: stated in GET /health, the WebSocket hello/welcome and every frame header.
-// An incompatible change of any message, document or the frame layout bumps it (and /api/vN).
+// An incompatible change of any message, document or the frame layout bumps it; the HTTP path
+// (/api/vN) changes only with an incompatible HTTP endpoint. 2: frames are displacements from
+// the rest mesh in the session's frame order (README section 6); HTTP is unchanged, /api/v1.
 #pragma once
 
 #include <cstdint>
 
 namespace tp::protocol {
 
-inline constexpr std::uint16_t kProtocolVersion = 1;
+inline constexpr std::uint16_t kProtocolVersion = 2;
 inline constexpr const char* kApiBase = "/api/v1";
 
 }  // namespace tp::protocol
