@@ -3,7 +3,8 @@
 # (server_integration_tests).
 find_package(Boost 1.74 REQUIRED)
 
-add_executable(server_service_tests bridge_test.cpp origin_check_test.cpp service_test.cpp)
+add_executable(server_service_tests bridge_test.cpp frame_scheduling_test.cpp origin_check_test.cpp
+  service_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
 # The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
 target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
