@@ -1,8 +1,11 @@
-// Edit-to-frame latency of tensepose-server on loopback, for bar meshes of about 10k, 50k and
-// 100k vertices: a WebSocket client sends one pose edit, waits for the frame that reflects it,
-// and repeats (closed loop, so each number is one edit's full round trip: receive, solve,
-// blend, Draco encode, send, client read). Reports p50 / p99 / max latency, the server's mean
-// solve / blend / encode times and the frame bytes per vertex.
+// Edit-to-frame latency of tensepose-server on loopback, for real meshes (../shared/meshes:
+// hand_surface.obj with hand.tgf, fox.ply and spot.obj with a 5-segment skeleton on their long
+// axis; skipped when absent), the creature sample and bar meshes of about 10k, 50k and 100k
+// vertices: a WebSocket client sends one pose edit (first joint fixed, last joint turned by up
+// to 0.8 rad along a slow sine), waits for the frame that reflects it, and repeats (closed loop,
+// so each number is one edit's full round trip: receive, solve, blend, Draco encode, send,
+// client read). Reports p50 / p99 / max latency, the server's mean solve / blend / encode times
+// and the frame payload bytes per vertex.
 //
 //   server_latency_bench [--edits N] [--bits B] [--speed S]
 //
@@ -13,17 +16,24 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "server_options.h"
 #include "service.h"
 #include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/core/mesh_io.h"
 #include "tensepose/core/shapes.h"
+#include "tensepose/core/tgf.h"
 #include "tensepose/protocol/frame_codec.h"
 #include "tensepose/protocol/mesh_codec.h"
 #include "ws_server.h"
@@ -41,9 +51,72 @@ namespace bridge = tp::bridge;
 namespace protocol = tp::protocol;
 namespace server = tp::server;
 
-struct Size {
-  int rings, sides;
+// A mesh to measure: its file bytes (format) and a skeleton.
+struct Scene {
+  std::string name;
+  std::vector<std::uint8_t> bytes;
+  MeshFormat format;
+  tp::Skeleton skeleton;
 };
+
+std::vector<std::uint8_t> drc_of(const tp::Mesh& m) {
+  return protocol::encode_draco_mesh(
+      {m.positions.data(), static_cast<std::size_t>(m.positions.size())},
+      {m.faces.data(), static_cast<std::size_t>(m.faces.size())}, nullptr);
+}
+
+Scene generated(std::string name, GeneratedShape shape) {
+  return {std::move(name), drc_of(shape.mesh), MeshFormat::kDrc, std::move(shape.skeleton)};
+}
+
+// Joints at the centroids of `segments + 1` slabs along the mesh's principal axis.
+tp::Skeleton axis_skeleton(const tp::Mesh& mesh, int segments) {
+  const Eigen::RowVector3d mean = mesh.positions.colwise().mean();
+  const Eigen::MatrixXd centred = mesh.positions.rowwise() - mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(centred.transpose() * centred);
+  const Eigen::Vector3d axis = eigen.eigenvectors().col(2);
+  const Eigen::VectorXd t = centred * axis;
+  const double lo = t.minCoeff(), hi = t.maxCoeff();
+  tp::Skeleton s;
+  for (int k = 0; k <= segments; ++k) {
+    const double a = lo + (hi - lo) * k / (segments + 1.0);
+    const double b = lo + (hi - lo) * (k + 1.0) / (segments + 1.0);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (Eigen::Index v = 0; v < t.size(); ++v) {
+      if (t[v] >= a && t[v] <= b) {
+        sum += mesh.positions.row(v).transpose();
+        ++n;
+      }
+    }
+    tp::Joint j;
+    j.name = "a" + std::to_string(k);
+    j.rest_position =
+        n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
+    s.joints.push_back(j);
+  }
+  for (int k = 0; k < segments; ++k) s.segments.push_back({k, k + 1});
+  return s;
+}
+
+std::optional<Scene> shared_mesh(const std::string& file, const std::string& tgf,
+                                 MeshFormat format) {
+  const std::filesystem::path dir = TENSEPOSE_SHARED_MESHES;
+  std::ifstream in(dir / file, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+  auto loaded = tp::load_mesh_file((dir / file).string());
+  if (!loaded.is_ok()) return std::nullopt;
+  tp::Skeleton skeleton;
+  if (!tgf.empty()) {
+    auto s = tp::load_tgf_file((dir / tgf).string());
+    if (!s.is_ok()) return std::nullopt;
+    skeleton = std::move(s).value();
+  } else {
+    skeleton = axis_skeleton(loaded->mesh, 5);
+  }
+  return Scene{file, std::move(bytes), format, std::move(skeleton)};
+}
 
 double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -56,12 +129,7 @@ struct LatencyResult {
   double p50 = 0, p99 = 0, max = 0, solve = 0, blend = 0, encode = 0, bytes_per_vertex = 0;
 };
 
-LatencyResult run(const Size& size, int edits, int bits, int speed) {
-  BarOptions bar_options;
-  bar_options.rings = size.rings;
-  bar_options.sides = size.sides;
-  GeneratedShape bar = tp::make_bar(bar_options);
-
+LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
   server::Metrics metrics;
   server::ServerOptions options;
   options.port = 0;
@@ -74,19 +142,15 @@ LatencyResult run(const Size& size, int edits, int bits, int speed) {
   server::WsServer ws(service, metrics, options);
   ws.start();
 
-  const auto& m = bar.mesh;
-  auto drc = protocol::encode_draco_mesh(
-      {m.positions.data(), static_cast<std::size_t>(m.positions.size())},
-      {m.faces.data(), static_cast<std::size_t>(m.faces.size())}, nullptr);
-  auto created = service.create_from_bytes(drc, MeshFormat::kDrc);
+  auto created = service.create_from_bytes(scene.bytes, scene.format);
   if (!created) throw std::runtime_error(created.error().message);
   auto session = created.value();
-  auto skeleton = session->set_skeleton(bridge::to_doc(bar.skeleton, 1.0, 1.5));
+  auto skeleton = session->set_skeleton(bridge::to_doc(scene.skeleton, 1.0, 1.5));
   if (!skeleton) throw std::runtime_error(skeleton.error().message);
   auto weights = session->compute_weights({});
   if (!weights) throw std::runtime_error(weights.error().message);
-  const std::string first = bar.skeleton.joints.front().name;
-  const std::string last = bar.skeleton.joints.back().name;
+  const std::string first = scene.skeleton.joints.front().name;
+  const std::string last = scene.skeleton.joints.back().name;
 
   net::io_context io;
   beast::websocket::stream<tcp::socket> client(io);
@@ -96,7 +160,7 @@ LatencyResult run(const Size& size, int edits, int bits, int speed) {
   client.handshake("127.0.0.1",
                    "/api/v1/sessions/" + session->id() + "/stream?token=" + session->token());
   client.read_message_max(256u << 20);
-  client.write(net::buffer(std::string(R"({"type":"hello","protocol":1})")));
+  client.write(net::buffer(std::string(R"({"type":"hello","protocol":2})")));
   beast::flat_buffer buffer;
   auto read_frame_for = [&](std::uint32_t seq) -> std::size_t {
     for (;;) {
@@ -132,7 +196,7 @@ LatencyResult run(const Size& size, int edits, int bits, int speed) {
   service.shutdown();
 
   LatencyResult r;
-  r.vertices = static_cast<long>(m.num_vertices());
+  r.vertices = static_cast<long>(session->mesh().num_vertices());
   r.p50 = percentile(latencies, 0.50);
   r.p99 = percentile(latencies, 0.99);
   r.max = *std::max_element(latencies.begin(), latencies.end());
@@ -156,16 +220,29 @@ int main(int argc, char** argv) {
     if (flag == "--bits") bits = value;
     if (flag == "--speed") speed = value;
   }
-  const std::vector<Size> sizes = {{100, 100}, {250, 200}, {400, 250}};
+  std::vector<Scene> scenes;
+  for (auto& shared : {shared_mesh("hand_surface.obj", "hand.tgf", MeshFormat::kObj),
+                       shared_mesh("fox.ply", "", MeshFormat::kPly),
+                       shared_mesh("spot.obj", "", MeshFormat::kObj)}) {
+    if (shared) scenes.push_back(*shared);
+  }
+  if (scenes.size() < 3) std::printf("(some of %s are absent: skipped)\n", TENSEPOSE_SHARED_MESHES);
+  scenes.push_back(generated("creature", tp::make_creature()));
+  for (auto [rings, sides] : {std::pair{100, 100}, {250, 200}, {400, 250}}) {
+    BarOptions bar;
+    bar.rings = rings;
+    bar.sides = sides;
+    scenes.push_back(generated("bar", tp::make_bar(bar)));
+  }
   std::printf(
       "edit-to-frame latency on loopback, %d closed-loop edits, %d-bit grid, Draco speed %d\n",
       edits, bits, speed);
-  std::printf("%10s %9s %9s %9s %9s %9s %10s %8s\n", "vertices", "p50 ms", "p99 ms", "max ms",
-              "solve ms", "blend ms", "encode ms", "B/vert");
-  for (const Size& size : sizes) {
-    LatencyResult r = run(size, edits, bits, speed);
-    std::printf("%10ld %9.2f %9.2f %9.2f %9.3f %9.3f %10.3f %8.3f\n", r.vertices, r.p50, r.p99,
-                r.max, r.solve, r.blend, r.encode, r.bytes_per_vertex);
+  std::printf("%-17s %8s %8s %8s %8s %9s %9s %10s %8s\n", "mesh", "vertices", "p50 ms", "p99 ms",
+              "max ms", "solve ms", "blend ms", "encode ms", "B/vert");
+  for (const Scene& scene : scenes) {
+    LatencyResult r = run(scene, edits, bits, speed);
+    std::printf("%-17s %8ld %8.2f %8.2f %8.2f %9.3f %9.3f %10.3f %8.3f\n", scene.name.c_str(),
+                r.vertices, r.p50, r.p99, r.max, r.solve, r.blend, r.encode, r.bytes_per_vertex);
     std::fflush(stdout);
   }
   return 0;

@@ -114,6 +114,9 @@ FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int s
   int id = detail::add_ints(impl_->cloud, impl_->vertex_count, 3);
   impl_->displacements = impl_->cloud.attribute(id);
   impl_->encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
+  // The differences are taken while quantizing (encode), not by a Draco predictor.
+  impl_->encoder.SetAttributePredictionScheme(draco::GeometryAttribute::GENERIC,
+                                              draco::PREDICTION_NONE);
   impl_->encoder.SetSpeedOptions(speed, speed);
 }
 
@@ -128,13 +131,20 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
                                                std::span<const double> xyz) {
   Impl& m = *impl_;
   const double step = m.grid.step();
+  std::array<double, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[static_cast<std::size_t>(a)] = m.grid.origin[a];
+    hi[static_cast<std::size_t>(a)] = m.grid.origin[a] + m.grid.range;
+  }
+  std::array<std::int32_t, 3> previous{};
   for (std::size_t k = 0; k < m.vertex_count; ++k) {
     const std::size_t v = m.basis.order[k];
-    for (int a = 0; a < 3; ++a) {
-      const std::size_t i = 3 * v + static_cast<std::size_t>(a);
-      const double p = m.grid.clamp(a, xyz[i]);
-      m.steps[3 * k + static_cast<std::size_t>(a)] =
-          static_cast<std::int32_t>(std::floor((p - m.basis.rest[i]) / step + 0.5));
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double p = std::clamp(xyz[3 * v + a], lo[a], hi[a]);
+      const auto d =
+          static_cast<std::int32_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
+      m.steps[3 * k + a] = d - previous[a];
+      previous[a] = d;
     }
   }
   detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.steps));
@@ -176,12 +186,13 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   auto steps = detail::read_ints(*cloud.value(), *cloud.value()->attribute(0), 3);
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
   DecodedFrame out{header.value(), std::vector<float>(basis.rest.size())};
+  std::array<std::int64_t, 3> d{};  // a corrupt payload may sum beyond int32
   for (std::size_t k = 0; k < basis.order.size(); ++k) {
     const std::size_t v = basis.order[k];
     for (std::size_t a = 0; a < 3; ++a) {
-      out.positions[3 * v + a] =
-          static_cast<float>(static_cast<double>(basis.rest[3 * v + a]) +
-                             static_cast<double>((*steps)[3 * k + a]) * header->step);
+      d[a] += (*steps)[3 * k + a];
+      out.positions[3 * v + a] = static_cast<float>(static_cast<double>(basis.rest[3 * v + a]) +
+                                                    static_cast<double>(d[a]) * header->step);
     }
   }
   return out;

@@ -45,5 +45,7 @@ tensepose_warnings(tensepose-server)
 if(TENSEPOSE_BENCHMARKS)
   add_executable(server_latency_bench ${PROJECT_SOURCE_DIR}/bench/server_latency.cpp)
   target_link_libraries(server_latency_bench PRIVATE tensepose_transport)
+  target_compile_definitions(server_latency_bench PRIVATE
+    TENSEPOSE_SHARED_MESHES="${PROJECT_SOURCE_DIR}/../shared/meshes")
   tensepose_warnings(server_latency_bench)
 endif()

@@ -177,18 +177,20 @@ class WebSocket:
 
 
 def frame_header(data):
-    if len(data) < 24:
+    if len(data) < 32:
         raise Failure(f"binary frame of {len(data)} bytes, shorter than its header")
-    magic, version, codec, frame, edit_seq, vertices, length = struct.unpack("<4sHHIIII", data[:24])
+    magic, version, codec, frame, edit_seq, vertices, length, step = struct.unpack(
+        "<4sHHIIIId", data[:32])
     return {"magic": magic, "version": version, "codec": codec, "frame": frame,
-            "edit_seq": edit_seq, "vertices": vertices, "length": length, "total": len(data)}
+            "edit_seq": edit_seq, "vertices": vertices, "length": length, "step": step,
+            "total": len(data)}
 
 
 def check_frame(h, vertices, what):
-    expect(h["magic"] == b"TPFR" and h["version"] == 1 and h["codec"] == 1,
-           f"{what}: TPFR header, protocol 1, codec 1")
-    expect(h["vertices"] == vertices and h["total"] == 24 + h["length"],
-           f"{what}: {vertices} vertices, length 24 + {h['length']}")
+    expect(h["magic"] == b"TPFR" and h["version"] == 2 and h["codec"] == 2 and h["step"] > 0,
+           f"{what}: TPFR header, protocol 2, codec 2, a positive step")
+    expect(h["vertices"] == vertices and h["total"] == 32 + h["length"],
+           f"{what}: {vertices} vertices, length 32 + {h['length']}")
 
 
 def main():
@@ -204,7 +206,7 @@ def main():
 
     # HTTP: health, the UI and its three.js module, through the proxy.
     headers, health = api.json("GET", "/api/v1/health")
-    expect(health.get("status") == "ok" and health.get("protocol") == 1,
+    expect(health.get("status") == "ok" and health.get("protocol") == 2,
            f"GET /api/v1/health via nginx: {health}")
     expect(headers.get("content-type", "").startswith("application/json"), "  ... as application/json")
     code, headers, body = api.request("GET", "/")
@@ -233,11 +235,11 @@ def main():
     ws = WebSocket(stream, t)
     expect(ws.status == 101 and ws.accept_ok, f"WebSocket upgrade via nginx: {ws.status_line}")
     try:
-        ws.send_json({"type": "hello", "protocol": 1})
+        ws.send_json({"type": "hello", "protocol": 2})
         _, welcome, _ = ws.wait_for("welcome", lambda k, m: k == "text" and m.get("type") in
                                     ("welcome", "error"), t)
         expect(welcome.get("type") == "welcome" and welcome.get("session") == sid and
-               welcome.get("protocol") == 1 and welcome.get("vertices") == vertices,
+               welcome.get("protocol") == 2 and welcome.get("vertices") == vertices,
                f"welcome for session {sid[:8]}..., {vertices} vertices")
         _, first, _ = ws.wait_for("first binary frame", lambda k, m: k == "binary", t)
         h0 = frame_header(first)

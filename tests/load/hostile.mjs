@@ -23,7 +23,7 @@
 // Exit status 0 when every check passed.
 import net from 'node:net';
 import crypto from 'node:crypto';
-import { api, parseFrame, procMemory, sleep, spawnServer } from './lib.mjs';
+import { PROTOCOL, api, parseFrame, procMemory, sleep, spawnServer } from './lib.mjs';
 
 const argv = process.argv.slice(2);
 const spawnAt = argv.indexOf('--spawn');
@@ -88,7 +88,7 @@ function wsClient(url) {
     const ws = new WebSocket(url);
     ws.binaryType = 'arraybuffer';
     const c = { ws, texts: [], frames: [], closed: null };
-    ws.onopen = () => { ws.send(JSON.stringify({ type: 'hello', protocol: 1 })); };
+    ws.onopen = () => { ws.send(JSON.stringify({ type: 'hello', protocol: PROTOCOL })); };
     ws.onmessage = (ev) => {
       if (typeof ev.data === 'string') {
         const m = JSON.parse(ev.data);
@@ -162,7 +162,7 @@ await check('never-reads', async () => {
   const reader = await wsClient(big.stream);  // a normal reader on the same session
   const { socket, status } = await rawUpgrade(big.stream);
   if (status !== 101) throw new Error(`upgrade ${status}`);
-  socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: 1 }))));
+  socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: PROTOCOL }))));
   socket.pause();  // never read again: the kernel buffers fill, the server's writes stall
   const before = procMemory(server.pid).rssKiB;
   const j = sk.joints[sk.joints.length - 1];
@@ -190,14 +190,14 @@ await check('vanish', async () => {
   for (let i = 0; i < 10; ++i) {
     const { socket, status } = await rawUpgrade(good.stream);
     if (status !== 101) throw new Error(`upgrade ${status}`);
-    socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: 1 }))));
+    socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: PROTOCOL }))));
     // read a little of the stream (welcome, part of a frame), then reset the connection
     await new Promise((r) => { socket.once('data', r); setTimeout(r, 500); });
     if (i % 2) socket.resetAndDestroy(); else socket.destroy();
   }
   // half a frame from the client, then gone
   const { socket } = await rawUpgrade(good.stream);
-  socket.write(wsFrame(1, Buffer.from('{"type":"hello","protocol":1}')));
+  socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: PROTOCOL }))));
   socket.write(wsFrame(1, Buffer.alloc(10, 0x20), { lenOverride: 5000 }).subarray(0, 30));
   await sleep(100);
   socket.resetAndDestroy();
@@ -241,7 +241,7 @@ await check('oversized', async () => {
 await check('invalid-utf8', async () => {
   const { socket, status } = await rawUpgrade(good.stream);
   if (status !== 101) throw new Error(`upgrade ${status}`);
-  socket.write(wsFrame(1, Buffer.from('{"type":"hello","protocol":1}')));
+  socket.write(wsFrame(1, Buffer.from(JSON.stringify({ type: 'hello', protocol: PROTOCOL }))));
   let got = Buffer.alloc(0);
   socket.on('data', (d) => { got = Buffer.concat([got, d]); });
   socket.write(wsFrame(1, Buffer.from([0x7b, 0x22, 0xff, 0xfe, 0xc3, 0x28, 0x22, 0x7d])));

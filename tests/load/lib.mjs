@@ -99,17 +99,23 @@ export async function api(base, method, p, { token, body, contentType, raw } = {
   return json;
 }
 
-// Frame header (protocol/README.md section 6) or null when it is not a valid frame.
+// The WebSocket protocol version this tool speaks (hello), and the frame header it reads.
+export const PROTOCOL = 2;
+export const FRAME_HEADER_BYTES = 32;
+
+// Frame header (protocol/README.md section 6: version 2, codec 2 = Draco displacements, 32 bytes)
+// or null when it is not a valid frame.
 export function parseFrame(buf) {
-  if (buf.byteLength < 24) return null;
+  if (buf.byteLength < FRAME_HEADER_BYTES) return null;
   const dv = new DataView(buf);
   if (dv.getUint32(0, true) !== 0x52465054) return null;
   const h = {
     version: dv.getUint16(4, true), codec: dv.getUint16(6, true), frame: dv.getUint32(8, true),
     editSeq: dv.getUint32(12, true), vertices: dv.getUint32(16, true),
-    payload: dv.getUint32(20, true), bytes: buf.byteLength,
+    payload: dv.getUint32(20, true), step: dv.getFloat64(24, true), bytes: buf.byteLength,
   };
-  if (h.version !== 1 || h.codec !== 1 || 24 + h.payload !== buf.byteLength) return null;
+  if (h.version !== PROTOCOL || h.codec !== 2 || !(h.step > 0)
+    || FRAME_HEADER_BYTES + h.payload !== buf.byteLength) return null;
   return h;
 }
 

@@ -42,7 +42,7 @@
 //   node --experimental-websocket tests/load/tensepose-load.mjs --url http://127.0.0.1:8080 --pid 1234
 import fs from 'node:fs';
 import path from 'node:path';
-import { api, barObj, parseFrame, percentile, procMemory, sleep, spawnServer } from './lib.mjs';
+import { PROTOCOL, api, barObj, parseFrame, percentile, procMemory, sleep, spawnServer } from './lib.mjs';
 
 function usage(msg) {
   console.error(`tensepose-load: ${msg}\n(see the comment at the top of tests/load/tensepose-load.mjs)`);
@@ -135,7 +135,7 @@ class Client {
       this.ws = ws;
       let welcomed = false;
       const timer = setTimeout(() => reject(new Error(`session ${this.index}: no welcome + frame in 10 s`)), 10000);
-      ws.onopen = () => ws.send(JSON.stringify({ type: 'hello', protocol: 1 }));
+      ws.onopen = () => ws.send(JSON.stringify({ type: 'hello', protocol: PROTOCOL }));
       ws.onmessage = (ev) => {
         const now = performance.now();
         if (typeof ev.data === 'string') {

@@ -101,7 +101,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   Api api(server.port());
   auto health = api.call("GET", "/api/v1/health");
   ASSERT_TRUE(health);
-  EXPECT_EQ(json::parse(health->body)["protocol"], 1);
+  EXPECT_EQ(json::parse(health->body)["protocol"], 2);
   auto samples = json::parse(api.call("GET", "/api/v1/samples")->body);
   ASSERT_GE(samples["samples"].size(), 2u);
 
@@ -141,13 +141,13 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
       if (j["type"] == "joints") joints = j;
       return false;
     }
-    auto f = protocol::decode_frame(m.bytes(), *basis);
+    auto f = protocol::decode_frame(m.bytes(), basis.value());
     return f.is_ok() && f->header.edit_seq == 7;
   });
   ASSERT_TRUE(frame);
   ASSERT_TRUE(joints.has_value());
   EXPECT_EQ((*joints)["edit_seq"], 7);
-  auto decoded = protocol::decode_frame(frame->bytes(), *basis);
+  auto decoded = protocol::decode_frame(frame->bytes(), basis.value());
   ASSERT_TRUE(decoded.is_ok());
   EXPECT_EQ((*joints)["frame"], decoded->header.frame);
   EXPECT_EQ(decoded->header.vertex_count, vertices);
@@ -156,12 +156,12 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto put = api.call("PUT", base + "/pose", s.token, pose_for(ids, 0.5).dump(), "application/json",
                       {{"Accept", "application/octet-stream"}});
   ASSERT_EQ(put->status, 200) << put->body;
-  auto http_frame =
-      protocol::decode_frame(std::vector<std::uint8_t>(put->body.begin(), put->body.end()), *basis);
+  auto http_frame = protocol::decode_frame(
+      std::vector<std::uint8_t>(put->body.begin(), put->body.end()), basis.value());
   ASSERT_TRUE(http_frame.is_ok());
   EXPECT_EQ(http_frame->header.edit_seq, 8u);  // previous + 1
-  auto pushed = ws.read_until([](const WsMessage& m) {
-    return m.binary && protocol::decode_frame(m.bytes(), *basis)->header.edit_seq == 8;
+  auto pushed = ws.read_until([&](const WsMessage& m) {
+    return m.binary && protocol::decode_frame(m.bytes(), basis.value())->header.edit_seq == 8;
   });
   EXPECT_TRUE(pushed);
   auto stats =

@@ -16,24 +16,6 @@ export class DracoGeometryDecoder {
     this.#decoder = new dracoModule.Decoder();
   }
 
-  // Decodes a point cloud of `expectedCount` points with a 3-component POSITION attribute.
-  // Writes into `out` (Float32Array of expectedCount * 3) when it has the right length, so a frame
-  // reuses the buffer of an earlier one; returns the array written.
-  decodePositions(bytes, expectedCount, out) {
-    const draco = this.#draco;
-    const cloud = new draco.PointCloud();
-    try {
-      this.#decodeInto(bytes, cloud, false);
-      const points = cloud.num_points();
-      if (points !== expectedCount) {
-        throw new Error(`Draco point cloud has ${points} points, the header says ${expectedCount}`);
-      }
-      return this.#positions(cloud, out);
-    } finally {
-      draco.destroy(cloud);
-    }
-  }
-
   // Decodes a frame payload: a point cloud of `expectedCount` points with one 3 x int32
   // attribute (displacements in grid steps, in frame order). Writes into `out` (Int32Array of
   // expectedCount * 3) when it has the right length; returns the array written.

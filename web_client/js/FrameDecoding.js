@@ -44,15 +44,23 @@ function checked(response) {
 
 const SPARE_SETS = 2;
 
-// Positions of a frame: out[3v + a] = rest[3v + a] + steps[3k + a] * step for v = order[k].
-// rest: Float32Array(3V) as the mesh decoded; steps: Int32Array(3V) in frame order.
+// Positions of a frame (protocol/README.md section 6): point k of the payload holds
+// d_k - d_(k-1) for vertex v = order[k], d_k its displacement in grid steps (d_(-1) = 0), so
+// out[3v + a] = rest[3v + a] + d_k[a] * step. rest: Float32Array(3V) as the mesh decoded;
+// steps: Int32Array(3V) in frame order.
 export function applyDisplacements(rest, order, steps, step, out) {
+  let dx = 0;
+  let dy = 0;
+  let dz = 0;
   for (let k = 0; k < order.length; k++) {
     const v = 3 * order[k];
     const s = 3 * k;
-    out[v] = rest[v] + steps[s] * step;
-    out[v + 1] = rest[v + 1] + steps[s + 1] * step;
-    out[v + 2] = rest[v + 2] + steps[s + 2] * step;
+    dx += steps[s];
+    dy += steps[s + 1];
+    dz += steps[s + 2];
+    out[v] = rest[v] + dx * step;
+    out[v + 1] = rest[v + 1] + dy * step;
+    out[v + 2] = rest[v + 2] + dz * step;
   }
   return out;
 }

@@ -6,7 +6,7 @@ import { FrameDecodingCore, instantiateDraco } from '../js/FrameDecoding.js';
 import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm, frameBytes } from '../testkit/helpers.js';
 
 const info = fixtureInfo();
-const count = info.points.positions.length / 3;
+const count = info.grid.positions.length / 3;
 
 async function readyCore() {
   const sent = [];
@@ -23,7 +23,7 @@ async function readyCore() {
 }
 
 function pointsFrame(frame, editSeq) {
-  return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.points.file) });
+  return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.frame.file) });
 }
 
 test('FrameIsDecodedAndItsPositionsTransferred', async () => {
@@ -37,7 +37,10 @@ test('FrameIsDecodedAndItsPositionsTransferred', async () => {
   assert.equal(message.positions.length, count * 3);
   assert.ok(message.decodeMs >= 0);
   assert.deepEqual(transfer, [message.positions.buffer, message.normals.buffer]);
-  assert.ok(Math.abs(message.positions[4] - info.points.positions[4]) < 1e-3);
+  // Vertex 13 is on the moved layer: rest + displacement, within max_error + float32 rounding.
+  for (let i = 39; i < 42; i++) {
+    assert.ok(Math.abs(message.positions[i] - info.frame.positions[i]) <= info.grid.step / 2 + 1e-6);
+  }
   // The grid's first layer is flat in z up to the small x-dependent tilt: normals near +-z.
   assert.ok(Math.abs(message.normals[2]) > 0.99, `normal z ${message.normals[2]}`);
   assert.ok(message.bounds.radius > 0);
@@ -56,7 +59,7 @@ test('RecycledBuffersAreReusedForTheNextFrame', async () => {
 test('FrameOfAnotherVertexCountIsRefused', async () => {
   const { core, sent } = await readyCore();
   await core.handle({ type: 'frame', buffer: frameBytes({ frame: 1, editSeq: 0, vertexCount: 5,
-    payload: fixture(info.points.file) }) });
+    payload: fixture(info.frame.file) }) });
   assert.match(sent[0].message.message, /frame of 5 vertices for a mesh of 24/);
 });
 
@@ -95,4 +98,12 @@ test('RestMeshIsDecodedWithItsRequestId', async () => {
   await core.handle({ type: 'mesh', id: 6, buffer: new ArrayBuffer(3) });
   assert.equal(sent[1].message.type, 'meshError');
   assert.equal(sent[1].message.id, 6);
+});
+
+test('MeshWithoutFrameOrderIsRefused', async () => {
+  // A protocol 1 server's mesh: its frames could not be placed on the vertices.
+  const { core, sent } = await readyCore();
+  await core.handle({ type: 'mesh', id: 9, buffer: fixture(info.grid.plain).buffer });
+  assert.equal(sent[0].message.type, 'meshError');
+  assert.match(sent[0].message.message, /no frame order/);
 });

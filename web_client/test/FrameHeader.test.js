@@ -8,26 +8,40 @@ import { frameBytes } from '../testkit/helpers.js';
 const payload = new Uint8Array([1, 2, 3, 4, 5]);
 
 test('HeaderFieldsAreReadLittleEndianAtTheirOffsets', () => {
-  const buffer = frameBytes({ frame: 0x01020304, editSeq: 77, vertexCount: 100000, payload });
+  const buffer = frameBytes({ frame: 0x01020304, editSeq: 77, vertexCount: 100000, payload,
+    step: 0.125 });
   const bytes = new Uint8Array(buffer);
   assert.deepEqual([...bytes.subarray(0, 4)], [0x54, 0x50, 0x46, 0x52]); // "TPFR"
   assert.equal(bytes[8], 0x04); // low byte first
   const header = parseFrameHeader(buffer);
   assert.deepEqual(header, {
-    version: 1, codec: 1, frame: 0x01020304, editSeq: 77, vertexCount: 100000,
-    payloadOffset: FRAME_HEADER_BYTES, payloadLength: payload.byteLength,
+    version: 2, codec: 2, frame: 0x01020304, editSeq: 77, vertexCount: 100000,
+    payloadOffset: FRAME_HEADER_BYTES, payloadLength: payload.byteLength, step: 0.125,
   });
 });
 
-test('HeaderIsTwentyFourBytes', () => {
-  assert.equal(FRAME_HEADER_BYTES, 24);
+test('StepIsTheLittleEndianDoubleAtOffset24', () => {
+  const bytes = new Uint8Array(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload,
+    step: 0.5 }));
+  assert.deepEqual([...bytes.subarray(24, 32)], [0, 0, 0, 0, 0, 0, 0xe0, 0x3f]);
+});
+
+test('StepThatIsNotPositiveIsRefused', () => {
+  for (const step of [0, -1, NaN, Infinity]) {
+    assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
+      payload, step })), /step/);
+  }
+});
+
+test('HeaderIsThirtyTwoBytes', () => {
+  assert.equal(FRAME_HEADER_BYTES, 32);
   const header = parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 0,
     payload: new Uint8Array() }));
   assert.equal(header.payloadLength, 0);
 });
 
 test('ShortBufferIsRefused', () => {
-  assert.throws(() => parseFrameHeader(new ArrayBuffer(23)), FrameError);
+  assert.throws(() => parseFrameHeader(new ArrayBuffer(31)), FrameError);
 });
 
 test('NonBinaryFrameIsRefused', () => {
@@ -42,9 +56,9 @@ test('WrongMagicIsRefused', () => {
 
 test('UnknownVersionOrCodecIsRefused', () => {
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
-    payload, version: 2 })), /version 2/);
+    payload, version: 1 })), /version 1/);
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
-    payload, codec: 9 })), /codec 9/);
+    payload, codec: 1 })), /codec 1/);
 });
 
 test('PayloadLengthMustMatchTheBytesAfterTheHeader', () => {

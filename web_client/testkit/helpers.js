@@ -24,7 +24,9 @@ export function dracoWasm() {
   return readFileSync(`${dracoDir}draco_decoder.wasm`);
 }
 
-export function frameBytes({ frame, editSeq, vertexCount, payload, version = 1, codec = 1 }) {
+// A frame (protocol/README.md section 6) around `payload`; step defaults to the fixtures' grid.
+export function frameBytes({ frame, editSeq, vertexCount, payload, version = 2, codec = 2,
+  step = fixtureInfo().grid.step }) {
   const bytes = new Uint8Array(FRAME_HEADER_BYTES + payload.byteLength);
   const view = new DataView(bytes.buffer);
   for (let i = 0; i < 4; i++) view.setUint8(i, FRAME_MAGIC.charCodeAt(i));
@@ -34,6 +36,7 @@ export function frameBytes({ frame, editSeq, vertexCount, payload, version = 1, 
   view.setUint32(12, editSeq, true);
   view.setUint32(16, vertexCount, true);
   view.setUint32(20, payload.byteLength, true);
+  view.setFloat64(24, step, true);
   bytes.set(payload, FRAME_HEADER_BYTES);
   return bytes.buffer;
 }

@@ -4,13 +4,14 @@
 //
 // Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices |
 //         u32 payload | f64 step.
-// Payload (codec 2): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points) of one
-// 3 x int32 GENERIC attribute; point k is vertex order[k] (frame_order.h) and holds
-// d = round((p - rest) / step) per axis, where rest is the vertex as GET /mesh decodes (on the
-// session's fixed QuantizationGrid) and p the deformed position clamped to the grid's cube. The
-// decoder computes rest + d * step: within step / 2 of p, the grid's max_error. Most of a mesh
-// barely moves in one pose and neighbours move alike, so in a surface-coherent order Draco's
-// delta coder sees mostly small numbers. Every frame decodes on its own, given the rest mesh.
+// Payload (codec 2): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
+// no prediction scheme, of one 3 x int32 GENERIC attribute. Point k stands for vertex order[k]
+// (frame_order.h) whose displacement is d_k = round((p - rest) / step) per axis, where rest is
+// the vertex as GET /mesh decodes (on the session's fixed QuantizationGrid) and p the deformed
+// position clamped to the grid's cube; the point holds d_k - d_(k-1) (d_(-1) = 0). The decoder
+// sums them up and computes rest + d * step: within step / 2 of p, the grid's max_error. Most of
+// a mesh barely moves in one pose and neighbours move alike, so in a surface-coherent order the
+// differences are mostly tiny. Every frame decodes on its own, given the rest mesh.
 #pragma once
 
 #include <array>
