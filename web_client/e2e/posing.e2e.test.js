@@ -3,7 +3,7 @@
 // place joints by clicking the canvas, link them, compute weights, drag a joint through the
 // gizmo, and check that the vertex buffer on screen is the server's export of the same pose
 // within the frame quantization bound; undo and redo with the keyboard; survive a server
-// restart; save and reload the session; a corrupt upload shows an error. Screenshots of every
+// restart; save the session and open it again; a corrupt upload shows an error. Screenshots of every
 // step go to test-artifacts/e2e/ (Firefox's prefixed "firefox-").
 
 import test from 'node:test';
@@ -127,12 +127,12 @@ test(`PosingSessionInTheBrowserMatchesTheServer (${BROWSER})`, { skip: skip ?? f
       await page.click('[data-mode=weights]');
       await page.click('[data-testid=compute-weights]');
       await waitFor(() => window.tensepose.state.weights === 'ready' && window.tensepose.state.regions);
-      await page.click('text=Regions');
+      await page.click('[data-testid=view-regions]');
       const regions = await app(() => [...new Set(window.tensepose.state.regions.regions)].length);
       assert.equal(regions, 3, 'every joint has a region');
       await shot('05-weights-regions');
       const p = await jointScreen(ids[1]);
-      await page.click('text=Selected joint');
+      await page.click('[data-testid=view-heat]');
       await page.mouse.click(p.x, p.y);
       await waitFor((id) => window.tensepose.state.heat?.joint === id, ids[1]);
       await shot('06-weights-heat');
@@ -222,9 +222,11 @@ test(`PosingSessionInTheBrowserMatchesTheServer (${BROWSER})`, { skip: skip ?? f
       await download.saveAs(savedFile);
       const saved = JSON.parse(readFileSync(savedFile, 'utf8'));
       assert.equal(saved.format, 'tensepose-session');
-      await page.reload();
-      await page.waitForSelector('[data-sample=bar]', WAIT);
+      const savedId = await app(() => window.tensepose.state.session.id);
+      await page.click('#open');
+      // Just saved to a file, the session holds no unsaved work: no question before replacing it.
       await page.setInputFiles('[data-testid=file-input]', savedFile);
+      await waitFor((id) => window.tensepose.state.session.id !== id, savedId);
       await waitFor(() => window.tensepose.state.connection.state === 'open');
       await waitFor(() => window.tensepose.state.skeleton.joints.length === 3);
       const skeleton = await app(() => window.tensepose.state.skeleton);

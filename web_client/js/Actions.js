@@ -2,7 +2,8 @@
 // alike. Each action turns the request into a command (undoable edits), a session call, or a
 // state change, and reports failures as messages.
 
-import { Mode, WeightsStatus, ColorView } from './State.js';
+import { Mode, WeightsStatus, ColorView, UpAxis } from './State.js';
+import { upAxisOfFormat } from './UpAxis.js';
 import { describeError, formatFromFileName } from './Protocol.js';
 import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
 import { PoseEditCommand } from './commands/PoseEditCommand.js';
@@ -16,11 +17,17 @@ export class Actions {
   #history;
   #viewport;
 
-  constructor({ state, session, history, viewport }) {
+  #confirm;
+  #upAxes;
+
+  // confirm(question) resolves to whether the user agreed (ConfirmDialog); upAxes: UpAxisMemory.
+  constructor({ state, session, history, viewport, confirm, upAxes }) {
     this.#state = state;
     this.#session = session;
     this.#history = history;
     this.#viewport = viewport;
+    this.#confirm = confirm;
+    this.#upAxes = upAxes;
   }
 
   #fail(prefix) {
@@ -40,19 +47,47 @@ export class Actions {
 
   // ---- models and files ----------------------------------------------------------------------
 
-  openSample(name) {
-    return this.#session.loadSample(name);
+  // Opening another model replaces the current session (the server deletes it): when that
+  // would discard work not saved to a file, the user is asked first. Resolves to whether the
+  // model opened.
+  async openSample(name) {
+    if (!(await this.#mayDiscard(`sample "${name}"`))) return false;
+    const key = `sample:${name}`; // the server generates its samples Y-up
+    return this.#session.loadSample(name, { name: key, upAxis: this.#upAxes.choose(key, UpAxis.Y) });
   }
 
   // A dropped or chosen file: a mesh, or a session file saved by "Save session".
   async openFile(file) {
-    if (/\.(json|tpsession)$/i.test(file.name)) return this.#session.loadSessionFile(file);
+    const session = /\.(json|tpsession)$/i.test(file.name);
     const format = formatFromFileName(file.name);
-    if (!format) {
-      this.#state.notify('error', `${file.name}: unknown file type. Use OBJ, OFF, PLY, STL, DRC or GLB, or a saved session (.json).`);
-      return undefined;
+    if (!session && !format) {
+      const hint = /\.gltf$/i.test(file.name) ? ' glTF text cannot be uploaded (its buffers may be separate files): export it as GLB.' : '';
+      this.#state.notify('error', `${file.name}: unknown file type.${hint} Use OBJ, OFF, PLY, STL, DRC or GLB, or a saved session (.json).`);
+      return false;
     }
-    return this.#session.loadFile(file, format);
+    if (!(await this.#mayDiscard(file.name))) return false;
+    const upAxis = (name) => this.#upAxes.choose(name, upAxisOfFormat(name));
+    if (session) return this.#session.loadSessionFile(file, upAxis);
+    return this.#session.loadFile(file, format, { upAxis: upAxis(file.name) });
+  }
+
+  async #mayDiscard(what) {
+    if (!this.#state.session || !this.#state.edited) return true;
+    return this.#confirm({
+      title: `Open ${what}?`,
+      text: 'The current model has changes not saved to a file. Opening another model discards them (use "Save session" first to keep them).',
+      accept: 'Discard and open',
+    });
+  }
+
+  // Shows the model with `axis` ('y' or 'z') up, remembered for files of this name.
+  setUpAxis(axis) {
+    const state = this.#state;
+    state.setUpAxis(axis);
+    if (state.session) {
+      this.#upAxes.set(state.session.name, axis);
+      this.#viewport.frame(state.session.bbox);
+    }
   }
 
   async exportMesh(format) {
@@ -66,8 +101,12 @@ export class Actions {
   async saveSession() {
     try {
       const doc = await this.#session.sessionDocument();
+      // The page's own part: which step and which way up to show it in when it is opened again
+      // (taken off before the document goes back to the server).
+      doc.page = { step: this.#state.mode, up: this.#state.upAxis };
       saveBlob(new Blob([JSON.stringify(doc)], { type: 'application/json' }),
         'tensepose-session.json');
+      this.#state.setEdited(false);
     } catch (error) {
       this.#fail('Saving the session failed.')(error);
     }
@@ -176,6 +215,7 @@ export class Actions {
     if (jointId) skeleton.joints.find((joint) => joint.id === jointId)[key] = value;
     else skeleton[key] = value;
     state.setSkeleton(skeleton);
+    state.setEdited(true);
     if (state.weights === WeightsStatus.READY) state.setWeights(WeightsStatus.STALE);
   }
 

@@ -1,7 +1,9 @@
 // Interaction: what a click on the canvas means in each step. A click is a press and release
-// that barely moved (a drag orbits the camera, or moves the gizmo). Joints and segments are
-// picked first (they are drawn over the mesh), then the mesh itself, raycast against the shape
-// on screen (rest or posed).
+// that barely moved (a drag orbits the camera, or moves the gizmo, which takes a press only on a
+// handle it draws: GizmoHandles). Joints are picked first, on screen: the nearest joint whose
+// drawn sphere is within JOINT_SLOP_PX of the click (within LINK_SLOP_PX for Shift+click, whose
+// only purpose is to hit a joint, and which never grabs the gizmo); then segments (they are drawn
+// over the mesh), then the mesh itself, raycast against the shape on screen (rest or posed).
 //   Skeleton: click the model -> new joint, placed by the server inside the shape along the ray,
 //             linked to the selected joint; click a joint -> select; Shift+click a joint -> link
 //             it to the selected one; click a segment -> select it; click empty space -> deselect.
@@ -14,6 +16,8 @@ import { describeError } from './Protocol.js';
 import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
 
 const CLICK_SLOP_PX = 5;
+const JOINT_SLOP_PX = 3;
+const LINK_SLOP_PX = 14;
 
 export class Interaction {
   #state;
@@ -35,9 +39,17 @@ export class Interaction {
     this.#skeletonView = skeletonView;
     this.#gizmo = gizmo;
     const canvas = viewport.canvas;
+    // Shift+press in the Skeleton step links joints: the gizmo must not take it. Window capture
+    // runs before the gizmo's own listener on the canvas; the bubbling pointerup after it.
+    window.addEventListener('pointerdown', (event) => {
+      if (event.target === canvas && this.#linking(event)) viewport.gizmo.enabled = false;
+    }, true);
+    const enableGizmo = () => { viewport.gizmo.enabled = true; };
+    window.addEventListener('pointerup', enableGizmo);
+    window.addEventListener('pointercancel', enableGizmo);
     canvas.addEventListener('pointerdown', (event) => {
-      // The gizmo handles a press on one of its axes.
-      this.#down = viewport.gizmo.axis ? null
+      // The gizmo handles a press on one of its handles.
+      this.#down = viewport.gizmo.axis && !this.#linking(event) ? null
         : { x: event.clientX, y: event.clientY, button: event.button };
     });
     canvas.addEventListener('pointerup', (event) => {
@@ -49,15 +61,19 @@ export class Interaction {
     });
   }
 
+  #linking(event) {
+    return event.shiftKey && event.button === 0 && this.#state.mode === Mode.SKELETON;
+  }
+
   async #click(event) {
     if (!this.#state.session) return;
     const raycaster = this.#viewport.raycasterAt(event.clientX, event.clientY);
-    const jointHit = raycaster.intersectObjects(this.#skeletonView.jointObjects(), false)[0];
-    const segmentHit = jointHit ? null
+    const jointId = this.#jointAt(event.clientX, event.clientY,
+      this.#linking(event) ? LINK_SLOP_PX : JOINT_SLOP_PX);
+    const segmentHit = jointId ? null
       : raycaster.intersectObjects(this.#skeletonView.segmentObjects(), false)[0];
     const meshHit = this.#meshView.mesh
       ? raycaster.intersectObject(this.#meshView.mesh, false)[0] : null;
-    const jointId = jointHit?.object.userData.jointId ?? null;
     switch (this.#state.mode) {
       case Mode.SKELETON:
         if (jointId) return this.#skeletonJointClick(jointId, event.shiftKey);
@@ -65,7 +81,7 @@ export class Interaction {
           const [a, b] = this.#state.skeleton.segments[segmentHit.object.userData.segmentIndex];
           return this.#state.select({ kind: 'segment', pair: [a, b] });
         }
-        if (meshHit) return this.#addJoint(raycaster.ray);
+        if (meshHit) return this.#addJoint(this.#viewport.modelRay(raycaster));
         return this.#state.select(null);
       case Mode.WEIGHTS:
         return this.#state.select(jointId ? { kind: 'joint', id: jointId } : this.#regionJoint(meshHit));
@@ -80,6 +96,20 @@ export class Interaction {
       default:
         return undefined;
     }
+  }
+
+  // The joint drawn nearest to the client point, if its sphere on screen is within slopPx of it.
+  #jointAt(x, y, slopPx) {
+    let best = null;
+    let bestGap = Infinity;
+    for (const { id, centre, radius } of this.#skeletonView.screenJoints(this.#viewport)) {
+      const gap = Math.hypot(centre.x - x, centre.y - y) - radius;
+      if (gap <= slopPx && gap < bestGap) {
+        best = id;
+        bestGap = gap;
+      }
+    }
+    return best;
   }
 
   // The joint whose weight region holds the hit face's first vertex.

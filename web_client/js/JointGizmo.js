@@ -3,7 +3,8 @@
 // end of the drag). Pose step: the selected joint, or every joint of the selected branch, is
 // moved or turned as one rigid body about the gizmo; the joints become fixed, edits stream live
 // (at most one per display frame, the server coalesces anyway) and the drag is one undoable
-// pose edit.
+// pose edit. The handle hangs under the viewport's model root, so its own (local) matrix is in
+// model coordinates, the server's, whichever way up the model is shown.
 
 import * as THREE from 'three';
 import { Mode } from './State.js';
@@ -27,7 +28,7 @@ export class JointGizmo {
     this.#history = history;
     this.#viewport = viewport;
     this.#skeletonView = skeletonView;
-    viewport.scene.add(this.#handle);
+    viewport.modelRoot.add(this.#handle);
     const gizmo = viewport.gizmo;
     gizmo.addEventListener('dragging-changed', (event) => {
       if (event.value) this.#begin();
@@ -76,7 +77,7 @@ export class JointGizmo {
     this.#drag = {
       mode: this.#state.mode,
       ids,
-      start: this.#handle.matrixWorld.clone(),
+      start: this.#handle.matrix.clone(),
       joints: ids.map((id) => ({
         id,
         position: new THREE.Vector3().fromArray(this.#skeletonView.displayPosition(id)),
@@ -92,7 +93,7 @@ export class JointGizmo {
   #entries() {
     const drag = this.#drag;
     this.#handle.updateMatrixWorld();
-    const delta = this.#handle.matrixWorld.clone().multiply(drag.start.clone().invert());
+    const delta = this.#handle.matrix.clone().multiply(drag.start.clone().invert());
     const deltaRotation = new THREE.Quaternion().setFromRotationMatrix(delta);
     return drag.joints.map((joint) => ({
       id: joint.id,

@@ -6,8 +6,9 @@
 export const PROTOCOL_VERSION = 1;
 export const API_BASE = '/api/v1';
 
-// Mesh formats the server accepts on upload, by file extension.
-export const UPLOAD_FORMATS = ['obj', 'off', 'ply', 'stl', 'drc', 'glb', 'gltf'];
+// Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its
+// buffers may be separate files, so the server refuses it from an upload (415); GLB it takes.
+export const UPLOAD_FORMATS = ['obj', 'off', 'ply', 'stl', 'drc', 'glb'];
 export const EXPORT_FORMATS = ['obj', 'glb', 'drc'];
 
 export class ProtocolError extends Error {
@@ -155,6 +156,9 @@ export function parseSessionInfo(body) {
   object(body, '');
   return {
     id: string(body.id, '/id'),
+    vertices: integer(body.vertices, '/vertices'),
+    faces: integer(body.faces, '/faces'),
+    bbox: bbox(body.bbox, '/bbox'),
     quantization: quantization(body.quantization, '/quantization'),
     hasSkeleton: boolean(body.skeleton, '/skeleton'),
     hasWeights: boolean(body.weights, '/weights'),

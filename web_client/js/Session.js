@@ -7,7 +7,7 @@ import { Stream, StreamState } from './Stream.js';
 import {
   ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
 } from './Protocol.js';
-import { Mode, WeightsStatus, ColorView } from './State.js';
+import { Mode, WeightsStatus, ColorView, UpAxis } from './State.js';
 
 const FPS_WINDOW_MS = 1000;
 const PROBE_AFTER_ATTEMPTS = 3;
@@ -21,6 +21,7 @@ export class Session {
   #sendTimes = new Map();
   #shownTimes = [];
   #loadTicket = 0;
+  #statsFrames = 0; // frames computed, as the last stats message counted them
 
   constructor(state, api, pipeline, meshView) {
     this.#state = state;
@@ -35,40 +36,72 @@ export class Session {
 
   // ---- opening a model -----------------------------------------------------------------------
 
-  async loadSample(name) {
-    await this.#load(`Opening sample "${name}"`, () => this.#api.createFromSample(name));
+  // Each opening resolves to whether the model opened. `view`: {upAxis, mode, edited} to show
+  // it with (mode: the step to open in; edited: it holds work not saved to a file).
+  loadSample(name, view) {
+    return this.#load(`Opening sample "${name}"`, () => this.#api.createFromSample(name),
+      { name, ...view });
   }
 
-  async loadFile(file, format) {
-    await this.#load(`Uploading ${file.name}`, () => this.#api.createFromFile(file, format,
-      (fraction) => this.#state.setProgress({ label: `Uploading ${file.name}`, fraction })));
+  loadFile(file, format, view) {
+    return this.#load(`Uploading ${file.name}`, () => this.#api.createFromFile(file, format,
+      (fraction) => this.#state.setProgress({ label: `Uploading ${file.name}`, fraction })),
+    { name: file.name, ...view });
   }
 
-  // A session file saved by saveDocument: its mesh creates the session, the document fills it.
-  async loadSessionFile(file) {
-    await this.#load(`Opening ${file.name}`, async () => {
-      let doc;
-      try {
-        doc = JSON.parse(await file.text());
-      } catch {
-        throw new ApiError({ code: 'parse_error', message: `${file.name} is not a session file (not JSON)` });
-      }
-      const mesh = sessionDocumentMesh(doc);
+  // A session file saved by "Save session": its mesh creates the session, the document fills
+  // it; the page's own part (`page`: step and up axis) says how to show it.
+  async loadSessionFile(file, chooseUpAxis) {
+    let doc;
+    try {
+      doc = JSON.parse(await file.text());
+    } catch {
+      this.#state.notify('error', `Could not open the model. ${file.name} is not a session file (not JSON).`);
+      return false;
+    }
+    const { page, ...sessionDoc } = doc ?? {};
+    const posed = Boolean(sessionDoc.weights) && (sessionDoc.pose?.joints?.length ?? 0) > 0;
+    const view = { upAxis: pageUpAxis(page) ?? chooseUpAxis(file.name),
+      mode: pageMode(page) ?? (posed ? Mode.POSE : Mode.SKELETON) };
+    return this.#load(`Opening ${file.name}`, async () => {
+      const mesh = sessionDocumentMesh(sessionDoc);
       const session = await this.#api.createFromFile(mesh, 'drc');
-      const summary = await this.#api.putDocument(doc); // a failure deletes the new session
+      const summary = await this.#api.putDocument(sessionDoc); // a failure deletes the new session
       return { ...session, hasSkeleton: summary.skeleton === true, hasWeights: summary.weights === true };
-    });
+    }, { name: file.name, ...view });
+  }
+
+  // The session this tab had before a reload (TabSession's record): nothing is created, and a
+  // failure deletes nothing.
+  // Resolves to 'resumed', 'gone' (the server has no such session, or not with this token) or
+  // 'failed' (anything else: the server is down, say; the record is still good).
+  async resume(record) {
+    let code = null;
+    const resumed = await this.#load('Resuming your session', async () => {
+      this.#api.session = { id: record.id, token: record.token };
+      const info = await this.#api.info().catch((error) => {
+        code = error.code;
+        throw error;
+      });
+      this.#api.session = { id: record.id, token: record.token, stream: record.stream,
+        vertices: info.vertices, faces: info.faces, bbox: info.bbox,
+        hasSkeleton: info.hasSkeleton, hasWeights: info.hasWeights };
+      return this.#api.session;
+    }, { name: record.name, upAxis: record.upAxis, mode: record.mode, edited: record.edited,
+      resumed: true });
+    if (resumed) return 'resumed';
+    return code === 'not_found' ? 'gone' : 'failed';
   }
 
   // Creates the new session first, so a model that fails to open leaves the current one as it
   // was; only then is the previous session closed and deleted.
-  async #load(label, create) {
+  async #load(label, create, view) {
     const ticket = ++this.#loadTicket;
     const previous = this.#api.session;
     this.#state.setProgress({ label, fraction: null });
     try {
       const session = await create();
-      if (ticket !== this.#loadTicket) return;
+      if (ticket !== this.#loadTicket) return false;
       this.#state.setProgress({ label: 'Loading the mesh', fraction: null });
       const info = await this.#api.info();
       const skeleton = session.hasSkeleton ? await this.#api.skeleton()
@@ -78,20 +111,30 @@ export class Session {
       this.#stream = null;
       const rest = await this.#pipeline.decodeMesh(meshBytes);
       if (previous) this.#api.deleteSession(previous);
+      const mode = openingMode(view.mode, skeleton, session.hasWeights);
+      const pose = mode === Mode.POSE ? await this.#api.pose() : null;
       this.#meshView.setRest(rest);
-      this.#state.setSession({ ...session, quantization: info.quantization });
+      this.#state.setUpAxis(view.upAxis ?? UpAxis.Y);
+      this.#state.setSession({ ...session, name: view.name, quantization: info.quantization });
       this.#state.setSkeleton(skeleton);
       this.#state.setWeights(session.hasWeights ? WeightsStatus.READY : WeightsStatus.NONE);
-      this.#state.setMode(Mode.SKELETON);
+      if (pose) this.#state.setJointStates(pose.joints);
+      this.#state.setMode(mode);
+      this.#state.setEdited(view.edited === true);
       if (session.hasWeights) await this.refreshColors();
       this.#openStream(session);
-      this.#state.notify('info', `Loaded: ${session.vertices.toLocaleString()} vertices, ` +
-        `${session.faces.toLocaleString()} faces.`);
+      this.#state.notify('info', view.resumed
+        ? `Resumed the session of this tab (${skeleton.joints.length} joints, ${mode} step), as it was before the reload.`
+        : `Loaded: ${session.vertices.toLocaleString()} vertices, ${session.faces.toLocaleString()} faces.`);
+      return true;
     } catch (error) {
       const created = this.#api.session;
-      if (created && created !== previous) await this.#api.deleteSession(created);
+      if (created && created !== previous && !view.resumed) await this.#api.deleteSession(created);
       this.#api.session = previous;
-      this.#state.notify('error', `Could not open the model. ${describeError(error)}`);
+      this.#state.notify('error', view.resumed
+        ? `Could not resume the session of this tab. ${describeError(error)}`
+        : `Could not open the model. ${describeError(error)}`);
+      return false;
     } finally {
       if (ticket === this.#loadTicket) this.#state.setProgress(null);
     }
@@ -134,6 +177,7 @@ export class Session {
       case 'welcome':
         this.#pipeline.resetSequence();
         this.#sendTimes.clear();
+        this.#statsFrames = 0; // stats count from the opening of each connection
         break;
       case 'joints':
         this.#pipeline.pushJoints(message);
@@ -144,11 +188,16 @@ export class Session {
       case 'error':
         this.#state.notify('error', describeError(new ApiError(message.error)));
         break;
-      case 'stats':
-        this.#state.updateStats({ solveMs: message.solveMs, blendMs: message.blendMs,
-          encodeMs: message.encodeMs, serverLatencyMs: message.editToFrameMs,
-          serverDropped: message.dropped, coalesced: message.coalesced });
+      case 'stats': {
+        // The times are means over the frames since the previous stats message, 0 when there
+        // were none: an idle second keeps showing the last frames' times.
+        const newFrames = message.frames > this.#statsFrames;
+        this.#statsFrames = message.frames;
+        this.#state.updateStats({ serverDropped: message.dropped, coalesced: message.coalesced,
+          ...(newFrames ? { solveMs: message.solveMs, blendMs: message.blendMs,
+            encodeMs: message.encodeMs, serverLatencyMs: message.editToFrameMs } : {}) });
         break;
+      }
       default:
         break; // skeleton: this page is the one that changed it and has the bound answer
     }
@@ -186,6 +235,7 @@ export class Session {
   // The server drops the weights and frees every joint, so the page does the same.
   async commitSkeleton(skeleton) {
     const bound = skeleton.joints.length > 0 ? await this.#api.putSkeleton(skeleton) : skeleton;
+    this.#state.setEdited(true);
     this.#state.jointStates = new Map();
     this.#state.setSkeleton(bound);
     this.#state.setWeights(WeightsStatus.NONE);
@@ -205,6 +255,7 @@ export class Session {
       const result = await this.#api.computeWeights({ gamma: skeleton.gamma,
         joints: skeleton.joints.map(({ id, alpha, beta }) => ({ id, alpha, beta })) });
       this.#state.setWeights(WeightsStatus.READY);
+      this.#state.setEdited(true);
       await this.refreshColors();
       this.#state.notify('info', `Weights computed in ${Math.round(result.ms)} ms.`);
       return true;
@@ -237,6 +288,7 @@ export class Session {
   // entries: [{id, fixed, position?, rotation?}]; over the stream when it is open, else HTTP.
   async sendPose(entries, replace = false) {
     const doc = poseDocument(entries, replace);
+    this.#state.setEdited(true);
     const seq = this.#stream?.sendPose(doc) ?? null;
     if (seq !== null) {
       this.#sendTimes.set(seq, performance.now());
@@ -292,4 +344,22 @@ export class Session {
   async sessionDocument() {
     return this.#api.document();
   }
+}
+
+// The step a model opens in: the one asked for, where the session allows it (posing needs
+// weights; weights need a segment).
+function openingMode(wanted, skeleton, hasWeights) {
+  if (wanted === Mode.POSE && hasWeights) return Mode.POSE;
+  if ((wanted === Mode.WEIGHTS || wanted === Mode.POSE) && skeleton.segments.length > 0) {
+    return Mode.WEIGHTS;
+  }
+  return Mode.SKELETON;
+}
+
+function pageMode(page) {
+  return Object.values(Mode).includes(page?.step) ? page.step : null;
+}
+
+function pageUpAxis(page) {
+  return Object.values(UpAxis).includes(page?.up) ? page.up : null;
 }

@@ -56,8 +56,12 @@ export class SkeletonView {
     return solved ? solved.rotation : [0, 0, 0, 1];
   }
 
-  jointObjects() {
-    return [...this.#jointMeshes.values()];
+  // Each joint as drawn: its id, centre in client pixels and sphere radius in pixels.
+  screenJoints(viewport) {
+    return [...this.#jointMeshes].map(([id, mesh]) => {
+      const point = mesh.position.toArray();
+      return { id, centre: viewport.project(point), radius: mesh.scale.x * viewport.pixelsPerUnit(point) };
+    });
   }
 
   segmentObjects() {

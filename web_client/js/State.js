@@ -11,6 +11,7 @@ export const WeightsStatus = Object.freeze({
   NONE: 'none', COMPUTING: 'computing', READY: 'ready', STALE: 'stale',
 });
 export const ColorView = Object.freeze({ SHADED: 'shaded', REGIONS: 'regions', HEAT: 'heat' });
+export const UpAxis = Object.freeze({ Y: 'y', Z: 'z' });
 
 export class State {
   signals = {
@@ -26,10 +27,12 @@ export class State {
     connectionChanged: new Signal(),
     statsChanged: new Signal(),
     historyChanged: new Signal(),
+    upAxisChanged: new Signal(),
+    editedChanged: new Signal(),
     message: new Signal(),
   };
 
-  session = null; // {id, vertices, faces, bbox, quantization}
+  session = null; // {id, token, stream, vertices, faces, bbox, quantization, name}
   mode = Mode.SKELETON;
   skeleton = { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
   branches = [];
@@ -43,6 +46,8 @@ export class State {
   progress = null; // {label, fraction} while a long task runs
   connection = { state: 'closed', detail: 'no model loaded' };
   stats = {};
+  upAxis = UpAxis.Y; // which model axis is shown pointing up (display only, never sent)
+  edited = false; // the session changed since it was opened or saved to a file
 
   setSession(session) {
     this.session = session;
@@ -50,7 +55,22 @@ export class State {
     this.jointStates = new Map();
     this.regions = null;
     this.heat = null;
+    this.edited = false;
+    this.stats = {}; // the numbers of the previous model mean nothing for this one
     this.signals.sessionChanged.dispatch(session);
+    this.signals.statsChanged.dispatch(this.stats);
+  }
+
+  setUpAxis(axis) {
+    if (axis === this.upAxis) return;
+    this.upAxis = axis;
+    this.signals.upAxisChanged.dispatch(axis);
+  }
+
+  setEdited(edited) {
+    if (edited === this.edited) return;
+    this.edited = edited;
+    this.signals.editedChanged.dispatch(edited);
   }
 
   setMode(mode) {

@@ -1,11 +1,18 @@
 // Viewport: renderer, camera, lights, orbit controls and the transform gizmo. Renders only when
 // something asked for it (requestRender, coalesced to one frame per display refresh), so an idle
 // page costs nothing and a streamed frame costs one draw.
+// The model (mesh, skeleton, gizmo handle) hangs under `modelRoot`, whose only transform is the
+// up axis: a Z-up file is shown turned so that its +z points up the screen. That rotation is for
+// display only: everything under the root, and everything sent to the server, stays in the
+// file's own coordinates (modelRay and project convert at the edge).
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
 import { preferCentreHandle } from './GizmoCentre.js';
+import { grabOnlyVisibleHandles } from './GizmoHandles.js';
+
+const X_AXIS = new THREE.Vector3(1, 0, 0);
 
 export class Viewport {
   #pending = false;
@@ -27,13 +34,18 @@ export class Viewport {
     key.position.set(1, 2, 1.5);
     this.camera.add(key); // light from over the viewer's shoulder wherever they orbit
     this.scene.add(this.camera);
+    this.modelRoot = new THREE.Group();
+    this.modelRoot.name = 'model-root';
+    this.scene.add(this.modelRoot);
 
     this.orbit = new OrbitControls(this.camera, this.canvas);
     this.orbit.enableDamping = false;
     this.orbit.addEventListener('change', () => this.requestRender());
 
-    // A press on the middle of the gizmo moves in the view plane, never along the depth axis.
-    this.gizmo = preferCentreHandle(new TransformControls(this.camera, this.canvas));
+    // A press on the middle of the gizmo moves in the view plane, never along the depth axis;
+    // a press grabs the move gizmo only on a handle it draws (not on its wide invisible pickers).
+    this.gizmo = grabOnlyVisibleHandles(preferCentreHandle(
+      new TransformControls(this.camera, this.canvas)));
     this.gizmo.setSize(0.9);
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (event) => {
@@ -54,12 +66,19 @@ export class Viewport {
     });
   }
 
-  // Points the camera at a bounding box {min, max} from the front, a little above.
+  // 'y': the model is shown as it is; 'z': turned -90 degrees about x, so its +z is up.
+  setUpAxis(axis) {
+    this.modelRoot.quaternion.setFromAxisAngle(X_AXIS, axis === 'z' ? -Math.PI / 2 : 0);
+    this.modelRoot.updateMatrixWorld(true);
+    this.requestRender();
+  }
+
+  // Points the camera at a model bounding box {min, max} from the front, a little above.
   frame({ min, max }) {
-    const center = new THREE.Vector3().fromArray(min).add(new THREE.Vector3().fromArray(max))
-      .multiplyScalar(0.5);
-    const radius = new THREE.Vector3().fromArray(max).sub(new THREE.Vector3().fromArray(min))
-      .length() / 2 || 1;
+    const box = new THREE.Box3(new THREE.Vector3().fromArray(min), new THREE.Vector3().fromArray(max))
+      .applyMatrix4(this.modelRoot.matrixWorld);
+    const center = box.getCenter(new THREE.Vector3());
+    const radius = box.getSize(new THREE.Vector3()).length() / 2 || 1;
     const distance = radius / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 1.05;
     this.camera.near = distance / 100;
     this.camera.far = distance * 100;
@@ -80,11 +99,24 @@ export class Viewport {
     return this.#raycaster;
   }
 
-  // Client coordinates of a world point (what the end-to-end tests click on).
+  // The raycaster's ray in model coordinates (what the server's pick takes).
+  modelRay(raycaster) {
+    return raycaster.ray.clone().applyMatrix4(this.modelRoot.matrixWorld.clone().invert());
+  }
+
+  // Client coordinates of a point in model coordinates (what the end-to-end tests click on).
   project(point) {
     const rect = this.canvas.getBoundingClientRect();
-    const v = new THREE.Vector3().fromArray(point).project(this.camera);
+    const v = this.modelRoot.localToWorld(new THREE.Vector3().fromArray(point)).project(this.camera);
     return { x: rect.left + (v.x + 1) / 2 * rect.width, y: rect.top + (1 - v.y) / 2 * rect.height };
+  }
+
+  // Screen pixels per model unit at a model point (how large something drawn there looks).
+  pixelsPerUnit(point) {
+    const world = this.modelRoot.localToWorld(new THREE.Vector3().fromArray(point));
+    const distance = world.distanceTo(this.camera.position) || 1;
+    const rect = this.canvas.getBoundingClientRect();
+    return rect.height / (2 * distance * Math.tan(THREE.MathUtils.degToRad(this.camera.fov / 2)));
   }
 
   #resize() {

@@ -1,7 +1,9 @@
 // main: builds the page. Creates the state hub, the network layer (Api, frame worker pipeline,
-// Session), the viewport and its views, the history, and mounts every panel; then waits for the
-// user to open a model (or opens the sample named by `?sample=`). In the page, `window.tensepose` exposes these parts to the end-to-end
-// tests (they read the vertex buffer on screen and project joints to click on them).
+// Session), the viewport and its views, the history, and mounts every panel; then resumes the
+// tab's session (TabSession: after a reload, or `?session=ID`), or opens the sample named by
+// `?sample=`, or waits for the user to open a model. In the page, `window.tensepose` exposes
+// these parts to the end-to-end tests (they read the vertex buffer on screen and project joints
+// to click on them).
 
 import { State, Mode } from './State.js';
 import { Api } from './Api.js';
@@ -25,6 +27,9 @@ import { mountProgress } from './ui/ProgressView.js';
 import { mountHints } from './ui/Hints.js';
 import { mountToasts } from './ui/Toasts.js';
 import { mountKeyboard } from './ui/Keyboard.js';
+import { mountConfirmDialog } from './ui/ConfirmDialog.js';
+import { UpAxisMemory } from './UpAxis.js';
+import { TabSession, mountTabSession } from './TabSession.js';
 
 const DRACO_PATH = new URL('../node_modules/three/examples/jsm/libs/draco/', import.meta.url).href;
 
@@ -34,8 +39,9 @@ const state = new State();
 const api = new Api();
 const viewport = new Viewport($('#viewport'));
 const render = () => viewport.requestRender();
-const meshView = new MeshView(viewport.scene, render);
-const skeletonView = new SkeletonView(viewport.scene, state, render);
+const meshView = new MeshView(viewport.modelRoot, render);
+const skeletonView = new SkeletonView(viewport.modelRoot, state, render);
+state.signals.upAxisChanged.add((axis) => viewport.setUpAxis(axis));
 
 const worker = new Worker(new URL('./frameWorker.js', import.meta.url), { type: 'module' });
 let session = null;
@@ -46,7 +52,9 @@ const pipeline = new FramePipeline(worker, {
 session = new Session(state, api, pipeline, meshView);
 const history = new History(() => state.signals.historyChanged.dispatch());
 const gizmo = new JointGizmo(state, session, history, viewport, skeletonView);
-const actions = new Actions({ state, session, history, viewport });
+const confirm = mountConfirmDialog($('#confirm'));
+const actions = new Actions({ state, session, history, viewport, confirm,
+  upAxes: new UpAxisMemory(window.localStorage) });
 new Interaction({ state, session, history, viewport, meshView, skeletonView, gizmo });
 
 mountMeshAppearance(state, meshView, session);
@@ -78,10 +86,22 @@ state.signals.sessionChanged.add((current) => {
 
 pipeline.init(DRACO_PATH).catch((error) => state.notify('error', error.message));
 
-// `/?sample=NAME` opens a generated sample at once (the URL .ci/serve.sh prints).
-const wantedSample = new URLSearchParams(window.location.search).get('sample');
-if (wantedSample) {
-  actions.openSample(wantedSample).then(() => {
+// The tab's session after a reload; `/?sample=NAME` opens a generated sample at once (the URL
+// .ci/serve.sh prints).
+const tab = new TabSession(window.sessionStorage, window.location, window.history);
+const startup = tab.startup();
+mountTabSession(state, tab);
+if (startup.resume) {
+  start.hide();
+  session.resume(startup.resume).then((outcome) => {
+    if (outcome === 'gone') tab.clear();
+    if (!state.session) start.show();
+  });
+} else if (startup.orphan) {
+  tab.clearAddress();
+  state.notify('error', `The address names session ${startup.orphan}, but its key is kept only in the tab that opened it. Open the model again, or a saved session file.`);
+} else if (startup.sample) {
+  actions.openSample(startup.sample).then(() => {
     if (!state.session) start.show();
   });
 }

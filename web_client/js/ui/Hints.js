@@ -1,10 +1,11 @@
 // Hints: one line over the viewport that tells a first-time user what to do next in the current
 // step, from what is there already (no skeleton yet, joints but no segment, no weights...).
 
-import { Mode, WeightsStatus } from '../State.js';
+import { Mode, WeightsStatus, ColorView } from '../State.js';
+import { UPLOAD_FORMATS } from '../Protocol.js';
 
 function hintFor(state) {
-  if (!state.session) return 'Open a sample or drop a mesh file (OBJ, OFF, PLY, STL, DRC, GLB) to begin.';
+  if (!state.session) return `Open a sample or drop a mesh file (${UPLOAD_FORMATS.map((f) => f.toUpperCase()).join(', ')}) to begin.`;
   const { joints, segments } = state.skeleton;
   switch (state.mode) {
     case Mode.SKELETON:
@@ -15,7 +16,11 @@ function hintFor(state) {
     case Mode.WEIGHTS:
       if (state.weights === WeightsStatus.COMPUTING) return 'Computing how strongly each joint moves each part of the mesh…';
       if (state.weights !== WeightsStatus.READY) return 'Press "Compute weights" to bind the mesh to the skeleton.';
-      return 'Each colour is the region a joint moves. Click a joint or a region to see its weight as a heat map. Then step 3.';
+      if (state.colorView === ColorView.REGIONS) return 'Each colour is the region a joint moves. Click a joint or a region to see its weight as a heat map. Then step 3.';
+      if (state.colorView === ColorView.HEAT) return state.selectedJoint()
+        ? `Red: where ${state.selectedJoint().id} moves the mesh fully; blue: not at all. Click another joint or region. Then step 3.`
+        : 'Click a joint or a region to see how strongly it moves each part of the mesh. Then step 3.';
+      return 'Weights are ready. Show "Regions" to see which part each joint moves, or go on to step 3.';
     case Mode.POSE:
       if (state.weights !== WeightsStatus.READY) return 'Weights are needed first: they are being computed (step 2).';
       if (!state.selection) return 'Click a joint (or a segment to take its branch), then drag the gizmo. Red joints are pinned and hold; blue ones follow.';
@@ -28,7 +33,7 @@ function hintFor(state) {
 export function mountHints(element, state) {
   const update = () => { element.textContent = hintFor(state); };
   for (const name of ['sessionChanged', 'modeChanged', 'skeletonChanged', 'selectionChanged',
-    'weightsChanged']) {
+    'weightsChanged', 'colorViewChanged']) {
     state.signals[name].add(update);
   }
   update();

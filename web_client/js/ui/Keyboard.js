@@ -1,14 +1,23 @@
 // Keyboard: the shortcuts. Ctrl+Z undo, Ctrl+Shift+Z or Ctrl+Y redo, 1/2/3 the steps, Del delete,
 // Esc deselect (and start a new chain), F frame the model, W/E move/turn, P pin, B branch,
-// R reset to rest. Keys typed into a field are left alone.
+// R reset to rest. They work wherever the focus is (a radio button, a list, a button just
+// clicked) except in a field that takes typing: a text or number input, a text area, editable
+// content.
 
 import { Mode } from '../State.js';
 
+// Input types that take no typed text: keys pressed there are shortcuts.
+const NON_TEXT_INPUTS = new Set(['radio', 'checkbox', 'button', 'submit', 'reset', 'range',
+  'color', 'file', 'image']);
+
+export function takesTyping(target) {
+  if (target instanceof HTMLInputElement) return !NON_TEXT_INPUTS.has(target.type);
+  return target instanceof HTMLTextAreaElement || Boolean(target?.isContentEditable);
+}
+
 export function mountKeyboard(state, actions) {
   window.addEventListener('keydown', (event) => {
-    const target = event.target;
-    if (target instanceof HTMLInputElement || target instanceof HTMLSelectElement
-      || target instanceof HTMLTextAreaElement) return;
+    if (takesTyping(event.target)) return;
     const ctrl = event.ctrlKey || event.metaKey;
     const key = event.key.toLowerCase();
     if (ctrl && key === 'z') {

@@ -3,13 +3,18 @@
 // session file dropped anywhere on the page opens it.
 
 import { el } from './dom.js';
-import { describeError } from '../Protocol.js';
+import { describeError, UPLOAD_FORMATS } from '../Protocol.js';
+
+const SESSION_FILES = ['.json', '.tpsession'];
 
 export function mountStartOverlay(overlay, state, actions, api) {
   const samples = overlay.querySelector('.samples');
   const fileInput = overlay.querySelector('input[type=file]');
   const hide = () => { overlay.hidden = true; };
   const show = () => { overlay.hidden = false; };
+  // The chooser offers what the server accepts, and the text says the same.
+  fileInput.accept = [...UPLOAD_FORMATS.map((format) => `.${format}`), ...SESSION_FILES].join(',');
+  overlay.querySelector('.formats').textContent = UPLOAD_FORMATS.map((f) => f.toUpperCase()).join(', ');
 
   overlay.querySelector('.choose-file').addEventListener('click', () => fileInput.click());
   overlay.querySelector('.close').addEventListener('click', () => {

@@ -14,7 +14,7 @@ export function mountStatusBar(container, state) {
     el('span', { class: 'connection-label' }, 'offline'));
   const fields = {};
   const field = (key, label, title) => {
-    fields[key] = el('b', {}, '–');
+    fields[key] = el('b', { 'data-testid': `stat-${key}` }, '–');
     return el('span', { class: 'stat', title }, `${label} `, fields[key]);
   };
   const model = el('span', { class: 'stat model' }, '');

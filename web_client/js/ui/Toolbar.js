@@ -1,4 +1,5 @@
-// Toolbar: the mode bar (the paper's three steps) and the file and history buttons in the top bar.
+// Toolbar: the mode bar (the paper's three steps), the up axis, and the file and history
+// buttons in the top bar.
 
 export function mountToolbar(root, state, actions, history, openStart) {
   const modeButtons = [...root.querySelectorAll('[data-mode]')];
@@ -16,9 +17,22 @@ export function mountToolbar(root, state, actions, history, openStart) {
   exportSelect.addEventListener('change', () => {
     if (exportSelect.value) actions.exportMesh(exportSelect.value);
     exportSelect.value = '';
+    exportSelect.blur(); // arrow keys on a focused list would export again
   });
+  const upButtons = [...root.querySelectorAll('[data-up]')];
+  for (const button of upButtons) {
+    button.addEventListener('click', () => actions.setUpAxis(button.dataset.up));
+  }
+  const showUpAxis = () => {
+    for (const button of upButtons) {
+      button.classList.toggle('active', button.dataset.up === state.upAxis);
+      button.setAttribute('aria-pressed', String(button.dataset.up === state.upAxis));
+    }
+  };
+  state.signals.upAxisChanged.add(showUpAxis);
+  showUpAxis();
 
-  const sessionButtons = [...modeButtons, byId('save-session'), exportSelect];
+  const sessionButtons = [...modeButtons, ...upButtons, byId('save-session'), exportSelect];
   const update = () => {
     for (const button of modeButtons) {
       button.classList.toggle('active', button.dataset.mode === state.mode);

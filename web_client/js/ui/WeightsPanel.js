@@ -30,7 +30,7 @@ export function mountWeightsPanel(container, state, actions) {
     onclick: () => actions.computeWeights() }, 'Compute weights');
   const views = [[ColorView.SHADED, 'Plain'], [ColorView.REGIONS, 'Regions'],
     [ColorView.HEAT, 'Selected joint']].map(([view, label]) => el('label', { class: 'radio' },
-    el('input', { type: 'radio', name: 'color-view', value: view,
+    el('input', { type: 'radio', name: 'color-view', value: view, 'data-testid': `view-${view}`,
       onchange: () => actions.setColorView(view) }), label));
   const legend = el('div', { class: 'legend' });
   container.append(
