@@ -77,15 +77,16 @@ async function waitForHealth(base, child, deadlineMs) {
   throw new Error(`tensepose-server did not answer /api/v1/health within ${deadlineMs} ms`);
 }
 
-// Starts the server; resolves to {base, stop()}. dataDir may be given to restart on the same data.
-export async function startServer({ dataDir, logName = 'server.log', ports } = {}) {
+// Starts the server; resolves to {base, stop()}. dataDir may be given to restart on the same data;
+// args: more server flags.
+export async function startServer({ dataDir, logName = 'server.log', ports, args = [] } = {}) {
   mkdirSync(artifactsDir, { recursive: true });
   const data = dataDir ?? mkdtempSync(join(tmpdir(), 'tensepose-e2e-'));
   const port = ports?.port ?? await freePort();
   const wsPort = ports?.wsPort ?? await freePort();
   const log = createWriteStream(artifactPath(logName), { flags: 'a' });
   const child = spawn(findServer(), ['--port', String(port), '--ws-port', String(wsPort),
-    '--data', data, '--web', webDir], { stdio: ['ignore', 'pipe', 'pipe'] });
+    '--data', data, '--web', webDir, ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
   child.stdout.pipe(log);
   child.stderr.pipe(log);
   const base = `http://127.0.0.1:${port}`;

@@ -84,8 +84,12 @@ export class State {
     this.branches = computeBranches(skeleton.joints.map((joint) => joint.id), skeleton.segments);
     const ids = new Set(skeleton.joints.map((joint) => joint.id));
     for (const id of [...this.jointStates.keys()]) if (!ids.has(id)) this.jointStates.delete(id);
+    // A selection the new skeleton lacks (a renamed or deleted joint) is dropped before anyone
+    // hears of the skeleton: listeners look the selected joints up in it.
+    const selectionLost = !this.#selectionValid();
+    if (selectionLost) this.selection = null;
     this.signals.skeletonChanged.dispatch(skeleton);
-    if (!this.#selectionValid()) this.select(null);
+    if (selectionLost) this.signals.selectionChanged.dispatch(null);
   }
 
   joint(id) {
