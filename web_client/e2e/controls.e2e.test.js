@@ -63,6 +63,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
     let first;
     await t.test('a click on the model beside the selected joint places a joint (not the gizmo)', async () => {
       first = await placeJoint(await barPoint(0.3));
+      await kit.rendered(); // the gizmo is drawn on the new joint
       const at = await kit.jointScreen(first);
       // A point on the model inside the gizmo's picker but off its drawn handles (a limb's
       // next joint, in the issue's words).
@@ -89,6 +90,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       const at = await kit.jointScreen(first);
       await page.mouse.click(at.x, at.y);
       await waitFor((id) => window.tensepose.state.selection?.id === id, first);
+      await kit.rendered(); // the gizmo is drawn on the joint
       // The drawn heads of the x arrow; the one on the +x side of the joint.
       const heads = await app(() => {
         const { viewport } = window.tensepose;
@@ -106,6 +108,8 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       assert.equal(heads.length, 2, 'two drawn heads on the x axis');
       const head = heads.reduce((a, b) => (b.x > a.x ? b : a));
       const x0 = (await joints()).find((joint) => joint.id === first).position[0];
+      await page.mouse.move(head.x, head.y);
+      await waitFor(() => window.tensepose.viewport.gizmo.axis === 'X'); // hovering the x arrow
       await kit.drag(head, 40, 0);
       await waitFor(([id, x]) => window.tensepose.state.skeleton.joints.find((j) => j.id === id)
         .position[0] > x + 0.05, [first, x0]);
@@ -132,6 +136,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       for (let attempt = 0; attempt < 3; attempt++) {
         await page.mouse.click(pa.x, pa.y);
         await waitFor((id) => window.tensepose.state.selection?.id === id, a);
+        await kit.rendered();
         assert.ok((await gizmoAt(centre)).picker, 'the other joint lies under the gizmo picker');
         // Off the drawn sphere, as a hurried click is.
         await page.keyboard.down('Shift');

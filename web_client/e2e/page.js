@@ -76,6 +76,11 @@ export async function openPage(server, { browser: shared } = {}) {
       const { stats } = window.tensepose.state;
       return stats.lastSentSeq !== undefined && stats.editSeq >= stats.lastSentSeq;
     }),
+    // Resolves after the page has drawn a frame (the viewport renders on the next animation
+    // frame after a change).
+    rendered: () => app(() => new Promise((resolve) => {
+      requestAnimationFrame(() => requestAnimationFrame(resolve));
+    })),
     // Presses at (x, y), moves by (dx, dy) in `steps` and releases.
     async drag({ x, y }, dx, dy, steps = 10) {
       await page.mouse.move(x, y);
