@@ -86,6 +86,44 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       await kit.shot('controls-01-joint-beside-gizmo');
     });
 
+    await t.test('the issue\'s case: a knee selected, a click on the leg below it adds a joint', async () => {
+      await kit.openSample('creature', { discard: true });
+      const knee = 'front_right_knee'; // the leg nearest the viewer
+      const [pk, pf] = await app(() => ['front_right_knee', 'front_right_foot']
+        .map((id) => window.tensepose.state.joint(id).position));
+      // The legs below the front knees are bare, as when the skeleton is being built: the front
+      // feet go (the far leg's foot is drawn through the near leg, and would take the click).
+      for (const id of ['front_right_foot', 'front_left_foot']) {
+        const foot = await kit.jointScreen(id);
+        await page.mouse.click(foot.x, foot.y);
+        await waitFor((joint) => window.tensepose.state.selection?.id === joint, id);
+        await page.keyboard.press('Delete');
+        await waitFor((joint) => !window.tensepose.state.joint(joint), id);
+      }
+      const at = await kit.jointScreen(knee);
+      await page.mouse.click(at.x, at.y);
+      await waitFor((id) => window.tensepose.state.selection?.id === id, knee);
+      await kit.rendered();
+      let target = null;
+      for (const f of [0.5, 0.4, 0.6, 0.3, 0.7]) {
+        const point = await kit.screenOf(pk.map((x, k) => x + f * (pf[k] - x)));
+        const seen = await gizmoAt(point);
+        if (seen.picker && seen.mesh && seen.drawn.length === 0) {
+          target = point;
+          break;
+        }
+      }
+      assert.ok(target, 'a point of the leg under the gizmo picker, off its drawn handles');
+      assert.ok(target.y - at.y > 30, `below the knee on screen (${target.y - at.y} px)`);
+      const placed = await placeJoint(target);
+      assert.ok((await segments()).some(([a, b]) => a === knee && b === placed), 'linked to the knee');
+      await kit.shot('controls-02-creature-leg');
+      await kit.openSample('bar', { discard: true });
+      await page.click('text=Clear skeleton');
+      await waitFor(() => window.tensepose.state.skeleton.joints.length === 0);
+      first = await placeJoint(await barPoint(0.3));
+    });
+
     await t.test('a press on a drawn arrow still moves the joint', async () => {
       const at = await kit.jointScreen(first);
       await page.mouse.click(at.x, at.y);
@@ -107,13 +145,14 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       });
       assert.equal(heads.length, 2, 'two drawn heads on the x axis');
       const head = heads.reduce((a, b) => (b.x > a.x ? b : a));
+      const count = (await joints()).length;
       const x0 = (await joints()).find((joint) => joint.id === first).position[0];
       await page.mouse.move(head.x, head.y);
       await waitFor(() => window.tensepose.viewport.gizmo.axis === 'X'); // hovering the x arrow
       await kit.drag(head, 40, 0);
       await waitFor(([id, x]) => window.tensepose.state.skeleton.joints.find((j) => j.id === id)
         .position[0] > x + 0.05, [first, x0]);
-      assert.equal((await joints()).length, 2, 'the press placed no joint');
+      assert.equal((await joints()).length, count, 'the press placed no joint');
     });
 
     await t.test('Shift+click links to a joint close to the selected one, every time', async () => {

@@ -3,12 +3,13 @@
 // places the joint where it was clicked and dragging the gizmo up the screen moves the joint
 // up +z, so the display-only turn and the file's coordinates stay consistent; the choice is
 // remembered per file name, a new name takes the latest choice, a GLB opens Y-up (glTF says
-// so), and a reload keeps it.
+// so), and a reload keeps it. With the shared test meshes present, fox.ply too.
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { writeFileSync } from 'node:fs';
-import { BROWSER, artifactPath, skipReason, startServer } from './harness.js';
+import { existsSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { BROWSER, artifactPath, repoRoot, skipReason, startServer } from './harness.js';
 import { WAIT, openPage } from './page.js';
 
 const skip = skipReason();
@@ -106,6 +107,24 @@ test(`ZUpFilesStandUpright (${BROWSER})`, { skip: skip ?? false, timeout: 180000
       await waitFor(() => window.tensepose?.state.connection.state === 'open');
       assert.equal(await upAxis(), 'z', 'a reload keeps it');
       assert.ok((await rise()).rise > 0.5);
+    });
+
+    const fox = join(repoRoot, '..', 'shared', 'meshes', 'fox.ply');
+    await t.test('fox.ply (Z-up, from geometry-central) stands up and takes a joint inside', {
+      skip: existsSync(fox) ? false : `no ${fox} (the shared test meshes)`,
+    }, async () => {
+      await kit.openFile(fox, { discard: true });
+      await page.click('[data-testid=up-z]');
+      const { min, max } = await app(() => window.tensepose.state.session.bbox);
+      const centre = min.map((x, k) => (x + max[k]) / 2);
+      const at = await kit.screenOf(centre);
+      await page.mouse.click(at.x, at.y);
+      await waitFor(() => window.tensepose.state.skeleton.joints.length === 1);
+      const [placed] = await app(() => window.tensepose.state.skeleton.joints);
+      for (let k = 0; k < 3; k++) {
+        assert.ok(placed.position[k] >= min[k] && placed.position[k] <= max[k], `inside (${placed.position})`);
+      }
+      await kit.shot('upaxis-03-fox');
     });
 
     assert.deepEqual(kit.problems, [], 'no script errors in the page');
