@@ -78,7 +78,8 @@ LatencyResult run(const Size& size, int edits, int bits, int speed) {
   auto drc = protocol::encode_draco_mesh(
       {m.positions.data(), static_cast<std::size_t>(m.positions.size())},
       {m.faces.data(), static_cast<std::size_t>(m.faces.size())}, nullptr);
-  auto created = service.create_from_bytes(drc, MeshFormat::kDrc);
+  std::string token;
+  auto created = service.create_from_bytes(drc, MeshFormat::kDrc, &token);
   if (!created) throw std::runtime_error(created.error().message);
   auto session = created.value();
   auto skeleton = session->set_skeleton(bridge::to_doc(bar.skeleton, 1.0, 1.5));
@@ -93,8 +94,7 @@ LatencyResult run(const Size& size, int edits, int bits, int speed) {
   tcp::resolver resolver(io);
   net::connect(client.next_layer(), resolver.resolve("127.0.0.1", std::to_string(ws.port())));
   client.next_layer().set_option(tcp::no_delay(true));
-  client.handshake("127.0.0.1",
-                   "/api/v1/sessions/" + session->id() + "/stream?token=" + session->token());
+  client.handshake("127.0.0.1", "/api/v1/sessions/" + session->id() + "/stream?token=" + token);
   client.read_message_max(256u << 20);
   client.write(net::buffer(std::string(R"({"type":"hello","protocol":1})")));
   beast::flat_buffer buffer;

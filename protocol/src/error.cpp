@@ -12,7 +12,7 @@ struct CodeName {
   const char* name;
 };
 
-constexpr std::array<CodeName, 16> kNames = {{
+constexpr std::array<CodeName, 17> kNames = {{
     {ErrorCode::kParseError, "parse_error"},
     {ErrorCode::kInvalidField, "invalid_field"},
     {ErrorCode::kUnknownId, "unknown_id"},
@@ -28,6 +28,7 @@ constexpr std::array<CodeName, 16> kNames = {{
     {ErrorCode::kConflict, "conflict"},
     {ErrorCode::kProtocolVersion, "protocol_version"},
     {ErrorCode::kTimeout, "timeout"},
+    {ErrorCode::kStoreUnavailable, "store_unavailable"},
     {ErrorCode::kInternal, "internal"},
 }};
 

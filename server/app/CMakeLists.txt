@@ -7,6 +7,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 add_library(tensepose_service STATIC
   src/ids.cpp
@@ -15,22 +17,26 @@ add_library(tensepose_service STATIC
   src/origin_check.cpp
   src/samples.cpp
   src/service.cpp
+  src/service_restore.cpp
   src/session.cpp
   src/session_store.cpp
+  src/token_hash.cpp
   src/worker_pool.cpp)
 target_include_directories(tensepose_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tensepose_service
   PUBLIC tensepose::bridge tensepose::protocol tensepose::core Threads::Threads
-  PRIVATE SQLite::SQLite3)
+  PRIVATE SQLite::SQLite3 OpenSSL::Crypto)
 tensepose_warnings(tensepose_service)
 
 # The transports, as a library so that the latency benchmark can run them in-process.
 add_library(tensepose_transport STATIC
+  src/body_limits.cpp
   src/http_routes.cpp
   src/server_options.cpp
   src/ws_listener.cpp
   src/ws_session.cpp)
-target_link_libraries(tensepose_transport PUBLIC tensepose_service PkgConfig::HTTPLIB Boost::headers)
+target_link_libraries(tensepose_transport PUBLIC tensepose_service PkgConfig::HTTPLIB Boost::headers
+  PRIVATE ZLIB::ZLIB)
 target_compile_definitions(tensepose_transport PRIVATE
   TENSEPOSE_VERSION="${PROJECT_VERSION}"
   TENSEPOSE_DEFAULT_WEB_DIR="${PROJECT_SOURCE_DIR}/web_client")

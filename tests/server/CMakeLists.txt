@@ -10,9 +10,13 @@ target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${
 tensepose_warnings(server_service_tests)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 
-add_executable(server_integration_tests integration_test.cpp server_process.cpp ws_client.cpp)
+find_package(ZLIB REQUIRED)
+find_package(SQLite3 REQUIRED)
+add_executable(server_integration_tests integration_test.cpp server_process.cpp
+  durability_test.cpp transport_limits_test.cpp ws_client.cpp)
 target_link_libraries(server_integration_tests PRIVATE
-  tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads GTest::gtest_main)
+  tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads ZLIB::ZLIB SQLite::SQLite3
+  GTest::gtest_main)
 target_compile_definitions(server_integration_tests PRIVATE
   TENSEPOSE_SERVER_BINARY="$<TARGET_FILE:tensepose-server>")
 add_dependencies(server_integration_tests tensepose-server)

@@ -40,7 +40,9 @@ ServerProcess::ServerProcess(std::vector<std::string> extra, std::filesystem::pa
   do {
     ws_port_ = free_port();
   } while (ws_port_ == port_);
-  std::vector<std::string> args = {TENSEPOSE_SERVER_BINARY,
+  // TENSEPOSE_TEST_SERVER runs another build (e.g. the main branch's, to see a test fail there).
+  const char* binary = std::getenv("TENSEPOSE_TEST_SERVER");
+  std::vector<std::string> args = {binary ? binary : TENSEPOSE_SERVER_BINARY,
                                    "--port",
                                    std::to_string(port_),
                                    "--ws-port",

@@ -19,6 +19,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   int ws_port() const { return ws_port_; }
   const std::filesystem::path& data_dir() const { return data_dir_; }
   // SIGTERM and wait; returns the exit status (0 for a clean stop).

@@ -240,13 +240,16 @@ TEST_F(ServiceTest, EditToFrameTimeStartsAtTheEditEvenWithAFramePending) {
 
 TEST_F(ServiceTest, WrongTokenIsIndistinguishableFromUnknownSession) {
   Service service(options(), metrics);
-  auto session = service.create_from_sample("bar");
+  std::string token;
+  auto session = service.create_from_sample("bar", &token);
   ASSERT_TRUE(session.is_ok());
   const auto& s = *session.value();
-  EXPECT_EQ(service.find(s.id(), s.token()), session.value());
-  EXPECT_EQ(service.find(s.id(), s.token() + "x"), nullptr);
+  EXPECT_EQ(token.size(), 43u);
+  EXPECT_EQ(service.find(s.id(), token), session.value());
+  EXPECT_EQ(service.find(s.id(), token + "x"), nullptr);
   EXPECT_EQ(service.find(s.id(), ""), nullptr);
-  EXPECT_EQ(service.find("0123456789abcdef0123456789abcdef", s.token()), nullptr);
+  EXPECT_EQ(service.find(s.id(), s.token_hash()), nullptr);  // the hash is not a token
+  EXPECT_EQ(service.find("0123456789abcdef0123456789abcdef", token), nullptr);
 }
 
 TEST_F(ServiceTest, SessionLimitIsEnforced) {
@@ -286,7 +289,8 @@ TEST_F(ServiceTest, CorruptMeshUploadIsAParseErrorOrInvalid) {
 
 TEST_F(ServiceTest, DocumentRoundTripRestoresSkeletonWeightsAndPose) {
   Service service(options(), metrics);
-  auto session = service.create_from_sample("bar");
+  std::string token;
+  auto session = service.create_from_sample("bar", &token);
   ASSERT_TRUE(session.is_ok());
   Session& s = *session.value();
   ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.7)), nullptr);
@@ -298,19 +302,20 @@ TEST_F(ServiceTest, DocumentRoundTripRestoresSkeletonWeightsAndPose) {
   EXPECT_EQ(replaced.value()->id(), s.id());
   EXPECT_TRUE(replaced.value()->summary()["weights"].get<bool>());
   EXPECT_EQ(replaced.value()->pose_json()["pose"], pose_before);
-  EXPECT_EQ(service.find(s.id(), s.token()), replaced.value());
+  EXPECT_EQ(service.find(s.id(), token), replaced.value());
 }
 
 TEST_F(ServiceTest, BadDocumentLeavesTheSessionAsItWas) {
   Service service(options(), metrics);
-  auto session = service.create_from_sample("bar");
+  std::string token;
+  auto session = service.create_from_sample("bar", &token);
   ASSERT_TRUE(session.is_ok());
   protocol::SessionDoc doc = session.value()->document();
   doc.pose.joints.push_back({"ghost", true, std::nullopt, std::nullopt});
   auto replaced = service.replace_with_document(session.value(), doc);
   ASSERT_FALSE(replaced.is_ok());
   EXPECT_EQ(replaced.error().path, "/pose/joints/0/id");
-  EXPECT_EQ(service.find(session.value()->id(), session.value()->token()), session.value());
+  EXPECT_EQ(service.find(session.value()->id(), token), session.value());
 }
 
 TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
@@ -319,12 +324,11 @@ TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
   nlohmann::json pose;
   {
     Service service(options(dir.string()), metrics);
-    auto session = service.create_from_sample("bar");
+    auto session = service.create_from_sample("bar", &token);
     ASSERT_TRUE(session.is_ok());
     Session& s = *session.value();
     ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
     id = s.id();
-    token = s.token();
     pose = s.pose_json()["pose"];
     service.shutdown();  // saves the unsaved pose
   }

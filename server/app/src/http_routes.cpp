@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "body_limits.h"
 #include "log.h"
 #include "tensepose/bridge/load_report_json.h"
 #include "tensepose/protocol/messages.h"
@@ -60,9 +61,10 @@ struct Routes {
     return std::move(parsed.value());
   }
 
-  std::string stream_url(const Request& req, const Session& session) const {
-    const std::string tail = std::string(protocol::kApiBase) + "/sessions/" + session.id() +
-                             "/stream?token=" + session.token();
+  std::string stream_url(const Request& req, const Session& session,
+                         const std::string& token) const {
+    const std::string tail =
+        std::string(protocol::kApiBase) + "/sessions/" + session.id() + "/stream?token=" + token;
     if (!options.public_stream_url.empty()) {
       std::string base = options.public_stream_url;
       while (!base.empty() && base.back() == '/') base.pop_back();
@@ -96,6 +98,7 @@ struct Routes {
 
   void create_session(const Request& req, Response& res) const {
     Expected<std::shared_ptr<Session>> created = Error{ErrorCode::kInternal, "", ""};
+    std::string token;
     const std::string type = req.get_header_value("Content-Type");
     if (req.has_param("format")) {
       auto format = mesh_format_from_name(req.get_param_value("format"));
@@ -104,17 +107,18 @@ struct Routes {
                           {ErrorCode::kUnsupportedFormat, format.status().message(), "?format"});
       }
       created = service.create_from_bytes(
-          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()},
-          format.value());
+          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()}, format.value(),
+          &token);
     } else if (type.rfind("application/json", 0) == 0) {
       auto body = body_json(req, res);
       if (!body) return;
       auto sample = protocol::sample_request_from_json(*body);
       if (!sample) return send_error(res, sample.error());
-      created = service.create_from_sample(sample.value());
+      created = service.create_from_sample(sample.value(), &token);
     } else if (auto format = format_of_content_type(type)) {
       created = service.create_from_bytes(
-          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()}, *format);
+          {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()}, *format,
+          &token);
     } else {
       return send_error(
           res, {ErrorCode::kUnsupportedFormat,
@@ -125,11 +129,11 @@ struct Routes {
     json summary = s.summary();
     send_json(res,
               {{"id", s.id()},
-               {"token", s.token()},
+               {"token", token},
                {"vertices", summary["vertices"]},
                {"faces", summary["faces"]},
                {"bbox", summary["bbox"]},
-               {"stream", stream_url(req, s)},
+               {"stream", stream_url(req, s, token)},
                {"skeleton", summary["skeleton"]},
                {"weights", summary["weights"]},
                {"load_report", bridge::to_json(s.load_report())}},
@@ -218,6 +222,7 @@ int http_status(ErrorCode code) {
     case ErrorCode::kLimitExceeded:
       return 422;
     case ErrorCode::kTooManySessions:
+    case ErrorCode::kStoreUnavailable:
       return 503;
     case ErrorCode::kInternal:
       return 500;
@@ -238,6 +243,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   http.set_write_timeout(options.write_timeout_s, 0);
   http.set_keep_alive_timeout(5);
   http.set_keep_alive_max_count(1000);
+  // Sessions, tokens and frames are private: no cache (browser or proxy) may keep a response.
+  http.set_default_headers({{"Cache-Control", "no-store"}});
 
   const Routes& r = *routes;
   http.Get("/api/v1/health", [](const Request&, Response& res) {
@@ -251,14 +258,23 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   http.Get("/api/v1/samples", [&service](const Request&, Response& res) {
     Routes::send_json(res, service.samples());
   });
-  http.Post("/api/v1/sessions",
-            [routes](const Request& req, Response& res) { routes->create_session(req, res); });
+  BodyLimits bodies(http, options.max_body_bytes,
+                    [routes](Response& res, int status, const char* message) {
+                      ErrorCode code = ErrorCode::kPayloadTooLarge;
+                      if (status == 400) code = ErrorCode::kParseError;
+                      if (status == 405) code = ErrorCode::kMethodNotAllowed;
+                      if (status == 415) code = ErrorCode::kUnsupportedFormat;
+                      routes->send_error(res, {code, message, ""});
+                      res.status = status;
+                    });
+  bodies.Post("/api/v1/sessions",
+              [routes](const Request& req, Response& res) { routes->create_session(req, res); });
 
   http.Get(kSession, r.session_route([](const Routes&, const SessionPtr& s, const Request&,
                                         Response& res) { Routes::send_json(res, s->summary()); }));
-  http.Delete(kSession, r.session_route([](const Routes& self, const SessionPtr& s, const Request&,
-                                           Response& res) {
-    self.service.remove(s);
+  bodies.Delete(kSession, r.session_route([](const Routes& self, const SessionPtr& s,
+                                             const Request&, Response& res) {
+    if (auto error = self.service.remove(s)) return self.send_error(res, *error);
     res.status = 204;
   }));
   http.Get(kSession + "/mesh",
@@ -267,8 +283,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
              res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(),
                              "application/x-draco");
            }));
-  http.Post(kSession + "/pick", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                   const Request& req, Response& res) {
+  bodies.Post(kSession + "/pick", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                     const Request& req, Response& res) {
     auto body = self.body_json(req, res);
     if (!body) return;
     auto ray = protocol::pick_request_from_json(*body);
@@ -284,19 +300,19 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
       return self.send_error(res, {ErrorCode::kConflict, "the session has no skeleton", ""});
     Routes::send_json(res, protocol::to_json(*doc));
   }));
-  http.Put(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                      const Request& req, Response& res) {
+  bodies.Put(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                        const Request& req, Response& res) {
     auto body = self.body_json(req, res);
     if (!body) return;
     auto doc = protocol::skeleton_from_json(*body);
     if (!doc) return self.send_error(res, doc.error());
     auto result = s->set_skeleton(doc.value());
     if (!result) return self.send_error(res, result.error());
-    self.service.persist(*s);
+    if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
     Routes::send_json(res, result.value());
   }));
-  http.Post(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                      const Request& req, Response& res) {
+  bodies.Post(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                        const Request& req, Response& res) {
     protocol::WeightsRequest request;
     if (!req.body.empty()) {
       auto body = self.body_json(req, res);
@@ -307,7 +323,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     }
     auto result = s->compute_weights(request);
     if (!result) return self.send_error(res, result.error());
-    self.service.persist(*s);
+    if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
     Routes::send_json(res, result.value());
   }));
   http.Get(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
@@ -322,9 +338,9 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
            r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
              Routes::send_json(res, s->pose_json());
            }));
-  http.Put(kSession + "/pose",
-           r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
-                              Response& res) { self.put_pose(*s, req, res); }));
+  bodies.Put(kSession + "/pose",
+             r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                                Response& res) { self.put_pose(*s, req, res); }));
   http.Get(kSession + "/export",
            r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
                               Response& res) { self.export_mesh(*s, req, res); }));
@@ -332,8 +348,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
            r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
              Routes::send_json(res, protocol::to_json(s->document()));
            }));
-  http.Put(kSession + "/document", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                      const Request& req, Response& res) {
+  bodies.Put(kSession + "/document", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                        const Request& req, Response& res) {
     auto body = self.body_json(req, res);
     if (!body) return;
     auto doc = protocol::session_from_json(*body);
@@ -347,17 +363,20 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   auto fallback = [routes](const Request& req, Response& res) {
     static const std::regex kKnown(
         R"(/api/v1/(health|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|document))?)?))");
-    if (std::regex_match(req.path, kKnown)) {
+    if (req.path.rfind("/api/", 0) != 0) {
+      routes->send_error(res, {ErrorCode::kNotFound, "not found", ""});
+    } else if (std::regex_match(req.path, kKnown)) {
       routes->send_error(res, {ErrorCode::kMethodNotAllowed, "method not allowed here", ""});
     } else {
       routes->send_error(res, {ErrorCode::kNotFound, "no such route", ""});
     }
   };
   http.Get(R"(/api/.*)", fallback);
-  http.Post(R"(/api/.*)", fallback);
-  http.Put(R"(/api/.*)", fallback);
-  http.Delete(R"(/api/.*)", fallback);
-  http.Patch(R"(/api/.*)", fallback);
+  // Every method that carries a body goes through the bounded reader, on any path.
+  bodies.Post(".*", fallback);
+  bodies.Put(".*", fallback);
+  bodies.Delete(".*", fallback);
+  bodies.Patch(".*", fallback);
 
   if (!options.web_dir.empty() && !http.set_mount_point("/", options.web_dir)) {
     log_event("warn", "web_dir_missing", {{"dir", options.web_dir}});

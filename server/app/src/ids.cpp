@@ -1,21 +1,28 @@
-// Random ids and tokens from std::random_device (getrandom/urandom on Linux).
+// Random ids and tokens from getrandom(2): the kernel's CSPRNG, blocking only until it is
+// seeded at boot, never a CPU instruction alone.
 #include "ids.h"
 
+#include <sys/random.h>
+
 #include <array>
+#include <cerrno>
 #include <cstdint>
-#include <random>
+#include <stdexcept>
 
 namespace tp::server {
 namespace {
 
 template <std::size_t N>
 std::array<std::uint8_t, N> random_bytes() {
-  std::random_device device;
   std::array<std::uint8_t, N> out{};
-  for (std::size_t i = 0; i < N; i += 4) {
-    std::uint32_t v = device();
-    for (std::size_t k = 0; k < 4 && i + k < N; ++k)
-      out[i + k] = static_cast<std::uint8_t>(v >> (8 * k));
+  std::size_t filled = 0;
+  while (filled < N) {
+    const ssize_t n = ::getrandom(out.data() + filled, N - filled, 0);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("getrandom failed");
+    }
+    filled += static_cast<std::size_t>(n);
   }
   return out;
 }

@@ -1,4 +1,4 @@
-// Session ids and tokens: unguessable (128 and 256 bits from the OS's random source), and a
+// Session ids and tokens: unguessable (128 and 258 bits from getrandom(2)), and a
 // constant-time comparison so that a response time never tells how much of a token was right.
 #pragma once
 

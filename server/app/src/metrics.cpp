@@ -37,8 +37,10 @@ void Metrics::set_gauges(std::function<double()> sessions, std::function<double(
 
 std::string Metrics::render() const {
   static constexpr const char* kCounterNames[] = {
-      "tensepose_edits_total", "tensepose_edits_coalesced_total", "tensepose_frames_total",
-      "tensepose_frames_dropped_total", "tensepose_frame_bytes_total"};
+      "tensepose_edits_total",           "tensepose_edits_coalesced_total",
+      "tensepose_frames_total",          "tensepose_frames_dropped_total",
+      "tensepose_frame_bytes_total",     "tensepose_store_errors_total",
+      "tensepose_restore_failures_total"};
   static constexpr const char* kHistogramNames[] = {
       "tensepose_edit_to_frame_seconds", "tensepose_solve_seconds", "tensepose_blend_seconds",
       "tensepose_encode_seconds", "tensepose_weights_seconds"};

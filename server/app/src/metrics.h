@@ -16,7 +16,16 @@ namespace tp::server {
 
 class Metrics {
  public:
-  enum class Counter { kEdits, kEditsCoalesced, kFrames, kFramesDropped, kFrameBytes, kCount };
+  enum class Counter {
+    kEdits,
+    kEditsCoalesced,
+    kFrames,
+    kFramesDropped,
+    kFrameBytes,
+    kStoreErrors,
+    kRestoreFailures,
+    kCount
+  };
   enum class Histogram { kEditToFrame, kSolve, kBlend, kEncode, kWeights, kCount };
 
   void add(Counter counter, std::uint64_t value = 1);

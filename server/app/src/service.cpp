@@ -1,21 +1,28 @@
 // Session registry, persistence and expiry.
 #include "service.h"
 
+#include <algorithm>
+
+#include "activity_clock.h"
 #include "ids.h"
 #include "log.h"
 #include "tensepose/bridge/error_convert.h"
+#include "token_hash.h"
 
 namespace tp::server {
 namespace {
 
 using protocol::Error;
 using protocol::ErrorCode;
-
+using SteadyClock = std::chrono::steady_clock;
 }  // namespace
 
 Service::Service(ServiceOptions options, Metrics& metrics)
     : options_(std::move(options)), metrics_(metrics), workers_(options_.workers) {
-  if (!options_.data_dir.empty()) store_ = std::make_unique<SessionStore>(options_.data_dir);
+  if (!options_.data_dir.empty()) {
+    store_ = std::make_unique<SessionStore>(options_.data_dir);
+    write_version_ = store_->max_version();
+  }
   background_ = std::thread([this] { background(); });
 }
 
@@ -34,14 +41,14 @@ void Service::shutdown() {
 }
 
 void Service::background() {
-  auto last_expiry = std::chrono::steady_clock::now();
+  auto last_expiry = SteadyClock::now();
   std::unique_lock lock(background_mutex_);
   while (!stopping_) {
     background_wake_.wait_for(lock, options_.save_interval);
     if (stopping_) break;
     lock.unlock();
     save_poses();
-    auto now = std::chrono::steady_clock::now();
+    auto now = SteadyClock::now();
     if (now - last_expiry > std::chrono::seconds(5)) {
       expire_idle(now);
       last_expiry = now;
@@ -60,7 +67,7 @@ MaybeError Service::admit() const {
   return std::nullopt;
 }
 
-Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string token,
+Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string token_hash,
                                                   std::span<const std::uint8_t> bytes,
                                                   MeshFormat format) {
   LoadOptions load;
@@ -71,7 +78,7 @@ Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string to
     return Error{ErrorCode::kInvalidArgument, "the mesh has no faces", ""};
   }
   auto session =
-      std::make_shared<Session>(std::move(id), std::move(token), std::move(loaded.value()),
+      std::make_shared<Session>(std::move(id), std::move(token_hash), std::move(loaded.value()),
                                 options_.session, workers_, metrics_);
   session->request_frame();
   return session;
@@ -82,17 +89,43 @@ void Service::insert(const std::shared_ptr<Session>& session) {
   sessions_[session->id()] = session;
 }
 
+// A new session whose first save failed: it was never acknowledged, so it goes.
+void Service::discard(const std::shared_ptr<Session>& session) {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = sessions_.find(session->id());
+    if (it != sessions_.end() && it->second == session) sessions_.erase(it);
+    unsaved_.erase(session->id());
+    saved_pose_version_.erase(session->id());
+    saved_activity_.erase(session->id());
+  }
+  session->close_listeners("deleted");
+}
+
+bool Service::is_current(const Session& session) const {
+  std::lock_guard lock(mutex_);
+  auto it = sessions_.find(session.id());
+  return it != sessions_.end() && it->second.get() == &session;
+}
+
 Expected<std::shared_ptr<Session>> Service::create_from_bytes(std::span<const std::uint8_t> bytes,
-                                                              MeshFormat format) {
+                                                              MeshFormat format,
+                                                              std::string* token) {
   if (auto error = admit()) return *error;
-  auto session = build(new_session_id(), new_token(), bytes, format);
+  const std::string clear = new_token();
+  auto session = build(new_session_id(), token_hash(clear), bytes, format);
   if (!session) return session;
   insert(session.value());
-  persist(*session.value());
+  if (auto error = persist(*session.value())) {
+    discard(session.value());
+    return *error;
+  }
+  if (token) *token = clear;
   return session;
 }
 
-Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string& name) {
+Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string& name,
+                                                               std::string* token) {
   auto sample = samples_.find(name);
   if (!sample) return Error{ErrorCode::kNotFound, "no sample '" + name + "'", "/sample"};
   if (auto error = admit()) return *error;
@@ -106,85 +139,48 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   loaded.report.input_vertices = loaded.mesh.num_vertices();
   loaded.report.input_faces = loaded.mesh.num_faces();
   loaded.report.components = 1;
-  auto session = std::make_shared<Session>(new_session_id(), new_token(), std::move(loaded),
+  const std::string clear = new_token();
+  auto session = std::make_shared<Session>(new_session_id(), token_hash(clear), std::move(loaded),
                                            options_.session, workers_, metrics_);
   auto skeleton = session->set_skeleton(sample->skeleton);
   if (!skeleton) return skeleton.error();
   auto weights = session->compute_weights({});
   if (!weights) return weights.error();
   insert(session);
-  persist(*session);
+  if (auto error = persist(*session)) {
+    discard(session);
+    return *error;
+  }
+  if (token) *token = clear;
   return session;
 }
 
 Expected<std::shared_ptr<Session>> Service::replace_with_document(
     const std::shared_ptr<Session>& old, const protocol::SessionDoc& doc) {
-  auto session = build(old->id(), old->token(), doc.mesh_drc, MeshFormat::kDrc);
+  auto session = build(old->id(), old->token_hash(), doc.mesh_drc, MeshFormat::kDrc);
   if (!session) {
     Error e = session.error();
     e.path = "/mesh/data";
     return e;
   }
   if (auto error = session.value()->load_document_state(doc)) return *error;
+  session.value()->touch_at(old->last_active());
   {
-    std::lock_guard lock(mutex_);
-    auto it = sessions_.find(old->id());
-    if (it == sessions_.end() || it->second != old) {
-      return Error{ErrorCode::kNotFound, "no such session", ""};
+    std::lock_guard order(persist_mutex_);
+    {
+      std::lock_guard lock(mutex_);
+      auto it = sessions_.find(old->id());
+      if (it == sessions_.end() || it->second != old) {
+        return Error{ErrorCode::kNotFound, "no such session", ""};
+      }
+      it->second = session.value();
     }
-    it->second = session.value();
+    old->close_listeners("replaced");
+    if (store_) {
+      if (auto error = write_locked(*session.value())) return *error;
+    }
   }
-  old->close_listeners("replaced");
-  persist(*session.value());
   return session;
-}
-
-std::size_t Service::restore() {
-  if (!store_) return 0;
-  std::size_t restored = 0;
-  for (StoredSession& stored : store_->load_all()) {
-    protocol::SessionDoc doc;
-    doc.mesh_drc = std::move(stored.mesh_drc);
-    doc.weights = stored.weights;
-    MaybeError error;
-    if (stored.skeleton) {
-      auto json = protocol::parse_json(*stored.skeleton);
-      auto skeleton = json ? protocol::skeleton_from_json(json.value())
-                           : protocol::Parsed<protocol::SkeletonDoc>(json.error());
-      if (skeleton) {
-        doc.skeleton = std::move(skeleton.value());
-      } else {
-        error = skeleton.error();
-      }
-    }
-    if (!error) {
-      auto json = protocol::parse_json(stored.pose);
-      auto pose = json ? protocol::pose_from_json(json.value())
-                       : protocol::Parsed<protocol::PoseDoc>(json.error());
-      if (pose) {
-        doc.pose = std::move(pose.value());
-      } else {
-        error = pose.error();
-      }
-    }
-    if (!error) {
-      auto session = build(stored.id, stored.token, doc.mesh_drc, MeshFormat::kDrc);
-      if (session) {
-        error = session.value()->load_document_state(doc);
-        if (!error) {
-          insert(session.value());
-          std::lock_guard lock(mutex_);
-          saved_pose_version_[stored.id] = session.value()->pose_version();
-          ++restored;
-          continue;
-        }
-      } else {
-        error = session.error();
-      }
-    }
-    log_event("error", "restore_failed", {{"session", stored.id}, {"message", error->message}});
-  }
-  return restored;
 }
 
 std::shared_ptr<Session> Service::find(const std::string& id, const std::string& token) {
@@ -195,70 +191,130 @@ std::shared_ptr<Session> Service::find(const std::string& id, const std::string&
     if (it != sessions_.end()) session = it->second;
   }
   // Compare even for unknown ids, so both cases take the same time.
-  static const std::string kNobody(43, '\0');
-  const bool match = constant_time_equal(session ? session->token() : kNobody, token);
+  static const std::string kNobody(64, '\0');
+  const bool match =
+      constant_time_equal(session ? session->token_hash() : kNobody, token_hash(token));
   if (!session || !match) return nullptr;
   session->touch();
   return session;
 }
 
-void Service::remove(const std::shared_ptr<Session>& session) {
+MaybeError Service::remove(const std::shared_ptr<Session>& session) {
   {
-    std::lock_guard lock(mutex_);
-    auto it = sessions_.find(session->id());
-    if (it == sessions_.end() || it->second != session) return;
-    sessions_.erase(it);
-    saved_pose_version_.erase(session->id());
-  }
-  if (store_) {
-    try {
-      store_->remove(session->id());
-    } catch (const std::exception& e) {
-      log_event("error", "store_failed", {{"session", session->id()}, {"message", e.what()}});
+    std::lock_guard order(persist_mutex_);
+    if (!is_current(*session)) return std::nullopt;
+    if (store_) {
+      try {
+        store_->remove(session->id());
+        store_failed_ = false;
+      } catch (const std::exception& e) {
+        return store_error(session->id(), e);
+      }
     }
+    std::lock_guard lock(mutex_);
+    sessions_.erase(session->id());
+    saved_pose_version_.erase(session->id());
+    saved_activity_.erase(session->id());
+    unsaved_.erase(session->id());
   }
   session->close_listeners("deleted");
+  return std::nullopt;
 }
 
-void Service::persist(const Session& session) {
-  if (!store_) return;
+Error Service::store_error(const std::string& id, const std::exception& e) {
+  log_event("error", "store_failed", {{"session", id}, {"message", e.what()}});
+  metrics_.add(Metrics::Counter::kStoreErrors);
+  store_failed_ = true;
+  return Error{ErrorCode::kStoreUnavailable,
+               "the session store could not save this change: it holds in memory for now and "
+               "is saved when the store works again",
+               ""};
+}
+
+MaybeError Service::persist(const Session& session) {
+  if (!store_) return std::nullopt;
+  std::lock_guard order(persist_mutex_);
+  if (!is_current(session)) {
+    return Error{ErrorCode::kNotFound, "the session was deleted or replaced meanwhile", ""};
+  }
+  return write_locked(session);
+}
+
+MaybeError Service::write_locked(const Session& session) {
+  const std::uint64_t pose_version = session.pose_version();  // before the snapshot
   protocol::SessionDoc doc = session.document();
   StoredSession stored;
   stored.id = session.id();
-  stored.token = session.token();
+  stored.token_hash = session.token_hash();
   stored.mesh_drc = std::move(doc.mesh_drc);
   if (doc.skeleton) stored.skeleton = protocol::to_json(*doc.skeleton).dump();
   stored.weights = doc.weights;
   stored.pose = protocol::to_json(doc.pose).dump();
-  const std::uint64_t version = session.pose_version();
+  stored.version = write_version_ + 1;
+  stored.last_active = wall_seconds(session.last_active());
   try {
     store_->save(stored);
-    std::lock_guard lock(mutex_);
-    saved_pose_version_[session.id()] = version;
   } catch (const std::exception& e) {
-    log_event("error", "store_failed", {{"session", session.id()}, {"message", e.what()}});
+    std::lock_guard lock(mutex_);
+    unsaved_.insert(session.id());
+    return store_error(session.id(), e);
+  }
+  write_version_ = stored.version;
+  store_failed_ = false;
+  std::lock_guard lock(mutex_);
+  saved_pose_version_[session.id()] = pose_version;
+  saved_activity_[session.id()] = stored.last_active;
+  unsaved_.erase(session.id());
+  return std::nullopt;
+}
+
+bool Service::store_ready() {
+  if (!store_) return true;
+  return !store_failed_.load() && store_->writable();
+}
+
+// The pose and the last activity of one session, if they changed since saved.
+void Service::save_light(const std::shared_ptr<Session>& session) {
+  // Activity is saved in steps: a restart may expire a session up to one step early.
+  const std::int64_t step = std::clamp<std::int64_t>(options_.idle_timeout.count() / 10, 1, 60);
+  std::lock_guard order(persist_mutex_);
+  if (!is_current(*session)) return;
+  const std::uint64_t version = session->pose_version();
+  const std::int64_t active = wall_seconds(session->last_active());
+  std::uint64_t saved_version;
+  std::int64_t saved_active;
+  {
+    std::lock_guard lock(mutex_);
+    saved_version = saved_pose_version_[session->id()];
+    saved_active = saved_activity_[session->id()];
+  }
+  try {
+    if (saved_version != version) {
+      store_->save_pose(session->id(), session->pose_json()["pose"].dump());
+      std::lock_guard lock(mutex_);
+      saved_pose_version_[session->id()] = version;
+    }
+    if (active - saved_active >= step) {
+      store_->save_activity(session->id(), active);
+      std::lock_guard lock(mutex_);
+      saved_activity_[session->id()] = active;
+    }
+  } catch (const std::exception& e) {
+    store_error(session->id(), e);
   }
 }
 
 void Service::save_poses() {
   if (!store_) return;
-  std::vector<std::shared_ptr<Session>> dirty;
+  std::vector<std::shared_ptr<Session>> all, unsaved;
   {
     std::lock_guard lock(mutex_);
     for (const auto& [id, session] : sessions_) {
-      if (saved_pose_version_[id] != session->pose_version()) dirty.push_back(session);
+      (unsaved_.contains(id) ? unsaved : all).push_back(session);
     }
   }
-  for (const auto& session : dirty) {
-    const std::uint64_t version = session->pose_version();
-    try {
-      store_->save_pose(session->id(), session->pose_json()["pose"].dump());
-      std::lock_guard lock(mutex_);
-      saved_pose_version_[session->id()] = version;
-    } catch (const std::exception& e) {
-      log_event("error", "store_failed", {{"session", session->id()}, {"message", e.what()}});
-    }
-  }
+  for (const auto& session : unsaved) persist(*session);
+  for (const auto& session : all) save_light(session);
 }
 
 std::size_t Service::session_count() const {
@@ -266,7 +322,7 @@ std::size_t Service::session_count() const {
   return sessions_.size();
 }
 
-std::size_t Service::expire_idle(std::chrono::steady_clock::time_point now) {
+std::size_t Service::expire_idle(SteadyClock::time_point now) {
   std::vector<std::shared_ptr<Session>> idle;
   {
     std::lock_guard lock(mutex_);
@@ -276,11 +332,13 @@ std::size_t Service::expire_idle(std::chrono::steady_clock::time_point now) {
       }
     }
   }
+  std::size_t removed = 0;
   for (const auto& session : idle) {
+    if (remove(session)) continue;  // the store failed: tried again next pass
     log_event("info", "session_expired", {{"session", session->id()}});
-    remove(session);
+    ++removed;
   }
-  return idle.size();
+  return removed;
 }
 
 }  // namespace tp::server

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 
-#include "ids.h"
 #include "tensepose/bridge/error_convert.h"
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
@@ -39,10 +38,10 @@ Error conflict(std::string message) { return Error{ErrorCode::kConflict, std::mo
 
 }  // namespace
 
-Session::Session(std::string id, std::string token, LoadedMesh loaded, SessionLimits limits,
+Session::Session(std::string id, std::string token_hash, LoadedMesh loaded, SessionLimits limits,
                  WorkerPool& workers, Metrics& metrics)
     : id_(std::move(id)),
-      token_(std::move(token)),
+      token_hash_(std::move(token_hash)),
       mesh_(std::make_shared<const Mesh>(std::move(loaded.mesh))),
       topology_(std::make_shared<const MeshTopology>(build_topology(*mesh_))),
       report_(std::move(loaded.report)),
@@ -59,11 +58,11 @@ Session::Session(std::string id, std::string token, LoadedMesh loaded, SessionLi
 
 Session::~Session() = default;
 
-bool Session::token_matches(const std::string& token) const {
-  return constant_time_equal(token_, token);
-}
+void Session::touch() { touch_at(Clock::now()); }
 
-void Session::touch() { last_active_ns_.store(Clock::now().time_since_epoch().count()); }
+void Session::touch_at(Clock::time_point at) {
+  last_active_ns_.store(at.time_since_epoch().count());
+}
 
 Clock::time_point Session::last_active() const {
   return Clock::time_point(Clock::duration(last_active_ns_.load()));

@@ -71,13 +71,13 @@ struct SessionStats {
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(std::string id, std::string token, LoadedMesh mesh, SessionLimits limits,
+  Session(std::string id, std::string token_hash, LoadedMesh mesh, SessionLimits limits,
           WorkerPool& workers, Metrics& metrics);
   ~Session();
 
   const std::string& id() const { return id_; }
-  const std::string& token() const { return token_; }
-  bool token_matches(const std::string& token) const;
+  // SHA-256 of the bearer token (token_hash.h); the token itself is never kept.
+  const std::string& token_hash() const { return token_hash_; }
   const Mesh& mesh() const { return *mesh_; }
   const protocol::QuantizationGrid& grid() const { return grid_; }
   const LoadReport& load_report() const { return report_; }
@@ -122,6 +122,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   SessionStats stats() const;
   void touch();
+  void touch_at(std::chrono::steady_clock::time_point at);  // a restored session's last activity
   std::chrono::steady_clock::time_point last_active() const;
   // Persistence: versions bump on every change of the pose / of anything else.
   std::uint64_t pose_version() const { return pose_version_.load(); }
@@ -134,7 +135,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::vector<protocol::JointStateDoc> joint_docs(const std::vector<JointState>& states) const;
 
   const std::string id_;
-  const std::string token_;
+  const std::string token_hash_;
   const std::shared_ptr<const Mesh> mesh_;
   const std::shared_ptr<const MeshTopology> topology_;
   const LoadReport report_;

@@ -6,6 +6,9 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
+
+#include "token_hash.h"
 
 namespace tp::server {
 namespace {
@@ -63,14 +66,15 @@ SessionStore::SessionStore(const std::string& directory) {
     sqlite3_close(db_);
     throw std::runtime_error("cannot open " + path + ": " + message);
   }
-  ::chmod(path.c_str(), 0600);  // tokens are in it
+  ::chmod(path.c_str(), 0600);
   sqlite3_busy_timeout(db_, 5000);
   exec("PRAGMA journal_mode=WAL");
-  exec("PRAGMA synchronous=NORMAL");
+  synchronous(true);
   exec(
       "CREATE TABLE IF NOT EXISTS sessions ("
       " id TEXT PRIMARY KEY, token TEXT NOT NULL, mesh BLOB NOT NULL,"
       " skeleton TEXT, weights INTEGER NOT NULL, pose TEXT NOT NULL)");
+  migrate();
 }
 
 SessionStore::~SessionStore() { sqlite3_close(db_); }
@@ -84,13 +88,53 @@ void SessionStore::exec(const char* sql) {
   }
 }
 
+void SessionStore::synchronous(bool full) {
+  if (full == full_) return;
+  exec(full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
+  full_ = full;
+}
+
+// Version 0 -> 1: tokens hashed, `version` and `last_active` columns (0: unknown; restore
+// counts an unknown activity as now).
+void SessionStore::migrate() {
+  Statement get(db_, "PRAGMA user_version");
+  get.step();
+  if (get.column_int(0) >= 1) return;
+  exec("BEGIN IMMEDIATE");
+  try {
+    exec("ALTER TABLE sessions ADD COLUMN version INTEGER NOT NULL DEFAULT 0");
+    exec("ALTER TABLE sessions ADD COLUMN last_active INTEGER NOT NULL DEFAULT 0");
+    std::vector<std::pair<std::string, std::string>> tokens;
+    {
+      Statement st(db_, "SELECT id, token FROM sessions");
+      while (st.step()) tokens.emplace_back(st.column_text(0), st.column_text(1));
+    }
+    for (const auto& [id, token] : tokens) {
+      Statement up(db_, "UPDATE sessions SET token = ?2 WHERE id = ?1");
+      up.text(1, id);
+      up.text(2, token_hash(token));
+      up.step();
+    }
+    exec("PRAGMA user_version=1");
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
 void SessionStore::save(const StoredSession& s) {
   std::lock_guard lock(mutex_);
+  synchronous(true);
   Statement st(db_,
-               "INSERT OR REPLACE INTO sessions (id, token, mesh, skeleton, weights, pose)"
-               " VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+               "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
+               " last_active) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"
+               " ON CONFLICT(id) DO UPDATE SET token = excluded.token, mesh = excluded.mesh,"
+               " skeleton = excluded.skeleton, weights = excluded.weights, pose = excluded.pose,"
+               " version = excluded.version, last_active = excluded.last_active"
+               " WHERE excluded.version >= sessions.version");
   st.text(1, s.id);
-  st.text(2, s.token);
+  st.text(2, s.token_hash);
   st.blob(3, s.mesh_drc);
   if (s.skeleton) {
     st.text(4, *s.skeleton);
@@ -99,19 +143,32 @@ void SessionStore::save(const StoredSession& s) {
   }
   st.integer(5, s.weights ? 1 : 0);
   st.text(6, s.pose);
+  st.integer(7, static_cast<std::int64_t>(s.version));
+  st.integer(8, s.last_active);
   st.step();
 }
 
 void SessionStore::save_pose(const std::string& id, const std::string& pose) {
   std::lock_guard lock(mutex_);
+  synchronous(false);
   Statement st(db_, "UPDATE sessions SET pose = ?2 WHERE id = ?1");
   st.text(1, id);
   st.text(2, pose);
   st.step();
 }
 
+void SessionStore::save_activity(const std::string& id, std::int64_t last_active) {
+  std::lock_guard lock(mutex_);
+  synchronous(false);
+  Statement st(db_, "UPDATE sessions SET last_active = ?2 WHERE id = ?1");
+  st.text(1, id);
+  st.integer(2, last_active);
+  st.step();
+}
+
 void SessionStore::remove(const std::string& id) {
   std::lock_guard lock(mutex_);
+  synchronous(true);
   Statement st(db_, "DELETE FROM sessions WHERE id = ?1");
   st.text(1, id);
   st.step();
@@ -119,19 +176,39 @@ void SessionStore::remove(const std::string& id) {
 
 std::vector<StoredSession> SessionStore::load_all() {
   std::lock_guard lock(mutex_);
-  Statement st(db_, "SELECT id, token, mesh, skeleton, weights, pose FROM sessions");
+  Statement st(db_,
+               "SELECT id, token, mesh, skeleton, weights, pose, version, last_active"
+               " FROM sessions");
   std::vector<StoredSession> out;
   while (st.step()) {
     StoredSession s;
     s.id = st.column_text(0);
-    s.token = st.column_text(1);
+    s.token_hash = st.column_text(1);
     s.mesh_drc = st.column_blob(2);
     if (!st.column_null(3)) s.skeleton = st.column_text(3);
     s.weights = st.column_int(4) != 0;
     s.pose = st.column_text(5);
+    s.version = static_cast<std::uint64_t>(st.column_int(6));
+    s.last_active = st.column_int(7);
     out.push_back(std::move(s));
   }
   return out;
+}
+
+std::uint64_t SessionStore::max_version() {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "SELECT COALESCE(MAX(version), 0) FROM sessions");
+  st.step();
+  return static_cast<std::uint64_t>(st.column_int(0));
+}
+
+bool SessionStore::writable() {
+  std::lock_guard lock(mutex_);
+  sqlite3_busy_timeout(db_, 0);
+  const bool ok = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) == SQLITE_OK;
+  if (ok) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_busy_timeout(db_, 5000);
+  return ok;
 }
 
 }  // namespace tp::server

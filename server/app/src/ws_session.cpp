@@ -74,7 +74,8 @@ void WsConnection::on_request(beast::error_code ec) {
   const auto origin = request_[http::field::origin];
   const auto host = request_[http::field::host];
   if (!origin_allowed(std::string_view(origin.data(), origin.size()),
-                      std::string_view(host.data(), host.size()),
+                      ui_origin(std::string_view(host.data(), host.size()), context_.options.port,
+                                context_.options.public_stream_url),
                       context_.options.allowed_origins)) {
     return reject(http::status::forbidden,
                   {ErrorCode::kUnauthorized, "this page's Origin may not open a stream", "Origin"});

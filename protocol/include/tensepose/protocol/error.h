@@ -30,6 +30,7 @@ enum class ErrorCode {
   kConflict,
   kProtocolVersion,
   kTimeout,
+  kStoreUnavailable,  // a durable write failed: the change is not (yet) saved
   kInternal,
 };
 
