@@ -31,6 +31,7 @@ tensepose_warnings(tensepose_service)
 # The transports, as a library so that the latency benchmark can run them in-process.
 add_library(tensepose_transport STATIC
   src/body_limits.cpp
+  src/health_routes.cpp
   src/http_routes.cpp
   src/server_options.cpp
   src/ws_listener.cpp

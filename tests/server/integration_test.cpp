@@ -201,14 +201,19 @@ TEST(ServerIntegration, RestartRestoresSessionWithItsPose) {
 }
 
 TEST(ServerIntegration, KillNineKeepsTheSessionItself) {
+  // The killed process's own database, as it is left (more: durability_test.cpp).
   std::filesystem::path dir;
   Created s;
   {
     ServerProcess server;
     dir = server.data_dir().string() + "-k9";
+    std::filesystem::create_directories(dir);
+    server.stop();
+  }
+  {
+    ServerProcess server({}, dir);
     Api api(server.port());
     s = api.create_sample("bar");
-    std::filesystem::copy(server.data_dir(), dir, std::filesystem::copy_options::recursive);
     server.kill9();
   }
   ServerProcess restarted({}, dir);

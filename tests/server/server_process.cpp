@@ -5,6 +5,7 @@
 #include <httplib.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -29,7 +30,8 @@ int free_port() {
   return ntohs(addr.sin_port);
 }
 
-ServerProcess::ServerProcess(std::vector<std::string> extra, std::filesystem::path data_dir) {
+ServerProcess::ServerProcess(std::vector<std::string> extra, std::filesystem::path data_dir,
+                             int fd_limit) {
   if (data_dir.empty()) {
     std::mt19937_64 rng(std::random_device{}());
     data_dir = std::filesystem::temp_directory_path() / ("tensepose-it-" + std::to_string(rng()));
@@ -59,6 +61,10 @@ ServerProcess::ServerProcess(std::vector<std::string> extra, std::filesystem::pa
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
+    if (fd_limit > 0) {
+      const rlimit limit{static_cast<rlim_t>(fd_limit), static_cast<rlim_t>(fd_limit)};
+      ::setrlimit(RLIMIT_NOFILE, &limit);
+    }
     if (std::getenv("TENSEPOSE_TEST_SERVER_LOGS") == nullptr) {
       int null = ::open("/dev/null", O_WRONLY);
       ::dup2(null, STDERR_FILENO);
@@ -89,6 +95,18 @@ ServerProcess::~ServerProcess() {
 int ServerProcess::stop() {
   if (pid_ <= 0) return 0;
   ::kill(pid_, SIGTERM);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+void ServerProcess::signal(int sig) {
+  if (pid_ > 0) ::kill(pid_, sig);
+}
+
+int ServerProcess::wait() {
+  if (pid_ <= 0) return 0;
   int status = 0;
   ::waitpid(pid_, &status, 0);
   pid_ = -1;

@@ -13,7 +13,9 @@ namespace tp::test {
 class ServerProcess {
  public:
   // extra: more flags (e.g. {"--max-body-bytes", "1000"}). data_dir empty: a fresh temp dir.
-  explicit ServerProcess(std::vector<std::string> extra = {}, std::filesystem::path data_dir = {});
+  // fd_limit > 0: the server's RLIMIT_NOFILE.
+  explicit ServerProcess(std::vector<std::string> extra = {}, std::filesystem::path data_dir = {},
+                         int fd_limit = 0);
   ~ServerProcess();
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
@@ -25,6 +27,9 @@ class ServerProcess {
   // SIGTERM and wait; returns the exit status (0 for a clean stop).
   int stop();
   void kill9();
+  void signal(int sig);
+  // waitpid for the exit status, after a signal sent with signal().
+  int wait();
 
  private:
   pid_t pid_ = -1;

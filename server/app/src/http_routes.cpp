@@ -7,6 +7,7 @@
 #include <cctype>
 
 #include "body_limits.h"
+#include "health_routes.h"
 #include "log.h"
 #include "tensepose/bridge/load_report_json.h"
 #include "tensepose/protocol/messages.h"
@@ -231,7 +232,7 @@ int http_status(ErrorCode code) {
 }
 
 void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
-                    const ServerOptions& options) {
+                    const ServerOptions& options, ServerState& state) {
   auto routes = std::make_shared<Routes>(Routes{service, metrics, options});
   const int threads = options.http_threads;
   http.new_task_queue = [threads] {
@@ -247,14 +248,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   http.set_default_headers({{"Cache-Control", "no-store"}});
 
   const Routes& r = *routes;
-  http.Get("/api/v1/health", [](const Request&, Response& res) {
-    Routes::send_json(res, {{"status", "ok"},
-                            {"version", TENSEPOSE_VERSION},
-                            {"protocol", protocol::kProtocolVersion}});
-  });
-  http.Get("/api/v1/metrics", [&metrics](const Request&, Response& res) {
-    res.set_content(metrics.render(), "text/plain; version=0.0.4");
-  });
+  add_health_routes(http, service, metrics, state);
   http.Get("/api/v1/samples", [&service](const Request&, Response& res) {
     Routes::send_json(res, service.samples());
   });
@@ -362,7 +356,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   // Anything else under /api/: 405 for a known path with another method, else 404.
   auto fallback = [routes](const Request& req, Response& res) {
     static const std::regex kKnown(
-        R"(/api/v1/(health|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|document))?)?))");
+        R"(/api/v1/(health|ready|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|document))?)?))");
     if (req.path.rfind("/api/", 0) != 0) {
       routes->send_error(res, {ErrorCode::kNotFound, "not found", ""});
     } else if (std::regex_match(req.path, kKnown)) {

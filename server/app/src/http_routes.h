@@ -4,6 +4,7 @@
 
 #include "metrics.h"
 #include "server_options.h"
+#include "server_state.h"
 #include "service.h"
 #include "tensepose/protocol/error.h"
 
@@ -17,6 +18,6 @@ int http_status(protocol::ErrorCode code);
 
 // Sets the routes, error handlers, limits (pool, body size, timeouts, TCP_NODELAY) and logger.
 void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
-                    const ServerOptions& options);
+                    const ServerOptions& options, ServerState& state);
 
 }  // namespace tp::server

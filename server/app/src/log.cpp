@@ -5,9 +5,38 @@
 #include <cstdio>
 #include <ctime>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 namespace tp::server {
+namespace {
+
+std::mutex& log_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::string log_path;           // log_mutex()
+std::FILE* log_file = nullptr;  // log_mutex(); nullptr: stderr
+
+}  // namespace
+
+void set_log_file(const std::string& path) {
+  std::lock_guard lock(log_mutex());
+  std::FILE* opened = path.empty() ? nullptr : std::fopen(path.c_str(), "a");
+  if (!path.empty() && !opened) throw std::runtime_error("cannot open log file " + path);
+  if (log_file) std::fclose(log_file);
+  log_file = opened;
+  log_path = path;
+}
+
+void reopen_log() {
+  std::lock_guard lock(log_mutex());
+  if (!log_file) return;
+  if (std::FILE* opened = std::fopen(log_path.c_str(), "a")) {
+    std::fclose(log_file);
+    log_file = opened;
+  }
+}
 
 void log_event(std::string_view level, std::string_view event, nlohmann::json fields) {
   using namespace std::chrono;
@@ -24,9 +53,10 @@ void log_event(std::string_view level, std::string_view event, nlohmann::json fi
   if (fields.is_object()) line.update(fields);
   const std::string text =
       line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-  static std::mutex mutex;
-  std::lock_guard lock(mutex);
-  std::fputs(text.c_str(), stderr);
+  std::lock_guard lock(log_mutex());
+  std::FILE* out = log_file ? log_file : stderr;
+  std::fputs(text.c_str(), out);
+  if (log_file) std::fflush(log_file);
 }
 
 }  // namespace tp::server

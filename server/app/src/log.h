@@ -1,5 +1,6 @@
-// One-line structured logs: each line one JSON object on stderr with a timestamp, a level and
-// an event name. Tokens never go into a log (callers pass paths without query strings).
+// One-line structured logs: each line one JSON object on stderr (or --log-file) with a
+// timestamp, a level and an event name. Tokens never go into a log (callers pass paths without
+// query strings).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -8,5 +9,10 @@
 namespace tp::server {
 
 void log_event(std::string_view level, std::string_view event, nlohmann::json fields = {});
+
+// Logs go to `path` (appending) instead of stderr; empty: stderr. Throws when it cannot open.
+void set_log_file(const std::string& path);
+// Opens the log file again (after logrotate moved it: SIGHUP). No-op on stderr.
+void reopen_log();
 
 }  // namespace tp::server

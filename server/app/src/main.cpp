@@ -1,16 +1,21 @@
 // tensepose-server: posing sessions over HTTP (cpp-httplib) and WebSocket (Beast).
-// Wiring only: flags, the service, the two transports, and a graceful stop on SIGTERM/SIGINT
-// (stop accepting, close WebSockets, finish frame jobs, save unsaved poses).
+// Wiring only: flags, the service, the two transports, their liveness (an HTTP accept loop that
+// cpp-httplib ends on an accept error is bound and started again), SIGHUP (reopen the log
+// file) and the drain on SIGTERM/SIGINT: not ready at once, --drain-grace seconds of service,
+// then stop accepting, close WebSockets (1001), finish frame jobs, save unsaved poses; all
+// within --drain-timeout, else exit(1).
 // Project headers (Eigen) first: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include "http_routes.h"
 #include "log.h"
 #include "server_options.h"
+#include "server_state.h"
 #include "service.h"
 #include "ws_server.h"
 
 #include <httplib.h>
 #include <pthread.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <thread>
@@ -30,24 +35,41 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
   try {
+    set_log_file(options->log_file);
     Metrics metrics;
     Service service(options->service, metrics);
     const std::size_t restored = service.restore();
     WsServer ws(service, metrics, *options);
+    ServerState state;
+    state.ws_listening = [&ws] { return ws.listening(); };
+    state.ws_accepting = [&ws] { return ws.accepting(); };
     metrics.set_gauges([&service] { return static_cast<double>(service.session_count()); },
                        [&ws] { return static_cast<double>(ws.connections()); });
     httplib::Server http;
-    configure_http(http, service, metrics, *options);
+    configure_http(http, service, metrics, *options, state);
     if (!http.bind_to_port(options->host.c_str(), options->port)) {
       log_event("error", "listen_failed", {{"host", options->host}, {"port", options->port}});
       return 1;
     }
     ws.start();
-    std::thread http_thread([&http] { http.listen_after_bind(); });
+    std::atomic<bool> stopping{false};
+    std::thread http_thread([&] {
+      while (!stopping) {
+        state.http_listening = true;
+        http.listen_after_bind();
+        state.http_listening = false;
+        if (stopping) break;
+        log_event("error", "http_listener_stopped");
+        while (!stopping && !http.bind_to_port(options->host.c_str(), options->port)) {
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+        }
+      }
+    });
     log_event("info", "listening",
               {{"host", options->host},
                {"port", options->port},
@@ -56,8 +78,19 @@ int main(int argc, char** argv) {
                {"restored_sessions", restored}});
 
     int received = 0;
-    sigwait(&signals, &received);
+    while (sigwait(&signals, &received) == 0 && received == SIGHUP) {
+      reopen_log();
+      log_event("info", "log_reopened");
+    }
     log_event("info", "shutdown", {{"signal", received}});
+    state.draining = true;
+    std::thread([timeout = options->drain_timeout_s] {
+      std::this_thread::sleep_for(std::chrono::seconds(timeout));
+      log_event("error", "drain_timeout", {{"seconds", timeout}});
+      ::_exit(1);
+    }).detach();
+    std::this_thread::sleep_for(std::chrono::seconds(options->drain_grace_s));
+    stopping = true;
     http.stop();
     http_thread.join();
     ws.stop();

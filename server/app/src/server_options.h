@@ -17,11 +17,15 @@ struct ServerOptions {
   std::string allowed_origins;    // WebSocket Origin allow-list (origin_check.h)
   std::size_t max_body_bytes = 64u << 20;
   std::size_t max_ws_message_bytes = 1u << 20;
+  std::size_t max_ws_connections = 1024;
   int http_threads = 8;
   int ws_threads = 1;
   int read_timeout_s = 10;
   int write_timeout_s = 10;
   int stats_interval_ms = 1000;
+  int drain_grace_s = 0;     // after SIGTERM: /ready 503 while still serving, for balancers
+  int drain_timeout_s = 25;  // after SIGTERM: exit(1) if the drain takes longer
+  std::string log_file;      // empty: stderr
   ServiceOptions service;
 };
 

@@ -203,7 +203,9 @@ std::uint64_t SessionStore::max_version() {
 }
 
 bool SessionStore::writable() {
-  std::lock_guard lock(mutex_);
+  // A write in progress holds the mutex, and says itself whether it worked.
+  std::unique_lock lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return true;
   sqlite3_busy_timeout(db_, 0);
   const bool ok = sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) == SQLITE_OK;
   if (ok) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);

@@ -24,6 +24,12 @@ class WsServer {
   // Stops accepting, closes connections, joins the threads. Idempotent.
   void stop();
   std::size_t connections() const;
+  // The accept loop runs (from start() to stop()).
+  bool listening() const;
+  // Listening and the last accept succeeded (false while descriptors are exhausted).
+  bool accepting() const;
+  // Connections closed at once because --max-ws-connections were open.
+  std::size_t refused_connections() const;
   // The bound port (useful with ws_port 0: any free port).
   unsigned short port() const;
 

@@ -1,0 +1,149 @@
+// Liveness and readiness of the real tensepose-server (issue 12): the WebSocket accept loop
+// survives running out of file descriptors, connections past --max-ws-connections are closed,
+// GET /ready says not ready while the store cannot take a write or the server drains, GET
+// /health stays the liveness answer, SIGHUP reopens the log file.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "http_api.h"
+#include "server_process.h"
+
+namespace tp::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+int connect_to(int port) {
+  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  timeval timeout{2, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  return fd;
+}
+
+// The first bytes the WebSocket port answers to a request for an unknown path ("" when it
+// does not answer within 2 s or closes at once).
+std::string ws_port_answer(int port) {
+  const int fd = connect_to(port);
+  if (fd < 0) return "";
+  const std::string request = "GET /nope HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  char buffer[64] = {};
+  const ssize_t n = ::recv(fd, buffer, sizeof buffer - 1, 0);
+  ::close(fd);
+  return n > 0 ? std::string(buffer, static_cast<std::size_t>(n)) : "";
+}
+
+bool eventually(const std::function<bool()>& check, std::chrono::milliseconds within = 5s) {
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (check()) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return check();
+}
+
+TEST(Liveness, WebSocketAcceptLoopSurvivesRunningOutOfDescriptors) {
+  ServerProcess server({}, {}, 64);
+  std::vector<int> held;
+  for (int i = 0; i < 100; ++i) {
+    const int fd = connect_to(server.ws_port());  // queued by the kernel past the server's limit
+    if (fd >= 0) held.push_back(fd);
+  }
+  std::this_thread::sleep_for(500ms);  // the server accepts until EMFILE
+  for (int fd : held) ::close(fd);
+  EXPECT_TRUE(eventually([&] {
+    return ws_port_answer(server.ws_port()).rfind("HTTP/1.1 404", 0) == 0;
+  })) << "the WebSocket port no longer answers";
+  Api api(server.port());
+  EXPECT_TRUE(eventually([&] {
+    auto res = api.call("GET", "/api/v1/ready");
+    return res && res->status == 200;
+  }));
+  EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+}
+
+TEST(Liveness, ConnectionsPastTheCapAreClosedAndTheCapFreesUp) {
+  ServerProcess server({"--max-ws-connections", "2"});
+  const int a = connect_to(server.ws_port());
+  const int b = connect_to(server.ws_port());
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(ws_port_answer(server.ws_port()), "");  // closed at accept
+  ::close(a);
+  EXPECT_TRUE(
+      eventually([&] { return ws_port_answer(server.ws_port()).rfind("HTTP/1.1 404", 0) == 0; }));
+  ::close(b);
+}
+
+TEST(Liveness, ReadyFollowsTheStoreWhileHealthStaysOk) {
+  ServerProcess server;
+  Api api(server.port());
+  auto ready = api.call("GET", "/api/v1/ready");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 200) << ready->body;
+  EXPECT_EQ(ready->get_header_value("Cache-Control"), "no-store");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((server.data_dir() / "sessions.db").c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const auto sent = std::chrono::steady_clock::now();
+  ready = api.call("GET", "/api/v1/ready");
+  const auto took = std::chrono::steady_clock::now() - sent;
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 503);
+  EXPECT_FALSE(json::parse(ready->body)["checks"]["store_writable"].get<bool>());
+  EXPECT_LT(took, 1s);  // the probe does not wait for the lock (a prober's timeout would)
+  EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+  sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  EXPECT_EQ(api.call("GET", "/api/v1/ready")->status, 200);
+}
+
+TEST(Liveness, SigtermMakesTheServerNotReadyWhileItDrains) {
+  ServerProcess server({"--drain-grace", "2"});
+  Api api(server.port());
+  server.signal(SIGTERM);
+  std::this_thread::sleep_for(300ms);
+  auto ready = api.call("GET", "/api/v1/ready");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 503);
+  EXPECT_TRUE(json::parse(ready->body)["checks"]["draining"].get<bool>());
+  EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+  EXPECT_EQ(server.wait(), 0);
+}
+
+TEST(Liveness, SighupReopensTheLogFile) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("tensepose-log-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ServerProcess server({"--log-file", (dir / "server.log").string()});
+  std::filesystem::rename(dir / "server.log", dir / "server.log.1");  // as logrotate does
+  server.signal(SIGHUP);
+  Api api(server.port());
+  EXPECT_TRUE(eventually([&] {
+    api.call("GET", "/api/v1/health");
+    std::ifstream in(dir / "server.log");
+    const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    return text.find("\"log_reopened\"") != std::string::npos;
+  }));
+  server.stop();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tp::test
