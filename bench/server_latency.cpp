@@ -142,7 +142,8 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
   server::WsServer ws(service, metrics, options);
   ws.start();
 
-  auto created = service.create_from_bytes(scene.bytes, scene.format);
+  std::string token;
+  auto created = service.create_from_bytes(scene.bytes, scene.format, &token);
   if (!created) throw std::runtime_error(created.error().message);
   auto session = created.value();
   auto skeleton = session->set_skeleton(bridge::to_doc(scene.skeleton, 1.0, 1.5));
@@ -157,8 +158,7 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
   tcp::resolver resolver(io);
   net::connect(client.next_layer(), resolver.resolve("127.0.0.1", std::to_string(ws.port())));
   client.next_layer().set_option(tcp::no_delay(true));
-  client.handshake("127.0.0.1",
-                   "/api/v1/sessions/" + session->id() + "/stream?token=" + session->token());
+  client.handshake("127.0.0.1", "/api/v1/sessions/" + session->id() + "/stream?token=" + token);
   client.read_message_max(256u << 20);
   client.write(net::buffer(std::string(R"({"type":"hello","protocol":2})")));
   beast::flat_buffer buffer;
