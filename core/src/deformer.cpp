@@ -86,11 +86,7 @@ Status Deformer::set_weights(WeightResult weights) {
       return invalid_argument("weights refer to a joint that does not exist");
     }
   }
-  std::vector<JointFrame> rest_frames;
-  for (const StgmHub& hub : structure_->hubs) {
-    rest_frames.push_back(joint_frame(hub.rest_center, hub.rest_frame_end1, hub.rest_frame_end2));
-  }
-  parametrization_ = parametrize(mesh_->positions, w, std::move(rest_frames));
+  parametrization_ = parametrize(mesh_->positions, w, rest_frames());
   weights_ = std::move(weights);
   return Status::ok();
 }
@@ -120,6 +116,15 @@ std::vector<JointFrame> Deformer::joint_frames() const {
     const Eigen::Quaterniond& q = state_.hub_rotation[j];
     frames.push_back(joint_frame(p, p + q * (hub.rest_frame_end1 - hub.rest_center),
                                  p + q * (hub.rest_frame_end2 - hub.rest_center)));
+  }
+  return frames;
+}
+
+std::vector<JointFrame> Deformer::rest_frames() const {
+  std::vector<JointFrame> frames;
+  frames.reserve(structure_->hubs.size());
+  for (const StgmHub& hub : structure_->hubs) {
+    frames.push_back(joint_frame(hub.rest_center, hub.rest_frame_end1, hub.rest_frame_end2));
   }
   return frames;
 }

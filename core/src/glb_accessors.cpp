@@ -1,6 +1,7 @@
 // check_glb_accessors: buffers, bufferViews, accessors and primitive indices, see glb_accessors.h.
 #include "glb_accessors.h"
 
+#include <cstring>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -91,10 +92,31 @@ class Checker {
       : gltf_(gltf), bin_(bin) {}
 
   Status run() {
+    if (Status s = read(); !s) return s;
+    return check_primitives();
+  }
+
+  // Buffers, bufferViews and accessors, each checked to lie inside the next.
+  Status read() {
     if (Status s = read_buffers(); !s) return s;
     if (Status s = read_views(); !s) return s;
-    if (Status s = read_accessors(); !s) return s;
-    return check_primitives();
+    return read_accessors();
+  }
+
+  // The components of FLOAT accessor `index`, element after element (zeros without a view).
+  Result<std::vector<float>> floats(std::size_t index) const {
+    const std::string what = "GLB accessor " + std::to_string(index);
+    if (index >= accessors_.size()) return parse_error(what + " does not exist");
+    const Accessor& a = accessors_[index];
+    if (a.component_type != 5126) return parse_error(what + " is not of FLOAT components");
+    std::vector<float> out(a.count * a.components, 0.0f);
+    if (!a.view) return out;
+    const std::span<const std::uint8_t> data = views_[*a.view].data;
+    for (std::uint64_t i = 0; i < a.count; ++i) {
+      std::memcpy(out.data() + i * a.components, data.data() + a.offset + i * a.stride,
+                  a.components * sizeof(float));
+    }
+    return out;
   }
 
  private:
@@ -294,6 +316,14 @@ class Checker {
 Status check_glb_accessors(const JsonValue& gltf,
                            std::optional<std::span<const std::uint8_t>> bin) {
   return Checker(gltf, bin).run();
+}
+
+Result<std::vector<float>> read_float_accessor(const JsonValue& gltf,
+                                               std::optional<std::span<const std::uint8_t>> bin,
+                                               std::size_t index) {
+  Checker checker(gltf, bin);
+  if (Status s = checker.read(); !s) return s;
+  return checker.floats(index);
 }
 
 }  // namespace tp::detail

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "json_reader.h"
 #include "tensepose/core/status.h"
@@ -23,5 +24,11 @@ namespace tp::detail {
 // kParseError naming the accessor, bufferView, buffer or primitive at fault; kUnsupported for
 // sparse accessors.
 Status check_glb_accessors(const JsonValue& gltf, std::optional<std::span<const std::uint8_t>> bin);
+
+// The components of FLOAT accessor `index`, element after element (the glTF order: column-major
+// for matrices), read within the same bounds; kParseError for a missing or non-FLOAT accessor.
+Result<std::vector<float>> read_float_accessor(const JsonValue& gltf,
+                                               std::optional<std::span<const std::uint8_t>> bin,
+                                               std::size_t index);
 
 }  // namespace tp::detail

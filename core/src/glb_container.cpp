@@ -40,14 +40,11 @@ std::uint32_t read_u32(std::span<const std::uint8_t> bytes, std::size_t at) {
          static_cast<std::uint32_t>(bytes[at + 3]) << 24;
 }
 
-struct Chunks {
-  std::string_view json;
-  std::optional<std::span<const std::uint8_t>> bin;
-};
+}  // namespace
 
 // The 12-byte header, the JSON chunk and, when present, the BIN chunk right after it (where
 // tinygltf looks for it), all within the length the header declares.
-Result<Chunks> read_chunks(std::span<const std::uint8_t> bytes) {
+Result<GlbChunks> read_glb_chunks(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 20 || std::memcmp(bytes.data(), "glTF", 4) != 0) {
     return parse_error("not a GLB file (no 'glTF' header)");
   }
@@ -60,7 +57,7 @@ Result<Chunks> read_chunks(std::span<const std::uint8_t> bytes) {
   if (json_length % 4 != 0) {
     return parse_error("the GLB JSON chunk length is not a multiple of 4");
   }
-  Chunks chunks;
+  GlbChunks chunks;
   chunks.json = std::string_view(reinterpret_cast<const char*>(bytes.data()) + 20, json_length);
   const std::uint64_t bin_header = 20 + json_length;
   if (bin_header + 8 <= length && read_u32(bytes, bin_header + 4) == kBinChunk) {
@@ -70,6 +67,8 @@ Result<Chunks> read_chunks(std::span<const std::uint8_t> bytes) {
   }
   return chunks;
 }
+
+namespace {
 
 // Every "uri" member anywhere in the document is a data: URI tinygltf decodes.
 Status check_uris(const JsonValue& value) {
@@ -281,7 +280,7 @@ Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int
 }  // namespace
 
 Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
-  const Result<Chunks> chunks = read_chunks(bytes);
+  const Result<GlbChunks> chunks = read_glb_chunks(bytes);
   if (!chunks) return chunks.status();
   const Result<JsonValue> gltf = read_json(chunks->json);
   if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.status().message());

@@ -15,7 +15,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string_view>
 
 #include "tensepose/core/status.h"
 
@@ -26,5 +28,13 @@ namespace tp::detail {
 // version other than 2 or a sparse accessor; kLimitExceeded when Draco would build more than
 // `max_faces` triangles.
 Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
+
+// The chunks of a GLB: the JSON text and, when present, the BIN chunk's data right after it.
+// kParseError / kUnsupported as check_glb_container for the header and chunk layout.
+struct GlbChunks {
+  std::string_view json;
+  std::optional<std::span<const std::uint8_t>> bin;
+};
+Result<GlbChunks> read_glb_chunks(std::span<const std::uint8_t> bytes);
 
 }  // namespace tp::detail

@@ -27,6 +27,7 @@
 #include <memory>
 
 #include "glb_container.h"
+#include "glb_vertex_order.h"
 #include "mesh_io_formats.h"
 
 namespace tp::detail {
@@ -169,6 +170,7 @@ Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t m
                                  ? read_gltf_file(path)
                                  : Status(StatusCode::kInternal, "cannot write the temporary GLB");
   std::filesystem::remove(path);
+  if (soup) restore_glb_vertex_order(bytes, *soup);
   return soup;
 }
 

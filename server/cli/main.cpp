@@ -12,8 +12,12 @@ constexpr const char* kUsage =
     "OUT.{obj,ply,off,stl,drc,glb}\n"
     "                   [--gamma G] [--stiffness C] [--blend linear|dq] [--stats]\n"
     "  tensepose weights MESH --skeleton S.json|S.tgf -o W.csv [--gamma G]\n"
+    "  tensepose rig MESH --skeleton S.json|S.tgf --pose P.json -o OUT.glb\n"
+    "                [--gamma G] [--stiffness C] [--stats]   (P.json: a pose or an array of "
+    "poses)\n"
     "  tensepose info MESH\n"
-    "Meshes: obj, off, ply, stl, drc, glb, gltf. The output keeps the input's vertex order.\n";
+    "Meshes: obj, off, ply, stl, drc, glb, gltf. The output keeps the input's vertex order.\n"
+    "--skeleton S.glb takes the skeleton of a skinned glTF binary (e.g. a rig).\n";
 
 }  // namespace
 
@@ -26,6 +30,7 @@ int main(int argc, char** argv) {
   const tp::cli::Args args(argv + 2, argv + argc);
   if (command == "deform") return tp::cli::deform(args);
   if (command == "weights") return tp::cli::weights(args);
+  if (command == "rig") return tp::cli::rig(args);
   if (command == "info") return tp::cli::info(args);
   if (command == "--help" || command == "-h" || command == "help") {
     std::fputs(kUsage, stdout);

@@ -93,8 +93,8 @@ TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
     EXPECT_EQ(loaded->report.components, 1);
     EXPECT_EQ(loaded->report.boundary_edges, 0);
   }
-  // STL has no vertex list and glTF is renumbered by Draco's decoder: both give vertices in
-  // order of first reference, which is the identity for a mesh already numbered that way.
+  // STL has no vertex list (vertices in order of first reference) and GLB drops unreferenced
+  // vertices: a mesh numbered by first reference, every vertex used, comes back as it was.
   const Mesh ordered = first_reference_octahedron();
   for (const MeshFormat format : {MeshFormat::kStl, MeshFormat::kGlb}) {
     const Result<LoadedMesh> loaded = round_trip(ordered, format);
@@ -103,14 +103,26 @@ TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
   }
 }
 
-TEST(MeshIo, StlAndGlbNumberVerticesInOrderOfFirstReference) {
+TEST(MeshIo, StlNumbersVerticesInOrderOfFirstReference) {
+  const Result<LoadedMesh> loaded = round_trip(scrambled_octahedron(), MeshFormat::kStl);
+  ASSERT_TRUE(loaded) << loaded.status().to_string();
+  expect_same_mesh(first_reference_octahedron(), loaded->mesh, "stl");
+}
+
+// Draco's decoder renumbers by first reference; the loader puts the vertices back in the
+// file's POSITION order (glb_vertex_order.h). Only the unreferenced vertex 3 is lost.
+TEST(MeshIo, GlbKeepsTheFileOrderOfReferencedVertices) {
   const Mesh mesh = scrambled_octahedron();
-  const Mesh expected = first_reference_octahedron();
-  for (const MeshFormat format : {MeshFormat::kStl, MeshFormat::kGlb}) {
-    const Result<LoadedMesh> loaded = round_trip(mesh, format);
-    ASSERT_TRUE(loaded) << loaded.status().to_string();
-    expect_same_mesh(expected, loaded->mesh, mesh_format_name(format));
+  Mesh expected;
+  expected.positions.resize(6, 3);
+  expected.positions << mesh.positions.topRows(3), mesh.positions.bottomRows(3);
+  expected.faces = mesh.faces;
+  for (Eigen::Index i = 0; i < expected.faces.size(); ++i) {
+    if (expected.faces(i) > 3) --expected.faces(i);
   }
+  const Result<LoadedMesh> loaded = round_trip(mesh, MeshFormat::kGlb);
+  ASSERT_TRUE(loaded) << loaded.status().to_string();
+  expect_same_mesh(expected, loaded->mesh, "glb");
 }
 
 TEST(MeshIo, TextFormatsRoundTripToFloatPrecision) {

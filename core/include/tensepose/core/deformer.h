@@ -86,6 +86,9 @@ class Deformer {
   const StgmState& state() const { return state_; }
   // Frames of every joint in the current state (Eqns. 3.5-3.7 on the deformed hub ends).
   std::vector<JointFrame> joint_frames() const;
+  // Frames of every joint at rest (Eqns. 3.5-3.7 on the rest hub ends): those the weights'
+  // local coordinates (Eqn. 3.4) are taken in.
+  std::vector<JointFrame> rest_frames() const;
 
   // Restored and blended positions (#V by 3). Without weights: the rest positions.
   void deform(Positions& out) const;

@@ -22,9 +22,11 @@
 // Vertex order per format: OBJ, OFF, PLY and DRC keep the file's order exactly, unreferenced
 // vertices included. STL has no vertex list: vertices are numbered by first appearance, equal
 // positions merged. glTF/GLB: Draco 1.5.5 numbers vertices by first reference in the index
-// buffers, merges identical vertices and drops unreferenced ones. So a mesh round trips in order
-// through every format when its vertices are distinct, all referenced and first referenced in
-// index order; through OBJ, OFF, PLY and DRC it always does.
+// buffers, merges identical vertices and drops unreferenced ones; a GLB with one triangle
+// primitive on one node is then put back in its POSITION order (glb_vertex_order.h). So a mesh
+// round trips in order through every format when its vertices are distinct and all referenced;
+// through OBJ, OFF, PLY and DRC it always does, and through GLB when the vertices are distinct
+// (unreferenced ones dropped, the others in order).
 // Precision: OpenMesh parses coordinates into float32; PLY, STL, DRC (sequential encoding, no
 // quantization: lossless float32) and GLB store float32; OBJ and OFF are written with 9
 // significant digits, which round trips float32 exactly.
