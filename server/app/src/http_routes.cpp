@@ -8,6 +8,8 @@
 
 #include "log.h"
 #include "tensepose/bridge/load_report_json.h"
+#include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/core/rig.h"
 #include "tensepose/protocol/messages.h"
 #include "tensepose/protocol/version.h"
 
@@ -123,17 +125,27 @@ struct Routes {
     if (!created) return send_error(res, created.error());
     const Session& s = *created.value();
     json summary = s.summary();
-    send_json(res,
-              {{"id", s.id()},
-               {"token", s.token()},
-               {"vertices", summary["vertices"]},
-               {"faces", summary["faces"]},
-               {"bbox", summary["bbox"]},
-               {"stream", stream_url(req, s)},
-               {"skeleton", summary["skeleton"]},
-               {"weights", summary["weights"]},
-               {"load_report", bridge::to_json(s.load_report())}},
-              201);
+    json body = {{"id", s.id()},
+                 {"token", s.token()},
+                 {"vertices", summary["vertices"]},
+                 {"faces", summary["faces"]},
+                 {"bbox", summary["bbox"]},
+                 {"stream", stream_url(req, s)},
+                 {"skeleton", summary["skeleton"]},
+                 {"weights", summary["weights"]},
+                 {"load_report", bridge::to_json(s.load_report())}};
+    if (auto skin = skin_skeleton(req.body)) body["skin_skeleton"] = std::move(*skin);
+    send_json(res, body, 201);
+  }
+
+  // The skeleton document of an uploaded skinned GLB (its first skin, tensepose/core/rig.h),
+  // offered for PUT /skeleton; nothing for other uploads.
+  static std::optional<json> skin_skeleton(const std::string& body) {
+    if (body.rfind("glTF", 0) != 0) return std::nullopt;
+    const auto skeleton =
+        read_rig_skeleton({reinterpret_cast<const std::uint8_t*>(body.data()), body.size()});
+    if (!skeleton.is_ok()) return std::nullopt;
+    return protocol::to_json(bridge::to_doc(skeleton.value(), 1.0, 1.5));
   }
 
   void put_pose(Session& session, const Request& req, Response& res) const {
@@ -177,6 +189,15 @@ struct Routes {
                                               session.id().substr(0, 8) + "." +
                                               mesh_format_name(format.value()) + "\"");
     res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(), type);
+  }
+
+  void export_rig(Session& session, Response& res) const {
+    auto bytes = session.export_rig();
+    if (!bytes) return send_error(res, bytes.error());
+    res.set_header("Content-Disposition",
+                   "attachment; filename=\"tensepose-" + session.id().substr(0, 8) + "-rig.glb\"");
+    res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(),
+                    "model/gltf-binary");
   }
 
   // Registers `handler` for an authenticated session route.
@@ -328,6 +349,9 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   http.Get(kSession + "/export",
            r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
                               Response& res) { self.export_mesh(*s, req, res); }));
+  http.Get(kSession + "/rig",
+           r.session_route([](const Routes& self, const SessionPtr& s, const Request&,
+                              Response& res) { self.export_rig(*s, res); }));
   http.Get(kSession + "/document",
            r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
              Routes::send_json(res, protocol::to_json(s->document()));
@@ -346,7 +370,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   // Anything else under /api/: 405 for a known path with another method, else 404.
   auto fallback = [routes](const Request& req, Response& res) {
     static const std::regex kKnown(
-        R"(/api/v1/(health|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|document))?)?))");
+        R"(/api/v1/(health|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|rig|document))?)?))");
     if (std::regex_match(req.path, kKnown)) {
       routes->send_error(res, {ErrorCode::kMethodNotAllowed, "method not allowed here", ""});
     } else {

@@ -8,6 +8,7 @@
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
 #include "tensepose/core/picking.h"
+#include "tensepose/core/rig.h"
 #include "tensepose/core/weights.h"
 #include "tensepose/protocol/mesh_codec.h"
 
@@ -439,6 +440,17 @@ Expected<std::vector<std::uint8_t>> Session::export_mesh(MeshFormat format) cons
   auto bytes = save_mesh_bytes(*mesh_, positions_, format);
   if (!bytes.is_ok()) return bridge::to_error(bytes.status(), "?format");
   return std::move(bytes.value());
+}
+
+Expected<std::vector<std::uint8_t>> Session::export_rig() const {
+  std::lock_guard state(state_mutex_);
+  if (!deformer_ || !deformer_->has_weights()) {
+    return conflict("a rig needs a skeleton and weights: compute the weights first");
+  }
+  const RigKeyframe pose{0.0, deformer_->joint_frames()};
+  auto rig = tp::export_rig(*deformer_, std::span(&pose, 1));
+  if (!rig.is_ok()) return bridge::to_error(rig.status(), "");
+  return std::move(rig.value().glb);
 }
 
 protocol::SessionDoc Session::document() const {

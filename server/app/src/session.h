@@ -106,6 +106,9 @@ class Session : public std::enable_shared_from_this<Session> {
   FramePtr latest_frame() const;
 
   Expected<std::vector<std::uint8_t>> export_mesh(MeshFormat format) const;
+  // GET /rig: the skinned GLB of the latest frame's joint frames (tensepose/core/rig.h);
+  // conflict without a skeleton or weights.
+  Expected<std::vector<std::uint8_t>> export_rig() const;
   protocol::SessionDoc document() const;
   // Skeleton, weights and pose of a document (mesh excluded: it is this session's). Errors carry
   // paths into the document.
