@@ -57,7 +57,8 @@ export class Actions {
 
   async exportMesh(format) {
     try {
-      saveBlob(await this.#session.exportMesh(format), `tensepose-pose.${format}`);
+      const name = format === 'rig' ? 'tensepose-rig.glb' : `tensepose-pose.${format}`;
+      saveBlob(await this.#session.exportMesh(format), name);
     } catch (error) {
       this.#fail('Export failed.')(error);
     }

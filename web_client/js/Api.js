@@ -153,9 +153,10 @@ export class Api {
     return { joints: parseJointStates(body.joints, '/joints'), editSeq: body.edit_seq };
   }
 
+  // A mesh format, or 'rig': the skinned glTF of GET /rig.
   async exportBlob(format) {
-    const response = await this.#request('GET',
-      this.#sessionPath(`/export?format=${encodeURIComponent(format)}`), { accept: '*/*' });
+    const path = format === 'rig' ? '/rig' : `/export?format=${encodeURIComponent(format)}`;
+    const response = await this.#request('GET', this.#sessionPath(path), { accept: '*/*' });
     return response.blob();
   }
 
