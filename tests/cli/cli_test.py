@@ -3,7 +3,8 @@
 
 Properties: `deform` writes the deformed mesh in the input's vertex order and prints one JSON
 object with --stats; a rest pose reproduces the input; `weights` writes rows that sum to 1 per
-vertex; `info` reports counts; every bad input exits non-zero with a message on stderr and
+vertex; `info` reports counts; `rig` writes a GLB whose skin gives back the skeleton (same
+weights through --skeleton RIG.glb), a pose array makes keyframes; every bad input exits non-zero with a message on stderr and
 nothing on stdout. Meshes are written by the test itself (a closed box-like tube), so nothing
 depends on ../shared/meshes.
 
@@ -140,6 +141,57 @@ class CliTest(unittest.TestCase):
             "bad output format": ("deform", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o", "x.xyz"),
             "bad gamma": ("weights", self.mesh, "--skeleton", self.skeleton, "-o", out, "--gamma", "abc"),
             "unknown command": ("frobnicate",),
+        }
+        for name, args in cases.items():
+            with self.subTest(name):
+                r = self.run_tool(*args)
+                self.assertNotEqual(r.returncode, 0)
+                self.assertTrue(r.stderr.strip(), "a message on stderr")
+                self.assertEqual(r.stdout, "")
+
+    def test_rig_skeleton_read_back_gives_the_same_weights(self):
+        pose = self.write("pose.json", {"joints": [{"id": "a", "fixed": True},
+                                                   {"id": "c", "fixed": True, "position": [5.0, 1.5, 0]}]})
+        rig = os.path.join(self.dir.name, "rig.glb")
+        r = self.run_tool("rig", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o", rig, "--stats")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        stats = json.loads(r.stdout)
+        for key in ("vertices", "joints", "keyframes", "bytes", "truncated_vertices",
+                    "max_dropped_weight", "unweighted_vertices", "extra_segments"):
+            self.assertIn(key, stats)
+        self.assertEqual((stats["joints"], stats["keyframes"]), (3, 1))
+        with open(rig, "rb") as f:
+            self.assertEqual(f.read(4), b"glTF")
+        # The skin's skeleton (joints a, b, c at their rest positions, segments along the tree)
+        # gives the weights of the JSON skeleton it came from, digit for digit.
+        w_json, w_glb = (os.path.join(self.dir.name, n) for n in ("w1.csv", "w2.csv"))
+        for skeleton, out in ((self.skeleton, w_json), (rig, w_glb)):
+            r = self.run_tool("weights", self.mesh, "--skeleton", skeleton, "-o", out, "--gamma", "1")
+            self.assertEqual(r.returncode, 0, r.stderr)
+        with open(w_json) as a, open(w_glb) as b:
+            self.assertEqual(a.read(), b.read())
+
+    def test_rig_pose_sequence_and_bad_inputs(self):
+        poses = self.write("poses.json", [{"joints": []},
+                                          {"time": 0.5, "pose": {"joints": [{"id": "a"}, {"id": "c", "position": [5, 1, 0]}]}}])
+        rig = os.path.join(self.dir.name, "anim.glb")
+        r = self.run_tool("rig", self.mesh, "--skeleton", self.skeleton, "--pose", poses, "-o", rig, "--stats")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(json.loads(r.stdout)["keyframes"], 2)
+        plain = os.path.join(self.dir.name, "plain.glb")
+        rest = self.write("rest.json", {"joints": []})
+        self.assertEqual(self.run_tool("deform", self.mesh, "--skeleton", self.skeleton, "--pose", rest,
+                                       "-o", plain).returncode, 0)
+        cases = {
+            "not a .glb output": ("rig", self.mesh, "--skeleton", self.skeleton, "--pose", rest, "-o", "x.obj"),
+            "missing pose": ("rig", self.mesh, "--skeleton", self.skeleton, "-o", rig),
+            "empty pose array": ("rig", self.mesh, "--skeleton", self.skeleton, "--pose", self.write("e.json", []), "-o", rig),
+            "times not increasing": ("rig", self.mesh, "--skeleton", self.skeleton, "--pose",
+                                     self.write("t.json", [{"time": 1, "pose": {"joints": []}},
+                                                           {"time": 1, "pose": {"joints": []}}]), "-o", rig),
+            "unknown joint in the second pose": ("rig", self.mesh, "--skeleton", self.skeleton, "--pose",
+                                                 self.write("u.json", [{"joints": []}, {"joints": [{"id": "zz"}]}]), "-o", rig),
+            "a GLB without a skin as skeleton": ("weights", self.mesh, "--skeleton", plain, "-o", "w.csv"),
         }
         for name, args in cases.items():
             with self.subTest(name):
