@@ -2,12 +2,14 @@
 // upload is (glb_container.h: chunks, references, accessor bounds, a node forest), then the skin
 // is read from the same JSON tree and accessors.
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "glb_accessors.h"
@@ -150,6 +152,34 @@ double extras_number(const JsonValue* extras, std::string_view key, double fallb
   return v != nullptr && v->kind == JsonValue::Kind::kNumber ? v->number : fallback;
 }
 
+// A segment from each joint to its nearest joint ancestor, then the extra segments export_rig
+// keeps in the skin's extras (by joint name; unknown names are skipped).
+void link_segments(const std::vector<std::int64_t>& parent,
+                   const std::vector<std::int32_t>& skeleton_joint, const JsonValue& skin,
+                   Skeleton& skeleton) {
+  std::set<std::pair<std::int32_t, std::int32_t>> seen;
+  const auto add_segment = [&](std::int32_t a, std::int32_t b) {
+    if (a < 0 || b < 0 || a == b || !seen.insert({std::min(a, b), std::max(a, b)}).second) return;
+    skeleton.segments.push_back({a, b});
+  };
+  for (std::size_t n = 0; n < parent.size(); ++n) {
+    if (skeleton_joint[n] < 0) continue;
+    std::int64_t up = parent[n];
+    while (up >= 0 && skeleton_joint[static_cast<std::size_t>(up)] < 0)
+      up = parent[static_cast<std::size_t>(up)];
+    if (up >= 0) add_segment(skeleton_joint[static_cast<std::size_t>(up)], skeleton_joint[n]);
+  }
+  if (const JsonValue* extras = tensepose_extras(skin)) {
+    const JsonValue* pairs = extras->find("segments");
+    for (const JsonValue& pair : pairs != nullptr ? pairs->items : std::vector<JsonValue>()) {
+      if (!pair.is_array() || pair.items.size() != 2) continue;
+      const std::optional<std::int32_t> a = skeleton.find(pair.items[0].text);
+      const std::optional<std::int32_t> b = skeleton.find(pair.items[1].text);
+      if (a && b) add_segment(*a, *b);
+    }
+  }
+}
+
 }  // namespace
 
 Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
@@ -220,28 +250,7 @@ Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
     skeleton.joints.push_back(std::move(joint));
   }
   if (skeleton.joints.empty()) return parse_error("GLB skin 0 has no joints");
-  // A segment from each joint to its nearest joint ancestor, then the extra segments.
-  std::set<std::pair<std::int32_t, std::int32_t>> seen;
-  const auto add_segment = [&](std::int32_t a, std::int32_t b) {
-    if (a < 0 || b < 0 || a == b || !seen.insert({std::min(a, b), std::max(a, b)}).second) return;
-    skeleton.segments.push_back({a, b});
-  };
-  for (std::size_t n = 0; n < nodes->size(); ++n) {
-    if (skeleton_joint[n] < 0) continue;
-    std::int64_t up = parent[n];
-    while (up >= 0 && skeleton_joint[static_cast<std::size_t>(up)] < 0)
-      up = parent[static_cast<std::size_t>(up)];
-    if (up >= 0) add_segment(skeleton_joint[static_cast<std::size_t>(up)], skeleton_joint[n]);
-  }
-  if (const JsonValue* extras = tensepose_extras(skin)) {
-    const JsonValue* pairs = extras->find("segments");
-    for (const JsonValue& pair : pairs != nullptr ? pairs->items : std::vector<JsonValue>()) {
-      if (!pair.is_array() || pair.items.size() != 2) continue;
-      const std::optional<std::int32_t> a = skeleton.find(pair.items[0].text);
-      const std::optional<std::int32_t> b = skeleton.find(pair.items[1].text);
-      if (a && b) add_segment(*a, *b);
-    }
-  }
+  link_segments(parent, skeleton_joint, skin, skeleton);
   if (Status s = validate_skeleton(skeleton); !s) return s;
   return skeleton;
 }

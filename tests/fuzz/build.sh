@@ -18,7 +18,7 @@ san="-fsanitize=address,undefined -fno-sanitize-recover=all"
 common=(-std=c++20 -O1 -g -fno-omit-frame-pointer -DNDEBUG -w
   -Icore/include -Iprotocol/include -isystem /usr/include/eigen3)
 # Only what the loaders and codecs need (the linker tells when this list is short).
-sources=(core/src/{mesh,mesh_io,mesh_io_draco,mesh_io_openmesh,mesh_repair,mesh_file_checks,mesh_topology,edge_table,glb_container,glb_accessors,json_reader,status,shapes,skeleton}.cpp
+sources=(core/src/{mesh,mesh_io,mesh_io_draco,mesh_io_openmesh,mesh_repair,mesh_file_checks,mesh_topology,edge_table,glb_container,glb_accessors,glb_vertex_order,json_reader,rig_import,status,shapes,skeleton}.cpp
   protocol/src/*.cpp)
 newest_header="$(ls -t core/include/tensepose/core/*.h protocol/include/tensepose/protocol/*.h core/src/*.h protocol/src/*.h | head -1)"
 compile() {  # src -> obj, skipped when up to date

@@ -1,13 +1,15 @@
 // libFuzzer target: tp::load_mesh_bytes for one upload format, chosen at compile time with
 // -DTP_FUZZ_FORMAT=kObj|kOff|kPly|kStl|kDrc|kGlb (tests/fuzz/build.sh builds one binary per
 // format). Every input must give a value or an error Status: no crash, leak or UB. A loaded mesh
-// must also be internally consistent (face indices in range).
+// must also be internally consistent (face indices in range). GLB inputs also go through
+// tp::read_rig_skeleton, which the server runs on every GLB upload (skin_skeleton).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <span>
 
 #include "tensepose/core/mesh_io.h"
+#include "tensepose/core/rig.h"
 
 #ifndef TP_FUZZ_FORMAT
 #error define TP_FUZZ_FORMAT
@@ -24,6 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (Eigen::Index f = 0; f < mesh.num_faces(); ++f)
       for (int k = 0; k < 3; ++k)
         if (mesh.faces(f, k) < 0 || mesh.faces(f, k) >= v) std::abort();
+  }
+  if (tp::MeshFormat::TP_FUZZ_FORMAT == tp::MeshFormat::kGlb) {
+    (void)tp::read_rig_skeleton(std::span<const std::uint8_t>(data, size)).is_ok();
   }
   return 0;
 }

@@ -11,6 +11,8 @@
 #include "service.h"
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/core/rig.h"
+#include "tensepose/core/shapes.h"
 #include "tensepose/protocol/frame_codec.h"
 
 namespace tp::server {
@@ -344,6 +346,37 @@ TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+// GET /rig: conflict before there are weights; after an edit, a skinned GLB whose skin gives
+// back the session's skeleton (names and rest positions to float32 precision, 1e-6 of the bar).
+TEST_F(ServiceTest, RigNeedsWeightsAndCarriesTheSessionSkeleton) {
+  Service service(options(), metrics);
+  const GeneratedShape bar = make_bar();
+  const auto obj = save_mesh_bytes(bar.mesh, bar.mesh.positions, MeshFormat::kObj);
+  ASSERT_TRUE(obj.is_ok());
+  auto bare = service.create_from_bytes(obj.value(), MeshFormat::kObj);
+  ASSERT_TRUE(bare.is_ok()) << bare.error().message;
+  auto refused = bare.value()->export_rig();
+  ASSERT_FALSE(refused.is_ok());
+  EXPECT_EQ(refused.error().code, protocol::ErrorCode::kConflict);
+
+  auto session = service.create_from_sample("bar");
+  ASSERT_TRUE(session.is_ok());
+  Session& s = *session.value();
+  ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
+  auto rig = s.export_rig();
+  ASSERT_TRUE(rig.is_ok()) << rig.error().message;
+  auto skeleton = read_rig_skeleton(rig.value());
+  ASSERT_TRUE(skeleton.is_ok()) << skeleton.status().to_string();
+  const auto doc = s.skeleton_doc();
+  ASSERT_EQ(skeleton->joints.size(), doc->joints.size());
+  for (std::size_t j = 0; j < doc->joints.size(); ++j) {
+    EXPECT_EQ(skeleton->joints[j].name, doc->joints[j].id);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(skeleton->joints[j].rest_position[a], (*doc->joints[j].position)[a], 1e-6);
+    }
+  }
 }
 
 }  // namespace

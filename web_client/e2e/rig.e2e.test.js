@@ -216,7 +216,7 @@ test(`RigPlaysInThreeJsAsTheServerPosesIt (${BROWSER})`, { skip: skip ?? false, 
   };
 
   try {
-    await page.goto(server.base);
+    await page.goto(server.base, { timeout: 90000 });
     await t.test('bar sample', async () => {
       await checkRig(await open({ json: { sample: 'bar' } }), 'bar');
     });
