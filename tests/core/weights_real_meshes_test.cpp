@@ -129,6 +129,30 @@ void expect_every_joint_owns_a_region_near_its_vertices(const Deformer& d, doubl
   }
   EXPECT_GE(q.near, min_near) << "vertices whose dominant joint is within 1.5x their nearest joint";
   EXPECT_TRUE(d.weights()->regionless_joints.empty());
+  // An end joint's nearest surface follows it: weight >= 0.9 at the referenced vertex nearest
+  // to every joint with one segment (issue 9; the depth cap of smoothing_radius.h makes it 1).
+  const std::vector<std::vector<std::int32_t>> incident = d.skeleton().incident_segments();
+  const SkinWeights& w = d.weights()->weights;
+  for (std::size_t j = 0; j < incident.size(); ++j) {
+    if (incident[j].size() != 1) continue;
+    std::int32_t nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::int32_t v = 0; v + 1 < static_cast<std::int32_t>(w.offsets.size()); ++v) {
+      if (w.offsets[v] == w.offsets[v + 1]) continue;
+      const double dist =
+          (Eigen::Vector3d(d.mesh().positions.row(v)) - d.skeleton().joints[j].rest_position)
+              .norm();
+      if (dist < best) {
+        best = dist;
+        nearest = v;
+      }
+    }
+    double weight = 0.0;
+    for (std::int32_t k = w.offsets[nearest]; k < w.offsets[nearest + 1]; ++k) {
+      if (w.joint[k] == static_cast<std::int32_t>(j)) weight = w.weight[k];
+    }
+    EXPECT_GE(weight, 0.9) << "end joint " << d.skeleton().joints[j].name;
+  }
 }
 
 // The issue's bar: length 10, 7 joints on the axis at x = 0.5, 2, ..., 9.5 (segments 1.5).
