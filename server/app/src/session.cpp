@@ -263,15 +263,14 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
 Expected<nlohmann::json> Session::weights_json(const std::optional<std::string>& joint) const {
   // Copied under the lock, serialised outside it: a frame job waits for the copy only.
   std::optional<WeightResult> copy;
-  std::shared_ptr<const Skeleton> skeleton_ptr;
+  Skeleton skeleton;
   {
     std::lock_guard state(state_mutex_);
     if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
     copy = *deformer_->weights();
-    skeleton_ptr = std::make_shared<const Skeleton>(deformer_->skeleton());
+    skeleton = deformer_->skeleton();
   }
   const WeightResult& w = *copy;
-  const Skeleton& skeleton = *skeleton_ptr;
   if (joint) {
     auto k = skeleton.find(*joint);
     if (!k) return Error{ErrorCode::kUnknownId, "no joint '" + *joint + "'", "?joint"};
