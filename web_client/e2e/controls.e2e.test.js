@@ -173,7 +173,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       const radius = await app((id) => window.tensepose.skeletonView.screenJoints(window.tensepose.viewport)
         .find((joint) => joint.id === id).radius, b);
       for (let attempt = 0; attempt < 3; attempt++) {
-        await page.mouse.click(pa.x, pa.y);
+        await page.click(`.joint-list li:text-is("${a}")`);
         await waitFor((id) => window.tensepose.state.selection?.id === id, a);
         await kit.rendered();
         assert.ok((await gizmoAt(centre)).picker, 'the other joint lies under the gizmo picker');
