@@ -1,6 +1,7 @@
 // Quasi-static STGM solver: Levenberg-Marquardt over hub rigid transforms and interior nodes
-// (see stgm_solver.h). The sparsity pattern of the normal equations depends only on the
-// structure, so it is built and analysed once; each iteration refills values in place.
+// (see stgm_solver.h). Members are assembled into one dense system per unit; the linear solve
+// condenses out the interior nodes (stgm_condensation.h); free-hanging branches are placed, not
+// solved (stgm_branches.h).
 #include "tensepose/core/stgm_solver.h"
 
 #include "stgm_condensation.h"

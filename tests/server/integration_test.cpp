@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <array>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -472,6 +473,44 @@ TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
       std::chrono::seconds(60));
   ASSERT_TRUE(last);
   EXPECT_LT(frames, edits / 2);
+}
+
+// Issue 10 over HTTP, as a new user found it: on the creature, pin pelvis, chest and head with
+// the head pulled far out, then free the head. The neck and head hang from the chest and must
+// be back at rest (before the fix the neck stayed at (0.967, -0.015, -0.002), the chest-neck
+// segment at 26% of its length); then a reset with nothing pinned gives the rest pose.
+TEST(ServerIntegration, CreatureHeadReleasedAfterALargePullHangsAtRest) {
+  ServerProcess server;
+  Api api(server.port());
+  const Created s = api.create_sample("creature");
+  const std::string pose = "/api/v1/sessions/" + s.id + "/pose";
+  json pull = {{"joints",
+                {{{"id", "pelvis"}, {"fixed", true}, {"position", {-0.8, 0, 0}}},
+                 {{"id", "chest"}, {"fixed", true}, {"position", {0.8, 0, 0}}},
+                 {{"id", "head"}, {"fixed", true}, {"position", {2.296, -1.146, 0.382}}}}}};
+  ASSERT_EQ(api.call("PUT", pose, s.token, pull.dump())->status, 200);
+  pull["joints"][2] = {{"id", "head"}, {"fixed", false}};
+  auto released = api.call("PUT", pose, s.token, pull.dump());
+  ASSERT_EQ(released->status, 200) << released->body;
+  auto position = [](const json& answer, const std::string& id) {
+    for (const auto& j : answer["joints"])
+      if (j["id"] == id) return j["position"].get<std::array<double, 3>>();
+    ADD_FAILURE() << "no joint " << id;
+    return std::array<double, 3>{};
+  };
+  auto near = [](std::array<double, 3> a, std::array<double, 3> b, double tolerance) {
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]) < tolerance;
+  };
+  const json answer = json::parse(released->body);
+  // Solver precision (1e-6 of the segment length is far below what a user could see).
+  EXPECT_TRUE(near(position(answer, "neck"), {1.3, 0.4, 0.0}, 1e-6)) << answer.dump();
+  EXPECT_TRUE(near(position(answer, "head"), {1.8, 0.68, 0.0}, 1e-6)) << answer.dump();
+  auto reset = api.call("PUT", pose, s.token,
+                        json{{"joints", json::array()}, {"replace", true}, {"reset", true}}.dump());
+  ASSERT_EQ(reset->status, 200) << reset->body;
+  const json rest = json::parse(reset->body);
+  EXPECT_TRUE(near(position(rest, "pelvis"), {-0.8, 0.0, 0.0}, 1e-9)) << rest.dump();
+  EXPECT_TRUE(near(position(rest, "neck"), {1.3, 0.4, 0.0}, 1e-9)) << rest.dump();
 }
 
 }  // namespace

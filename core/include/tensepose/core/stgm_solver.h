@@ -6,9 +6,12 @@
 // its stiffness so the problem stays well posed). The energy
 //     E = 1/2 sum_m k_m (|x_a - x_b| - L_m)^2
 // is minimised by Newton's method with its full Hessian (geometric stiffness included) and
-// Levenberg damping, raised until the sparse LDL^T factorisation (symbolic analysis done once
-// per structure) is positive definite and the step lowers E. There is no time stepping, hence
-// nothing that can oscillate ("no vibration or divergence", section 4).
+// Levenberg damping, raised until the damped system is positive definite and the step lowers E.
+// The system is solved by static condensation (stgm_condensation.h): each unit's 6 interior
+// nodes are eliminated with one 18 x 18 Cholesky, leaving 6 unknowns per joint in a sparse
+// LDL^T (symbolic analysis done once per structure), so an iteration costs time linear in the
+// number of joints. There is no time stepping, hence nothing that can oscillate ("no vibration
+// or divergence", section 4).
 //
 // Large edits have several equilibria. When one rigid motion explains the fixed hubs' edit
 // (Kabsch fit, the rest within one substep), it moves the whole structure exactly: rigid
