@@ -3,15 +3,17 @@
 # (server_integration_tests).
 find_package(Boost 1.74 REQUIRED)
 
-add_executable(server_service_tests bridge_test.cpp origin_check_test.cpp service_test.cpp)
-target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
+find_package(SQLite3 REQUIRED)
+add_executable(server_service_tests bridge_test.cpp origin_check_test.cpp service_test.cpp
+  store_test.cpp)
+target_link_libraries(server_service_tests PRIVATE tensepose_service SQLite::SQLite3
+  GTest::gtest_main)
 # The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
 target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tensepose_warnings(server_service_tests)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 
 find_package(ZLIB REQUIRED)
-find_package(SQLite3 REQUIRED)
 add_executable(server_integration_tests integration_test.cpp server_process.cpp
   durability_test.cpp liveness_test.cpp transport_limits_test.cpp ws_client.cpp)
 target_link_libraries(server_integration_tests PRIVATE

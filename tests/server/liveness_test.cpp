@@ -12,6 +12,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <thread>
 
 #include "http_api.h"
@@ -143,6 +144,28 @@ TEST(Liveness, SighupReopensTheLogFile) {
   }));
   server.stop();
   std::filesystem::remove_all(dir);
+}
+
+TEST(Liveness, MetricsHaveHelpForEverySeriesAndTheProcessGauges) {
+  ServerProcess server;
+  Api api(server.port());
+  const std::string text = api.call("GET", "/api/v1/metrics")->body;
+  std::istringstream lines(text);
+  std::string line, last_help;
+  int types = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("# HELP ", 0) == 0) last_help = line.substr(7, line.find(' ', 7) - 7);
+    if (line.rfind("# TYPE ", 0) == 0) {
+      ++types;
+      EXPECT_EQ(line.substr(7, line.find(' ', 7) - 7), last_help) << line;
+    }
+  }
+  EXPECT_GT(types, 15);
+  for (const char* series : {"tensepose_store_errors_total 0", "tensepose_restore_failures_total 0",
+                             "tensepose_worker_queue_depth ", "tensepose_resident_memory_bytes ",
+                             "tensepose_open_fds "}) {
+    EXPECT_NE(text.find(std::string("\n") + series), std::string::npos) << series;
+  }
 }
 
 }  // namespace

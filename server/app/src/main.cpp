@@ -7,6 +7,7 @@
 // Project headers (Eigen) first: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include "http_routes.h"
 #include "log.h"
+#include "process_stats.h"
 #include "server_options.h"
 #include "server_state.h"
 #include "service.h"
@@ -50,6 +51,18 @@ int main(int argc, char** argv) {
     state.ws_accepting = [&ws] { return ws.accepting(); };
     metrics.set_gauges([&service] { return static_cast<double>(service.session_count()); },
                        [&ws] { return static_cast<double>(ws.connections()); });
+    metrics.add_gauge("tensepose_resident_memory_bytes", "resident set size of the process",
+                      [] { return static_cast<double>(resident_memory_bytes()); });
+    metrics.add_gauge("tensepose_open_fds", "open file descriptors of the process",
+                      [] { return static_cast<double>(open_file_descriptors()); });
+    metrics.add_gauge("tensepose_worker_queue_depth", "frame jobs waiting for a worker",
+                      [&service] { return static_cast<double>(service.worker_queue_depth()); });
+    metrics.add_gauge("tensepose_worker_job_exceptions",
+                      "worker jobs that ended with an exception since start",
+                      [&service] { return static_cast<double>(service.worker_failures()); });
+    metrics.add_gauge("tensepose_ws_refused_connections",
+                      "WebSocket connections closed at accept (--max-ws-connections) since start",
+                      [&ws] { return static_cast<double>(ws.refused_connections()); });
     httplib::Server http;
     configure_http(http, service, metrics, *options, state);
     if (!http.bind_to_port(options->host.c_str(), options->port)) {

@@ -1,6 +1,7 @@
 // Prometheus text exposition (format 0.0.4).
 #include "metrics.h"
 
+#include <iterator>
 #include <sstream>
 
 namespace tp::server {
@@ -35,41 +36,69 @@ void Metrics::set_gauges(std::function<double()> sessions, std::function<double(
   ws_connections_ = std::move(ws_connections);
 }
 
+void Metrics::add_gauge(std::string name, std::string help, std::function<double()> read) {
+  std::lock_guard lock(mutex_);
+  gauges_.push_back({std::move(name), std::move(help), std::move(read)});
+}
+
 std::string Metrics::render() const {
-  static constexpr const char* kCounterNames[] = {
-      "tensepose_edits_total",           "tensepose_edits_coalesced_total",
-      "tensepose_frames_total",          "tensepose_frames_dropped_total",
-      "tensepose_frame_bytes_total",     "tensepose_store_errors_total",
-      "tensepose_restore_failures_total"};
-  static constexpr const char* kHistogramNames[] = {
-      "tensepose_edit_to_frame_seconds", "tensepose_solve_seconds", "tensepose_blend_seconds",
-      "tensepose_encode_seconds", "tensepose_weights_seconds"};
+  struct Named {
+    const char* name;
+    const char* help;
+  };
+  static constexpr Named kCounters[] = {
+      {"tensepose_edits_total", "pose edits received (HTTP + WebSocket)"},
+      {"tensepose_edits_coalesced_total", "edits superseded before they got a frame of their own"},
+      {"tensepose_frames_total", "frames computed"},
+      {"tensepose_frames_dropped_total",
+       "frames replaced in a connection's slot before being sent (slow reader)"},
+      {"tensepose_frame_bytes_total", "bytes of frames computed (header + payload)"},
+      {"tensepose_store_errors_total", "session store writes that failed"},
+      {"tensepose_restore_failures_total", "stored sessions that could not be restored"}};
+  static constexpr Named kHistograms[] = {
+      {"tensepose_edit_to_frame_seconds", "from receiving an edit to its frame being ready"},
+      {"tensepose_solve_seconds", "joint solve per frame"},
+      {"tensepose_blend_seconds", "skinning per frame"},
+      {"tensepose_encode_seconds", "frame encoding per frame"},
+      {"tensepose_weights_seconds", "per weights computation"}};
+  static_assert(std::size(kCounters) == static_cast<std::size_t>(Counter::kCount));
+  static_assert(std::size(kHistograms) == static_cast<std::size_t>(Histogram::kCount));
+  auto head = [](std::ostringstream& out, const std::string& name, const char* help,
+                 const char* type) {
+    out << "# HELP " << name << " " << help << "\n# TYPE " << name << " " << type << "\n";
+  };
   std::ostringstream out;
   std::lock_guard lock(mutex_);
-  out << "# TYPE tensepose_sessions gauge\ntensepose_sessions " << (sessions_ ? sessions_() : 0.0)
-      << "\n# TYPE tensepose_ws_connections gauge\ntensepose_ws_connections "
-      << (ws_connections_ ? ws_connections_() : 0.0) << "\n";
-  for (std::size_t i = 0; i < counters_.size(); ++i) {
-    out << "# TYPE " << kCounterNames[i] << " counter\n"
-        << kCounterNames[i] << " " << counters_[i].load(std::memory_order_relaxed) << "\n";
+  head(out, "tensepose_sessions", "sessions in memory", "gauge");
+  out << "tensepose_sessions " << (sessions_ ? sessions_() : 0.0) << "\n";
+  head(out, "tensepose_ws_connections", "open WebSocket connections", "gauge");
+  out << "tensepose_ws_connections " << (ws_connections_ ? ws_connections_() : 0.0) << "\n";
+  for (const Gauge& g : gauges_) {
+    head(out, g.name, g.help.c_str(), "gauge");
+    out << g.name << " " << g.read() << "\n";
   }
-  out << "# TYPE tensepose_http_requests_total counter\n";
+  for (std::size_t i = 0; i < counters_.size(); ++i) {
+    head(out, kCounters[i].name, kCounters[i].help, "counter");
+    out << kCounters[i].name << " " << counters_[i].load(std::memory_order_relaxed) << "\n";
+  }
+  head(out, "tensepose_http_requests_total", "HTTP requests by status code", "counter");
   for (const auto& [status, count] : http_) {
     out << "tensepose_http_requests_total{code=\"" << status << "\"} " << count << "\n";
   }
-  out << "# TYPE tensepose_errors_total counter\n";
+  head(out, "tensepose_errors_total", "error responses and messages by error code", "counter");
   for (const auto& [code, count] : errors_) {
     out << "tensepose_errors_total{code=\"" << code << "\"} " << count << "\n";
   }
   for (std::size_t h = 0; h < histograms_.size(); ++h) {
     const Buckets& b = histograms_[h];
-    out << "# TYPE " << kHistogramNames[h] << " histogram\n";
+    const std::string name = kHistograms[h].name;
+    head(out, name, kHistograms[h].help, "histogram");
     for (std::size_t i = 0; i < kBuckets.size(); ++i) {
-      out << kHistogramNames[h] << "_bucket{le=\"" << kBuckets[i] << "\"} " << b.counts[i] << "\n";
+      out << name << "_bucket{le=\"" << kBuckets[i] << "\"} " << b.counts[i] << "\n";
     }
-    out << kHistogramNames[h] << "_bucket{le=\"+Inf\"} " << b.count << "\n"
-        << kHistogramNames[h] << "_sum " << b.sum << "\n"
-        << kHistogramNames[h] << "_count " << b.count << "\n";
+    out << name << "_bucket{le=\"+Inf\"} " << b.count << "\n"
+        << name << "_sum " << b.sum << "\n"
+        << name << "_count " << b.count << "\n";
   }
   return out.str();
 }

@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "tensepose/protocol/error.h"
 
@@ -34,6 +35,8 @@ class Metrics {
   void count_error(protocol::ErrorCode code);
   // Gauges are read when rendering.
   void set_gauges(std::function<double()> sessions, std::function<double()> ws_connections);
+  // One more gauge, `name` with its HELP text, read when rendering.
+  void add_gauge(std::string name, std::string help, std::function<double()> read);
 
   std::string render() const;
 
@@ -52,6 +55,11 @@ class Metrics {
   std::map<int, std::uint64_t> http_;
   std::map<std::string, std::uint64_t> errors_;
   std::function<double()> sessions_, ws_connections_;
+  struct Gauge {
+    std::string name, help;
+    std::function<double()> read;
+  };
+  std::vector<Gauge> gauges_;
 };
 
 }  // namespace tp::server

@@ -47,11 +47,15 @@ void Service::background() {
     background_wake_.wait_for(lock, options_.save_interval);
     if (stopping_) break;
     lock.unlock();
-    save_poses();
-    auto now = SteadyClock::now();
-    if (now - last_expiry > std::chrono::seconds(5)) {
-      expire_idle(now);
-      last_expiry = now;
+    try {
+      save_poses();
+      auto now = SteadyClock::now();
+      if (now - last_expiry > std::chrono::seconds(5)) {
+        expire_idle(now);
+        last_expiry = now;
+      }
+    } catch (const std::exception& e) {
+      log_event("error", "background_exception", {{"what", e.what()}});
     }
     lock.lock();
   }

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "log.h"
+
 namespace tp::server {
 
 WorkerPool::WorkerPool(int threads) {
@@ -43,7 +45,16 @@ void WorkerPool::run() {
       job = std::move(jobs_.front());
       jobs_.pop_front();
     }
-    job();
+    // A job that throws (bad_alloc on a huge mesh...) fails alone: the worker goes on.
+    try {
+      job();
+    } catch (const std::exception& e) {
+      failed_.fetch_add(1);
+      log_event("error", "worker_exception", {{"what", e.what()}});
+    } catch (...) {
+      failed_.fetch_add(1);
+      log_event("error", "worker_exception", {{"what", "unknown"}});
+    }
   }
 }
 

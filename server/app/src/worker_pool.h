@@ -3,6 +3,7 @@
 // until then).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -20,6 +21,12 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   void submit(std::function<void()> job);
+  std::size_t queued() {
+    std::lock_guard lock(mutex_);
+    return jobs_.size();
+  }
+  // Jobs that ended with an exception (logged; the worker went on).
+  std::size_t failed_jobs() const { return failed_.load(); }
   // Finishes running jobs, drops queued ones, joins the threads. Idempotent.
   void stop();
 
@@ -30,6 +37,7 @@ class WorkerPool {
   std::condition_variable wake_;
   std::deque<std::function<void()>> jobs_;
   bool stopping_ = false;
+  std::atomic<std::size_t> failed_{0};
   std::vector<std::thread> threads_;
 };
 

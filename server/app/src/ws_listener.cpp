@@ -104,7 +104,17 @@ void WsServer::start() {
   impl_->listening = true;
   impl_->accept();
   for (int i = 0; i < impl_->options.ws_threads; ++i) {
-    impl_->threads.emplace_back([this] { impl_->io.run(); });
+    impl_->threads.emplace_back([this] {
+      // An exception out of a handler (bad_alloc...) ends that handler only: run again.
+      for (;;) {
+        try {
+          impl_->io.run();
+          return;
+        } catch (const std::exception& e) {
+          log_event("error", "ws_io_exception", {{"what", e.what()}});
+        }
+      }
+    });
   }
 }
 

@@ -1,0 +1,124 @@
+// Persistence and containment inside the service (issue 12): a replaced session's late write
+// does not overwrite its replacement, a version 0 database (tokens in clear) is migrated and its
+// tokens still open their sessions, a worker job that throws fails alone.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <iterator>
+#include <random>
+#include <thread>
+
+#include "service.h"
+#include "token_hash.h"
+
+namespace tp::server {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  std::mt19937_64 rng(std::random_device{}());
+  auto dir = std::filesystem::temp_directory_path() /
+             ("tensepose-store-" + name + "-" + std::to_string(rng()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+ServiceOptions with_store(const std::filesystem::path& dir) {
+  ServiceOptions o;
+  o.data_dir = dir.string();
+  o.workers = 2;
+  return o;
+}
+
+TEST(Store, ALateWriteOfAReplacedSessionDoesNotOverwriteItsReplacement) {
+  const auto dir = fresh_dir("replace");
+  Metrics metrics;
+  std::string id, token;
+  {
+    Service service(with_store(dir), metrics);
+    auto created = service.create_from_sample("creature", &token);
+    ASSERT_TRUE(created.is_ok());
+    auto old = created.value();
+    id = old->id();
+    // The weights of the old session run (long: 16k vertices) while a document replaces it.
+    auto weights = std::async(std::launch::async, [&] {
+      auto result = old->compute_weights({});
+      EXPECT_TRUE(result.is_ok());
+      return service.persist(*old);
+    });
+    while (!old->summary()["weights_running"].get<bool>()) std::this_thread::sleep_for(1ms);
+    protocol::SessionDoc doc = old->document();
+    doc.weights = false;  // the replacement is quick: it is in place while the weights run
+    doc.pose.joints.push_back({doc.skeleton->joints.front().id, true, std::nullopt, std::nullopt});
+    auto replaced = service.replace_with_document(old, doc);
+    ASSERT_TRUE(replaced.is_ok()) << replaced.error().message;
+    auto late = weights.get();
+    ASSERT_TRUE(late.has_value()) << "the old session's write went through";
+    EXPECT_EQ(late->code, protocol::ErrorCode::kNotFound);
+    service.shutdown();
+  }
+  Service restarted(with_store(dir), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  auto session = restarted.find(id, token);
+  ASSERT_NE(session, nullptr);
+  EXPECT_FALSE(session->summary()["weights"].get<bool>());  // the document's state, not the old
+  EXPECT_EQ(session->pose_json()["pose"]["joints"].size(), 1u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Store, AVersionZeroDatabaseIsMigratedAndItsTokensStillWork) {
+  const auto dir = fresh_dir("migrate");
+  Metrics metrics;
+  std::string id, token;
+  {
+    Service service(with_store(dir), metrics);
+    auto created = service.create_from_sample("bar", &token);
+    ASSERT_TRUE(created.is_ok());
+    id = created.value()->id();
+    service.shutdown();
+  }
+  // Make it a version 0 database: the token in clear, no version or activity columns.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((dir / "sessions.db").c_str(), &db), SQLITE_OK);
+  const std::string sql =
+      "CREATE TABLE old AS SELECT id, token, mesh, skeleton, weights, pose FROM sessions;"
+      "DROP TABLE sessions;"
+      "CREATE TABLE sessions (id TEXT PRIMARY KEY, token TEXT NOT NULL, mesh BLOB NOT NULL,"
+      " skeleton TEXT, weights INTEGER NOT NULL, pose TEXT NOT NULL);"
+      "INSERT INTO sessions SELECT id, '" +
+      token + "', mesh, skeleton, weights, pose FROM old; DROP TABLE old; PRAGMA user_version=0;";
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+
+  Service restarted(with_store(dir), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  EXPECT_NE(restarted.find(id, token), nullptr);
+  restarted.shutdown();
+  ASSERT_EQ(sqlite3_open((dir / "sessions.db").c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "SELECT token FROM sessions", -1, &st, nullptr);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 0))),
+            token_hash(token));
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Store, AWorkerJobThatThrowsFailsAloneAndTheWorkerGoesOn) {
+  WorkerPool pool(1);
+  pool.submit([] { throw std::bad_alloc(); });
+  std::promise<void> ran;
+  pool.submit([&ran] { ran.set_value(); });
+  EXPECT_EQ(ran.get_future().wait_for(10s), std::future_status::ready);
+  EXPECT_EQ(pool.failed_jobs(), 1u);
+}
+
+}  // namespace
+}  // namespace tp::server
