@@ -3,11 +3,12 @@
 # (server_integration_tests).
 find_package(Boost 1.74 REQUIRED)
 
+add_executable(server_service_tests bridge_test.cpp origin_check_test.cpp service_test.cpp)
+target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
+# Persistence and containment (issue 12); SQLite to age and inspect databases.
 find_package(SQLite3 REQUIRED)
-add_executable(server_service_tests bridge_test.cpp origin_check_test.cpp service_test.cpp
-  store_test.cpp)
-target_link_libraries(server_service_tests PRIVATE tensepose_service SQLite::SQLite3
-  GTest::gtest_main)
+target_sources(server_service_tests PRIVATE store_test.cpp)
+target_link_libraries(server_service_tests PRIVATE SQLite::SQLite3)
 # The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
 target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tensepose_warnings(server_service_tests)

@@ -74,7 +74,7 @@ class Service {
 
   std::size_t session_count() const;
   std::size_t worker_queue_depth() { return workers_.queued(); }
-  std::size_t worker_failures() const { return workers_.failed_jobs(); }
+  std::size_t worker_failures() { return workers_.failed_jobs(); }
   nlohmann::json samples() { return samples_.list(); }
   // Deletes sessions idle for longer than the timeout (no clients, no calls); returns how many.
   std::size_t expire_idle(std::chrono::steady_clock::time_point now);

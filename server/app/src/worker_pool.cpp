@@ -49,11 +49,13 @@ void WorkerPool::run() {
     try {
       job();
     } catch (const std::exception& e) {
-      failed_.fetch_add(1);
       log_event("error", "worker_exception", {{"what", e.what()}});
+      std::lock_guard lock(mutex_);
+      ++failed_;
     } catch (...) {
-      failed_.fetch_add(1);
       log_event("error", "worker_exception", {{"what", "unknown"}});
+      std::lock_guard lock(mutex_);
+      ++failed_;
     }
   }
 }

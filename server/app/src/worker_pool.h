@@ -3,7 +3,6 @@
 // until then).
 #pragma once
 
-#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -26,7 +25,10 @@ class WorkerPool {
     return jobs_.size();
   }
   // Jobs that ended with an exception (logged; the worker went on).
-  std::size_t failed_jobs() const { return failed_.load(); }
+  std::size_t failed_jobs() {
+    std::lock_guard lock(mutex_);
+    return failed_;
+  }
   // Finishes running jobs, drops queued ones, joins the threads. Idempotent.
   void stop();
 
@@ -37,7 +39,7 @@ class WorkerPool {
   std::condition_variable wake_;
   std::deque<std::function<void()>> jobs_;
   bool stopping_ = false;
-  std::atomic<std::size_t> failed_{0};
+  std::size_t failed_ = 0;  // mutex_
   std::vector<std::thread> threads_;
 };
 
