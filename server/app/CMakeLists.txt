@@ -16,6 +16,7 @@ add_library(tensepose_service STATIC
   src/metrics.cpp
   src/origin_check.cpp
   src/pose_history.cpp
+  src/process_stats.cpp
   src/samples.cpp
   src/service.cpp
   src/service_restore.cpp

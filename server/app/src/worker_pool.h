@@ -22,6 +22,15 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   void submit(std::function<void()> job);
+  std::size_t queued() {
+    std::lock_guard lock(mutex_);
+    return jobs_.size();
+  }
+  // Jobs that ended with an exception (logged; the worker went on).
+  std::size_t failed_jobs() {
+    std::lock_guard lock(mutex_);
+    return failed_;
+  }
   // Finishes running jobs, drops queued ones, joins the threads. Idempotent.
   void stop();
 
@@ -32,6 +41,7 @@ class WorkerPool {
   std::condition_variable wake_;
   std::deque<std::function<void()>> jobs_;
   bool stopping_ = false;
+  std::size_t failed_ = 0;  // mutex_
   std::vector<std::thread> threads_;
 };
 
