@@ -8,7 +8,7 @@
 // BM_SolveSkeleton is the STGM solve alone on skeletons of 6 to 24 segments: a 6- and a
 // 24-segment bar (both ends fixed, the last one dragged), the hand of ../shared/meshes
 // (hand.tgf, 21 joints: wrist and the five fingertips fixed, the index tip dragged, so every
-// unit carries load) and a generated branching skeleton (23 joints, the spine ends and all limb
+// unit carries load) and a generated branching skeleton (21 joints, the spine ends and all limb
 // ends fixed, one limb end dragged).
 //
 //   build/release/bin/frame_bench --benchmark_counters_tabular=true
@@ -110,30 +110,6 @@ struct SkeletonCase {
   std::vector<std::size_t> fixed;
 };
 
-Skeleton generated_branching() {
-  Skeleton s;
-  auto add = [&](const Eigen::Vector3d& p) {
-    s.joints.push_back({"j" + std::to_string(s.joints.size()), p});
-    return static_cast<std::int32_t>(s.joints.size() - 1);
-  };
-  std::vector<std::int32_t> spine;
-  for (int i = 0; i < 5; ++i) spine.push_back(add({0.9 * i, 0.1 * i * i, 0}));
-  for (int i = 0; i + 1 < 5; ++i) s.segments.push_back({spine[i], spine[i + 1]});
-  for (int i = 1; i < 4; ++i) {
-    for (double side : {-1.0, 1.0}) {
-      std::int32_t previous = spine[static_cast<std::size_t>(i)];
-      Eigen::Vector3d p = s.joints[static_cast<std::size_t>(previous)].rest_position;
-      for (int k = 1; k <= (i == 2 ? 2 : 3); ++k) {
-        p += Eigen::Vector3d(0.15 * k, -0.5 - 0.1 * k, side * (0.6 + 0.1 * i));
-        const std::int32_t next = add(p);
-        s.segments.push_back({previous, next});
-        previous = next;
-      }
-    }
-  }
-  return s;
-}
-
 // The joints of degree 1 (ends), in index order.
 std::vector<std::size_t> ends(const Skeleton& s) {
   std::vector<int> degree(s.joints.size(), 0);
@@ -160,7 +136,7 @@ std::optional<SkeletonCase> skeleton_case(int which) {
     c.skeleton = std::move(hand).value();
     c.fixed = ends(c.skeleton);
   } else {
-    c.skeleton = generated_branching();
+    c.skeleton = make_branching_skeleton();
     c.fixed = ends(c.skeleton);
   }
   return c;
@@ -198,7 +174,7 @@ void BM_SolveSkeleton(benchmark::State& state) {
   state.counters["iterations"] = static_cast<double>(iterations) / std::max(1, frame);
   report_percentiles(state, ms);
 }
-// 0: bar, 6 segments; 1: bar, 24 segments; 2: hand.tgf (21 joints); 3: branching (23 joints).
+// 0: bar, 6 segments; 1: bar, 24 segments; 2: hand.tgf (21 joints); 3: branching (21 joints).
 BENCHMARK(BM_SolveSkeleton)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 }  // namespace

@@ -274,6 +274,30 @@ GeneratedShape make_creature(const CreatureOptions& o) {
   return shape;
 }
 
+Skeleton make_branching_skeleton() {
+  Skeleton s;
+  auto add = [&](const Eigen::Vector3d& p) {
+    s.joints.push_back({"j" + std::to_string(s.joints.size()), p});
+    return static_cast<std::int32_t>(s.joints.size() - 1);
+  };
+  std::vector<std::int32_t> spine;
+  for (int i = 0; i < 5; ++i) spine.push_back(add({0.9 * i, 0.1 * i * i, 0}));
+  for (int i = 0; i + 1 < 5; ++i) s.segments.push_back({spine[i], spine[i + 1]});
+  for (int i = 1; i < 4; ++i) {
+    for (double side : {-1.0, 1.0}) {
+      std::int32_t previous = spine[static_cast<std::size_t>(i)];
+      Eigen::Vector3d p = s.joints[static_cast<std::size_t>(previous)].rest_position;
+      for (int k = 1; k <= (i == 2 ? 2 : 3); ++k) {
+        p += Eigen::Vector3d(0.15 * k, -0.5 - 0.1 * k, side * (0.6 + 0.1 * i));
+        const std::int32_t next = add(p);
+        s.segments.push_back({previous, next});
+        previous = next;
+      }
+    }
+  }
+  return s;
+}
+
 Mesh subdivide_midpoint(const Mesh& mesh) {
   std::vector<Eigen::Vector3d> v;
   v.reserve(static_cast<std::size_t>(mesh.num_vertices() + mesh.num_faces() * 3 / 2 + 8));

@@ -6,6 +6,8 @@
 //    Fig. 13), the union of capsules blended smoothly and polygonised by marching tetrahedra
 //    into a closed, manifold triangle mesh (y up, head towards +x), with a preset skeleton of
 //    15 joints inside it.
+//  - make_branching_skeleton: a skeleton alone, a spine with limbs of uneven lengths and
+//    directions, for solver tests and benchmarks on 20+ joints.
 #pragma once
 
 #include <cstdint>
@@ -34,6 +36,10 @@ struct GeneratedShape {
 
 GeneratedShape make_bar(const BarOptions& options = {});
 GeneratedShape make_creature(const CreatureOptions& options = {});
+
+// A spine of 5 joints with two limbs at each inner spine joint (3, 2 and 3 segments), uneven
+// segment lengths and directions (not a symmetric toy): 21 joints, 20 segments.
+Skeleton make_branching_skeleton();
 
 // 1-to-4 midpoint subdivision (positions of new vertices on edge midpoints): for scaling runs.
 Mesh subdivide_midpoint(const Mesh& mesh);
