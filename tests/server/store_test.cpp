@@ -10,7 +10,6 @@
 #include <future>
 #include <iterator>
 #include <random>
-#include <thread>
 
 #include "service.h"
 #include "token_hash.h"
@@ -45,19 +44,15 @@ TEST(Store, ALateWriteOfAReplacedSessionDoesNotOverwriteItsReplacement) {
     ASSERT_TRUE(created.is_ok());
     auto old = created.value();
     id = old->id();
-    // The weights of the old session run (long: 16k vertices) while a document replaces it.
-    auto weights = std::async(std::launch::async, [&] {
-      auto result = old->compute_weights({});
-      EXPECT_TRUE(result.is_ok());
-      return service.persist(*old);
-    });
-    while (!old->summary()["weights_running"].get<bool>()) std::this_thread::sleep_for(1ms);
+    // A document replaces the session (in place of it, without weights) while a holder of the
+    // old session object, e.g. a weights job that was running, still has its write to make.
+    // The write comes after the replacement here by construction, not by a race of timings.
     protocol::SessionDoc doc = old->document();
-    doc.weights = false;  // the replacement is quick: it is in place while the weights run
+    doc.weights = false;
     doc.pose.joints.push_back({doc.skeleton->joints.front().id, true, std::nullopt, std::nullopt});
     auto replaced = service.replace_with_document(old, doc);
     ASSERT_TRUE(replaced.is_ok()) << replaced.error().message;
-    auto late = weights.get();
+    auto late = service.persist(*old);
     ASSERT_TRUE(late.has_value()) << "the old session's write went through";
     EXPECT_EQ(late->code, protocol::ErrorCode::kNotFound);
     service.shutdown();
