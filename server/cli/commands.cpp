@@ -97,6 +97,21 @@ std::string describe(const protocol::Error& e, const std::string& file) {
   return file + ": " + e.message + (e.path.empty() ? "" : " (at " + e.path + ")");
 }
 
+// The JSON document in a file; on failure `error` names the file (and the path in it).
+std::optional<nlohmann::json> read_json_file(const std::string& path, std::string& error) {
+  const std::optional<std::string> text = read_file(path);
+  if (!text) {
+    error = "cannot read " + path;
+    return std::nullopt;
+  }
+  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
+  if (!json) {
+    error = describe(json.error(), path);
+    return std::nullopt;
+  }
+  return std::move(json).value();
+}
+
 struct LoadedSkeleton {
   Skeleton skeleton;
   double stiffness = 1.0;
@@ -128,17 +143,9 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
     }
     return LoadedSkeleton{std::move(s).value()};
   }
-  const std::optional<std::string> text = read_file(path);
-  if (!text) {
-    error = "cannot read " + path;
-    return std::nullopt;
-  }
-  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
-  if (!json) {
-    error = describe(json.error(), path);
-    return std::nullopt;
-  }
-  protocol::Parsed<protocol::SkeletonDoc> doc = protocol::skeleton_from_json(json.value());
+  const std::optional<nlohmann::json> json = read_json_file(path, error);
+  if (!json) return std::nullopt;
+  protocol::Parsed<protocol::SkeletonDoc> doc = protocol::skeleton_from_json(*json);
   if (!doc) {
     error = describe(doc.error(), path);
     return std::nullopt;
@@ -254,18 +261,10 @@ struct TimedPose {
 std::optional<std::vector<TimedPose>> read_pose_sequence(const std::string& path,
                                                          const Skeleton& skeleton,
                                                          std::string& error) {
-  const std::optional<std::string> text = read_file(path);
-  if (!text) {
-    error = "cannot read " + path;
-    return std::nullopt;
-  }
-  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
-  if (!json) {
-    error = describe(json.error(), path);
-    return std::nullopt;
-  }
-  const bool sequence = json.value().is_array();
-  const nlohmann::json items = sequence ? json.value() : nlohmann::json::array({json.value()});
+  const std::optional<nlohmann::json> json = read_json_file(path, error);
+  if (!json) return std::nullopt;
+  const bool sequence = json->is_array();
+  const nlohmann::json items = sequence ? *json : nlohmann::json::array({*json});
   if (items.empty()) error = path + ": the pose array is empty";
   std::vector<TimedPose> poses;
   for (std::size_t i = 0; i < items.size() && error.empty(); ++i) {
@@ -318,11 +317,9 @@ int deform(const Args& args) {
   Deformer& d = *s->deformer;
 
   const std::string pose_path = p.options.at("--pose");
-  const std::optional<std::string> text = read_file(pose_path);
-  if (!text) return fail("cannot read " + pose_path);
-  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
-  if (!json) return fail(describe(json.error(), pose_path));
-  protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(json.value());
+  const std::optional<nlohmann::json> json = read_json_file(pose_path, error);
+  if (!json) return fail(error);
+  protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(*json);
   if (!doc) return fail(describe(doc.error(), pose_path));
   protocol::Parsed<Pose> pose =
       bridge::to_core(doc.value(), d.skeleton(), Pose::all_free(d.skeleton()));
