@@ -1,4 +1,4 @@
-// Decodes a tensepose frame with the web client's own frame-decoding code (web_client/js/
+// Decodes a tensepose frame with the web client's own frame-decoding code (web_client/js/net/
 // FrameDecoding.js, the logic of its frame worker) running three.js's Draco decoder
 // (examples/jsm/libs/draco/, the files the page loads), after the served rest mesh, and compares
 // the positions vertex by vertex with expected ones.
@@ -27,7 +27,7 @@ function arrayBuffer(file) {
 }
 
 (async () => {
-  const js = path.join(__dirname, '..', '..', 'web_client', 'js', 'FrameDecoding.js');
+  const js = path.join(__dirname, '..', '..', 'web_client', 'js', 'net', 'FrameDecoding.js');
   const { FrameDecodingCore, instantiateDraco } = await import(pathToFileURL(js).href);
   const dir = path.dirname(decoderJs);
   const posted = [];

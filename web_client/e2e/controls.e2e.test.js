@@ -47,7 +47,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
     const mesh = raycaster.intersectObject(meshView.mesh, false).length > 0;
     const rect = viewport.canvas.getBoundingClientRect();
     const ndc = { x: ((x - rect.left) / rect.width) * 2 - 1, y: -((y - rect.top) / rect.height) * 2 + 1 };
-    const drawn = await import('/js/GizmoHandles.js').then((m) => m.handlesNear(gizmo, ndc), () => []);
+    const drawn = await import('/js/scene/GizmoHandles.js').then((m) => m.handlesNear(gizmo, ndc), () => []);
     return { picker, drawn, mesh };
   }, point);
 

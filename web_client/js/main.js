@@ -5,18 +5,18 @@
 // these parts to the end-to-end tests (they read the vertex buffer on screen and project joints
 // to click on them).
 
-import { State, Mode } from './State.js';
-import { Api } from './Api.js';
-import { FramePipeline } from './FramePipeline.js';
-import { Session } from './Session.js';
-import { History } from './History.js';
-import { Viewport } from './Viewport.js';
-import { MeshView } from './MeshView.js';
-import { SkeletonView } from './SkeletonView.js';
-import { JointGizmo } from './JointGizmo.js';
-import { Interaction } from './Interaction.js';
-import { Actions } from './Actions.js';
-import { mountMeshAppearance } from './MeshAppearance.js';
+import { State, Mode } from './app/State.js';
+import { Api } from './net/Api.js';
+import { FramePipeline } from './net/FramePipeline.js';
+import { Session } from './app/Session.js';
+import { History } from './commands/History.js';
+import { Viewport } from './scene/Viewport.js';
+import { MeshView } from './scene/MeshView.js';
+import { SkeletonView } from './scene/SkeletonView.js';
+import { JointGizmo } from './scene/JointGizmo.js';
+import { Interaction } from './scene/Interaction.js';
+import { Actions } from './commands/Actions.js';
+import { mountMeshAppearance } from './scene/MeshAppearance.js';
 import { mountToolbar } from './ui/Toolbar.js';
 import { mountStartOverlay } from './ui/StartOverlay.js';
 import { mountSkeletonPanel } from './ui/SkeletonPanel.js';
@@ -28,8 +28,8 @@ import { mountHints } from './ui/Hints.js';
 import { mountToasts } from './ui/Toasts.js';
 import { mountKeyboard } from './ui/Keyboard.js';
 import { mountConfirmDialog } from './ui/ConfirmDialog.js';
-import { UpAxisMemory } from './UpAxis.js';
-import { TabSession, mountTabSession } from './TabSession.js';
+import { UpAxisMemory } from './app/UpAxis.js';
+import { TabSession, mountTabSession } from './app/TabSession.js';
 
 const DRACO_PATH = new URL('../node_modules/three/examples/jsm/libs/draco/', import.meta.url).href;
 
@@ -43,7 +43,7 @@ const meshView = new MeshView(viewport.modelRoot, render);
 const skeletonView = new SkeletonView(viewport.modelRoot, state, render);
 state.signals.upAxisChanged.add((axis) => viewport.setUpAxis(axis));
 
-const worker = new Worker(new URL('./frameWorker.js', import.meta.url), { type: 'module' });
+const worker = new Worker(new URL('./net/frameWorker.js', import.meta.url), { type: 'module' });
 let session = null;
 const pipeline = new FramePipeline(worker, {
   onFrame: (result, joints) => session.showFrame(result, joints),

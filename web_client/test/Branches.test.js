@@ -1,7 +1,7 @@
 // Branches are maximal chains between joints of degree other than 2; loops are branches too.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { computeBranches } from '../js/Branches.js';
+import { computeBranches } from '../js/app/Branches.js';
 
 const sorted = (branches) => branches.map((b) => b.joints.join('-')).sort();
 

@@ -3,8 +3,8 @@
 // frame order, and frame payloads of displacements.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { DracoGeometryDecoder } from '../js/DracoGeometry.js';
-import { applyDisplacements, instantiateDraco } from '../js/FrameDecoding.js';
+import { DracoGeometryDecoder } from '../js/net/DracoGeometry.js';
+import { applyDisplacements, instantiateDraco } from '../js/net/FrameDecoding.js';
 import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm } from '../testkit/helpers.js';
 
 const info = fixtureInfo();

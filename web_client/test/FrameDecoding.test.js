@@ -2,7 +2,7 @@
 // transferred, buffers recycled, errors reported as messages (never thrown into the worker).
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { FrameDecodingCore, instantiateDraco } from '../js/FrameDecoding.js';
+import { FrameDecodingCore, instantiateDraco } from '../js/net/FrameDecoding.js';
 import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm, frameBytes } from '../testkit/helpers.js';
 
 const info = fixtureInfo();

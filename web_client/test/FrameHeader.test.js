@@ -2,7 +2,7 @@
 // must not trust refused with a reason.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { parseFrameHeader, FrameError, FRAME_HEADER_BYTES } from '../js/FrameHeader.js';
+import { parseFrameHeader, FrameError, FRAME_HEADER_BYTES } from '../js/net/FrameHeader.js';
 import { frameBytes } from '../testkit/helpers.js';
 
 const payload = new Uint8Array([1, 2, 3, 4, 5]);

@@ -2,7 +2,7 @@
 // dropped; results older than the shown frame dropped; joints paired by frame number.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { FramePipeline } from '../js/FramePipeline.js';
+import { FramePipeline } from '../js/net/FramePipeline.js';
 
 class FakeWorker {
   posted = [];

@@ -5,7 +5,7 @@ import test from 'node:test';
 import assert from 'node:assert/strict';
 import * as THREE from 'three';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
-import { preferCentreHandle } from '../js/GizmoCentre.js';
+import { preferCentreHandle } from '../js/scene/GizmoCentre.js';
 
 // Viewport.frame() of the bar's box [0,6]x[-0.5,0.5]^2, the gizmo on the joint at (5.1, 0, 0).
 function scene({ prefer }) {

@@ -2,10 +2,10 @@
 // commands between the stacks, and pose undo skips joints that no longer exist.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { History } from '../js/History.js';
+import { History } from '../js/commands/History.js';
 import { PoseEditCommand } from '../js/commands/PoseEditCommand.js';
 import { SkeletonEditCommand } from '../js/commands/SkeletonEditCommand.js';
-import { nextJointId } from '../js/Interaction.js';
+import { nextJointId } from '../js/scene/Interaction.js';
 
 function counter(log, name, { failOn } = {}) {
   return {

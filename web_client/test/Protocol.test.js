@@ -6,7 +6,7 @@ import {
   ApiError, ProtocolError, describeError, errorFromResponse, formatFromFileName, helloMessage,
   parseJointWeights, parsePick, parseRegions, parseServerMessage, parseSessionCreated,
   parseSkeleton, poseDocument, poseMessage, sessionDocumentMesh, skeletonDocument, streamUrl,
-} from '../js/Protocol.js';
+} from '../js/net/Protocol.js';
 
 test('UploadFormatComesFromTheFileExtension', () => {
   assert.equal(formatFromFileName('Horse.PLY'), 'ply');

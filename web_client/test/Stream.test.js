@@ -3,7 +3,7 @@
 // session was deleted or the protocol version was refused.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { Stream, StreamState } from '../js/Stream.js';
+import { Stream, StreamState } from '../js/net/Stream.js';
 
 class FakeSocket {
   static all = [];

@@ -2,7 +2,7 @@
 // from the address and the storage, and the address it writes.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { TabSession } from '../js/TabSession.js';
+import { TabSession } from '../js/app/TabSession.js';
 
 class MemoryStorage {
   #items = new Map();

@@ -2,7 +2,7 @@
 // choice, else Y; the memory survives bad storage.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { UpAxisMemory, upAxisOfFormat } from '../js/UpAxis.js';
+import { UpAxisMemory, upAxisOfFormat } from '../js/app/UpAxis.js';
 
 class MemoryStorage {
   items = new Map();

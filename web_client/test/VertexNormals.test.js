@@ -1,7 +1,7 @@
 // Normals and bounds computed in the worker agree with what three would compute.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { computeVertexNormals, computeBounds } from '../js/VertexNormals.js';
+import { computeVertexNormals, computeBounds } from '../js/net/VertexNormals.js';
 
 test('NormalsOfAFlatCounterClockwiseQuadPointUp', () => {
   const positions = new Float32Array([0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0]);

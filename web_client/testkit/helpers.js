@@ -3,7 +3,7 @@
 // frames around payloads.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { FRAME_HEADER_BYTES, FRAME_MAGIC } from '../js/FrameHeader.js';
+import { FRAME_HEADER_BYTES, FRAME_MAGIC } from '../js/net/FrameHeader.js';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 export const dracoDir = `${root}node_modules/three/examples/jsm/libs/draco/`;

@@ -1,8 +1,8 @@
 // Hints: one line over the viewport that tells a first-time user what to do next in the current
 // step, from what is there already (no skeleton yet, joints but no segment, no weights...).
 
-import { Mode, WeightsStatus, ColorView } from '../State.js';
-import { UPLOAD_FORMATS } from '../Protocol.js';
+import { Mode, WeightsStatus, ColorView } from '../app/State.js';
+import { UPLOAD_FORMATS } from '../net/Protocol.js';
 
 function hintFor(state) {
   if (!state.session) return `Open a sample or drop a mesh file (${UPLOAD_FORMATS.map((f) => f.toUpperCase()).join(', ')}) to begin.`;

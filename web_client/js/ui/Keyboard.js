@@ -4,7 +4,7 @@
 // clicked) except in a field that takes typing: a text or number input, a text area, editable
 // content.
 
-import { Mode } from '../State.js';
+import { Mode } from '../app/State.js';
 
 // Input types that take no typed text: keys pressed there are shortcuts.
 const NON_TEXT_INPUTS = new Set(['radio', 'checkbox', 'button', 'submit', 'reset', 'range',

@@ -3,7 +3,7 @@
 // session file dropped anywhere on the page opens it.
 
 import { el } from './dom.js';
-import { describeError, UPLOAD_FORMATS } from '../Protocol.js';
+import { describeError, UPLOAD_FORMATS } from '../net/Protocol.js';
 
 const SESSION_FILES = ['.json', '.tpsession'];
 

@@ -3,8 +3,8 @@
 // colour view: plain, regions (one colour per joint) or the selected joint's weight.
 
 import { el } from './dom.js';
-import { ColorView, WeightsStatus } from '../State.js';
-import { regionCss, heatCssGradient } from '../Colors.js';
+import { ColorView, WeightsStatus } from '../app/State.js';
+import { regionCss, heatCssGradient } from '../scene/Colors.js';
 
 const STATUS = {
   [WeightsStatus.NONE]: 'Not computed yet.',

@@ -5,7 +5,7 @@
 
 import * as THREE from 'three';
 import { regionColor } from './Colors.js';
-import { Mode, ColorView } from './State.js';
+import { Mode, ColorView } from '../app/State.js';
 
 const COLORS = {
   free: new THREE.Color(0x4aa3ff),

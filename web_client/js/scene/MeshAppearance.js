@@ -2,7 +2,7 @@
 // steps show the rest shape (joints are placed on it and weights computed on it); the pose step
 // shows the streamed shape. The weights step paints regions or the selected joint's heat map.
 
-import { Mode, ColorView, WeightsStatus } from './State.js';
+import { Mode, ColorView, WeightsStatus } from '../app/State.js';
 
 export function mountMeshAppearance(state, meshView, session) {
   const update = () => {

@@ -2,12 +2,12 @@
 // alike. Each action turns the request into a command (undoable edits), a session call, or a
 // state change, and reports failures as messages.
 
-import { Mode, WeightsStatus, ColorView, UpAxis } from './State.js';
-import { upAxisOfFormat } from './UpAxis.js';
-import { describeError, formatFromFileName } from './Protocol.js';
-import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
-import { PoseEditCommand } from './commands/PoseEditCommand.js';
-import { saveBlob } from './ui/dom.js';
+import { Mode, WeightsStatus, ColorView, UpAxis } from '../app/State.js';
+import { upAxisOfFormat } from '../app/UpAxis.js';
+import { describeError, formatFromFileName } from '../net/Protocol.js';
+import { SkeletonEditCommand } from './SkeletonEditCommand.js';
+import { PoseEditCommand } from './PoseEditCommand.js';
+import { saveBlob } from '../ui/dom.js';
 
 const MAX_ID_BYTES = 64;
 

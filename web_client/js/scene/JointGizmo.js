@@ -7,10 +7,10 @@
 // model coordinates, the server's, whichever way up the model is shown.
 
 import * as THREE from 'three';
-import { Mode } from './State.js';
-import { describeError } from './Protocol.js';
-import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
-import { PoseEditCommand } from './commands/PoseEditCommand.js';
+import { Mode } from '../app/State.js';
+import { describeError } from '../net/Protocol.js';
+import { SkeletonEditCommand } from '../commands/SkeletonEditCommand.js';
+import { PoseEditCommand } from '../commands/PoseEditCommand.js';
 
 export class JointGizmo {
   #state;

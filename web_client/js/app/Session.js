@@ -3,10 +3,10 @@
 // through the FramePipeline into the mesh view, and measures what the status bar shows. Commands
 // and panels call these methods; none of them talks to the network directly.
 
-import { Stream, StreamState } from './Stream.js';
+import { Stream, StreamState } from '../net/Stream.js';
 import {
   ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
-} from './Protocol.js';
+} from '../net/Protocol.js';
 import { Mode, WeightsStatus, ColorView, UpAxis } from './State.js';
 
 const FPS_WINDOW_MS = 1000;

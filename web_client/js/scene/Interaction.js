@@ -11,9 +11,9 @@
 //   Pose:     click a joint -> select; click a segment -> select its branch; click the model ->
 //             select the joint whose region was hit.
 
-import { Mode } from './State.js';
-import { describeError } from './Protocol.js';
-import { SkeletonEditCommand } from './commands/SkeletonEditCommand.js';
+import { Mode } from '../app/State.js';
+import { describeError } from '../net/Protocol.js';
+import { SkeletonEditCommand } from '../commands/SkeletonEditCommand.js';
 
 const CLICK_SLOP_PX = 5;
 const JOINT_SLOP_PX = 3;
