@@ -42,6 +42,8 @@ const render = () => viewport.requestRender();
 const meshView = new MeshView(viewport.modelRoot, render);
 const skeletonView = new SkeletonView(viewport.modelRoot, state, render);
 state.signals.upAxisChanged.add((axis) => viewport.setUpAxis(axis));
+state.signals.restMeshLoaded.add((rest) => meshView.setRest(rest));
+state.signals.frameDecoded.add((frame) => meshView.applyFrame(frame));
 
 const worker = new Worker(new URL('./net/frameWorker.js', import.meta.url), { type: 'module' });
 let session = null;
@@ -49,13 +51,13 @@ const pipeline = new FramePipeline(worker, {
   onFrame: (result, joints) => session.showFrame(result, joints),
   onError: (message) => session.frameFailed(message),
 });
-session = new Session(state, api, pipeline, meshView);
+session = new Session(state, api, pipeline);
 const history = new History(() => state.signals.historyChanged.dispatch());
-const gizmo = new JointGizmo(state, session, history, viewport, skeletonView);
 const confirm = mountConfirmDialog($('#confirm'));
 const actions = new Actions({ state, session, history, viewport, confirm,
   upAxes: new UpAxisMemory(window.localStorage) });
-new Interaction({ state, session, history, viewport, meshView, skeletonView, gizmo });
+const gizmo = new JointGizmo(state, session, actions, viewport, skeletonView);
+new Interaction({ state, actions, viewport, meshView, skeletonView, gizmo });
 
 mountMeshAppearance(state, meshView, session);
 mountToasts($('#toasts'), state);

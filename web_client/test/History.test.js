@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { History } from '../js/commands/History.js';
 import { PoseEditCommand } from '../js/commands/PoseEditCommand.js';
 import { SkeletonEditCommand } from '../js/commands/SkeletonEditCommand.js';
-import { nextJointId } from '../js/scene/Interaction.js';
+import { nextJointId } from '../js/commands/Actions.js';
 
 function counter(log, name, { failOn } = {}) {
   return {

@@ -1,13 +1,14 @@
 // Session: the page's use case layer. Opens a model (sample, mesh file or session file), keeps the
-// state hub in step with the server through Api (HTTP) and Stream (WebSocket), routes frames
-// through the FramePipeline into the mesh view, and measures what the status bar shows. Commands
-// and panels call these methods; none of them talks to the network directly.
+// state hub in step with the server through Api (HTTP) and Stream (WebSocket), announces the
+// meshes the FramePipeline decodes (signals restMeshLoaded and frameDecoded, which the mesh view
+// follows), and measures what the status bar shows. Commands and panels call these methods;
+// none of them talks to the network directly.
 
 import { Stream, StreamState } from '../net/Stream.js';
 import {
   ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
 } from '../net/Protocol.js';
-import { Mode, WeightsStatus, ColorView, UpAxis } from './State.js';
+import { Mode, WeightsStatus, ColorView, UpAxis, emptySkeleton } from './State.js';
 
 const FPS_WINDOW_MS = 1000;
 const PROBE_AFTER_ATTEMPTS = 3;
@@ -16,7 +17,6 @@ export class Session {
   #state;
   #api;
   #pipeline;
-  #meshView;
   #stream = null;
   #sendTimes = new Map();
   #shownTimes = [];
@@ -29,11 +29,10 @@ export class Session {
   #editStart = null;
   #statsFrames = 0; // frames computed, as the last stats message counted them
 
-  constructor(state, api, pipeline, meshView) {
+  constructor(state, api, pipeline) {
     this.#state = state;
     this.#api = api;
     this.#pipeline = pipeline;
-    this.#meshView = meshView;
   }
 
   get api() {
@@ -110,8 +109,7 @@ export class Session {
       if (ticket !== this.#loadTicket) return false;
       this.#state.setProgress({ label: 'Loading the mesh', fraction: null });
       const info = await this.#api.info();
-      const skeleton = session.hasSkeleton ? await this.#api.skeleton()
-        : { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+      const skeleton = session.hasSkeleton ? await this.#api.skeleton() : emptySkeleton();
       const meshBytes = await this.#api.restMesh();
       this.#stream?.close(); // the worker is about to take the new mesh: no more old frames
       this.#stream = null;
@@ -120,7 +118,7 @@ export class Session {
       if (previous) this.#api.deleteSession(previous);
       const mode = openingMode(view.mode, skeleton, session.hasWeights);
       const pose = mode === Mode.POSE ? await this.#api.pose() : null;
-      this.#meshView.setRest(rest);
+      this.#state.signals.restMeshLoaded.dispatch(rest);
       this.#state.setUpAxis(view.upAxis ?? UpAxis.Y);
       this.#state.setSession({ ...session, name: view.name, quantization: info.quantization });
       this.#state.setSkeleton(skeleton);
@@ -212,7 +210,7 @@ export class Session {
 
   // Called by the pipeline for every frame that is newer than the one shown.
   showFrame(result, joints) {
-    this.#meshView.applyFrame(result);
+    this.#state.signals.frameDecoded.dispatch(result);
     this.#pipeline.recycle(result);
     if (joints) this.#state.setJointStates(joints.joints);
     const now = performance.now();

@@ -13,6 +13,12 @@ export const WeightsStatus = Object.freeze({
 export const ColorView = Object.freeze({ SHADED: 'shaded', REGIONS: 'regions', HEAT: 'heat' });
 export const UpAxis = Object.freeze({ Y: 'y', Z: 'z' });
 
+// A session's skeleton before one is placed: the server's defaults for stiffness c and gamma
+// (protocol/README.md, the skeleton document).
+export function emptySkeleton() {
+  return { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+}
+
 export class State {
   signals = {
     sessionChanged: new Signal(),
@@ -29,12 +35,14 @@ export class State {
     historyChanged: new Signal(),
     upAxisChanged: new Signal(),
     editedChanged: new Signal(),
+    restMeshLoaded: new Signal(), // {positions, normals, indices, bounds} of a model opened
+    frameDecoded: new Signal(), // a posed frame from the worker, newer than the one shown
     message: new Signal(),
   };
 
   session = null; // {id, token, stream, vertices, faces, bbox, quantization, name}
   mode = Mode.SKELETON;
-  skeleton = { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+  skeleton = emptySkeleton();
   branches = [];
   selection = null; // {kind: 'joint', id} | {kind: 'segment', pair: [a, b]} | {kind: 'branch', index}
   jointStates = new Map(); // id -> {position, rotation, fixed}, as the last shown frame has them

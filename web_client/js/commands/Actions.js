@@ -1,6 +1,7 @@
-// Actions: everything a user can ask for, by name, for the toolbar, the panels and the keyboard
-// alike. Each action turns the request into a command (undoable edits), a session call, or a
-// state change, and reports failures as messages.
+// Actions: everything a user can ask for, by name, for the toolbar, the panels, the keyboard and
+// the canvas (Interaction's clicks, JointGizmo's drags) alike: the one place commands are made.
+// Each action turns the request into a command (undoable edits), a session call, or a state
+// change, and reports failures as messages.
 
 import { Mode, WeightsStatus, ColorView, UpAxis } from '../app/State.js';
 import { upAxisOfFormat } from '../app/UpAxis.js';
@@ -19,6 +20,7 @@ export class Actions {
 
   #confirm;
   #upAxes;
+  #placing = false;
 
   // confirm(question) resolves to whether the user agreed (ConfirmDialog); upAxes: UpAxisMemory.
   constructor({ state, session, history, viewport, confirm, upAxes }) {
@@ -190,6 +192,70 @@ export class Actions {
     if (this.#state.joint(newId)) this.#state.select({ kind: 'joint', id: newId });
   }
 
+  // A click on the model: a new joint where the ray enters the shape (the server places it
+  // between the two surfaces the ray crosses), linked to the selected joint, and selected.
+  // ray: {origin, direction} in model coordinates.
+  async addJoint({ origin, direction }) {
+    if (this.#placing) return; // one placement at a time: the next id depends on this one
+    this.#placing = true;
+    try {
+      const state = this.#state;
+      const previous = state.selectedJoint()?.id ?? null;
+      let placement;
+      try {
+        const placed = await this.#session.pick(origin, direction);
+        placement = { position: placed.position, seedFaces: placed.seedFaces };
+      } catch (error) {
+        // A server that picks only for a session with a skeleton places the joint from the ray
+        // itself when the skeleton arrives.
+        if (error.code !== 'conflict') throw error;
+        placement = { ray: { origin, direction } };
+      }
+      let id = null;
+      await this.#history.execute(new SkeletonEditCommand(this.#session,
+        previous ? `Add a joint linked to ${previous}` : 'Add a joint', {
+          state,
+          change: (skeleton) => {
+            id = nextJointId(skeleton.joints);
+            skeleton.joints.push({ id, alpha: 1, beta: 1, ...placement });
+            if (previous && skeleton.joints.some((joint) => joint.id === previous)) {
+              skeleton.segments.push([previous, id]);
+            }
+          },
+        }));
+      state.select({ kind: 'joint', id });
+    } finally {
+      this.#placing = false;
+    }
+  }
+
+  // Links two joints by a segment and selects the second.
+  async linkJoints(a, b) {
+    const state = this.#state;
+    if (state.segmentIndex([a, b]) >= 0) {
+      state.notify('info', `${a} and ${b} are linked already.`);
+      return;
+    }
+    await this.#history.execute(new SkeletonEditCommand(this.#session, `Link ${a}-${b}`, {
+      state,
+      change: (skeleton) => {
+        const linked = skeleton.segments.some(([x, y]) => (x === a && y === b) || (x === b && y === a));
+        if (!linked) skeleton.segments.push([a, b]);
+      },
+    }));
+    state.select({ kind: 'joint', id: b });
+  }
+
+  // The end of a gizmo drag in the Skeleton step: `after` (the previewed skeleton) replaces
+  // `before`; where the server refuses it the preview goes back to `before`.
+  moveJointsAtRest(before, after) {
+    const command = new SkeletonEditCommand(this.#session, 'Move joint', { before, after });
+    return this.#history.execute(command).catch((error) => {
+      this.#state.setSkeleton(before);
+      this.#state.notify('error', `The joint cannot go there. ${describeError(error)}`);
+    });
+  }
+
   clearSkeleton() {
     if (this.#state.skeleton.joints.length === 0) return undefined;
     return this.#editSkeleton('Clear skeleton', (skeleton) => {
@@ -280,6 +346,12 @@ export class Actions {
     return this.#editPose('Reset to rest', entries.map((e) => e.id), entries, { reset: true });
   }
 
+  // The end of a gizmo drag in the Pose step, whose edits streamed live: recorded for undo.
+  recordPoseDrag(ids, before, after) {
+    return this.#history.record(new PoseEditCommand(this.#session, this.#state,
+      ids.length > 1 ? 'Move branch' : 'Move joint', before, after));
+  }
+
   pinEnds() {
     const entries = this.#session.pinEndsEntries();
     return this.#editPose('Pin end joints', entries.map((e) => e.id), entries);
@@ -290,4 +362,12 @@ export class Actions {
     if (ids.length === 0) return undefined;
     return this.#editPose('Unpin all', ids, ids.map((id) => ({ id, fixed: false })));
   }
+}
+
+// "joint1", "joint2", ...: the first number not taken.
+export function nextJointId(joints) {
+  const taken = new Set(joints.map((joint) => joint.id));
+  let n = 1;
+  while (taken.has(`joint${n}`)) n += 1;
+  return `joint${n}`;
 }

@@ -3,6 +3,7 @@
 // run one after another, never interleaved; a command whose execute fails is not recorded.
 
 export class History {
+  // Emptied in place, never replaced: a queued undo or redo step holds these arrays.
   #undo = [];
   #redo = [];
   #queue = Promise.resolve();
@@ -33,7 +34,7 @@ export class History {
     return this.#enqueue(async () => {
       await command.execute();
       this.#undo.push(command);
-      this.#redo = [];
+      this.#redo.length = 0;
     });
   }
 
@@ -41,41 +42,36 @@ export class History {
   record(command) {
     return this.#enqueue(async () => {
       this.#undo.push(command);
-      this.#redo = [];
+      this.#redo.length = 0;
     });
   }
 
   undo() {
-    return this.#enqueue(async () => {
-      const command = this.#undo.pop();
-      if (!command) return;
-      try {
-        await command.undo();
-      } catch (error) {
-        this.#undo.push(command);
-        throw error;
-      }
-      this.#redo.push(command);
-    });
+    return this.#move(this.#undo, this.#redo, (command) => command.undo());
   }
 
   redo() {
+    return this.#move(this.#redo, this.#undo, (command) => command.execute());
+  }
+
+  // Runs the newest command of `from` and moves it to `to`; a command that fails stays in `from`.
+  #move(from, to, run) {
     return this.#enqueue(async () => {
-      const command = this.#redo.pop();
+      const command = from.pop();
       if (!command) return;
       try {
-        await command.execute();
+        await run(command);
       } catch (error) {
-        this.#redo.push(command);
+        from.push(command);
         throw error;
       }
-      this.#undo.push(command);
+      to.push(command);
     });
   }
 
   clear() {
-    this.#undo = [];
-    this.#redo = [];
+    this.#undo.length = 0;
+    this.#redo.length = 0;
     this.#onChange();
   }
 

@@ -13,7 +13,6 @@
 
 import { Mode } from '../app/State.js';
 import { describeError } from '../net/Protocol.js';
-import { SkeletonEditCommand } from '../commands/SkeletonEditCommand.js';
 
 const CLICK_SLOP_PX = 5;
 const JOINT_SLOP_PX = 3;
@@ -21,19 +20,16 @@ const LINK_SLOP_PX = 14;
 
 export class Interaction {
   #state;
-  #session;
-  #history;
+  #actions;
   #viewport;
   #meshView;
   #skeletonView;
   #gizmo;
   #down = null;
-  #placing = false;
 
-  constructor({ state, session, history, viewport, meshView, skeletonView, gizmo }) {
+  constructor({ state, actions, viewport, meshView, skeletonView, gizmo }) {
     this.#state = state;
-    this.#session = session;
-    this.#history = history;
+    this.#actions = actions;
     this.#viewport = viewport;
     this.#meshView = meshView;
     this.#skeletonView = skeletonView;
@@ -126,67 +122,10 @@ export class Interaction {
       this.#state.select({ kind: 'joint', id });
       return undefined;
     }
-    return this.link(selected.id, id);
+    return this.#actions.linkJoints(selected.id, id);
   }
 
-  // Links two joints by a segment (an undoable skeleton edit) and selects the second.
-  async link(a, b) {
-    const state = this.#state;
-    if (state.segmentIndex([a, b]) >= 0) {
-      state.notify('info', `${a} and ${b} are linked already.`);
-      return;
-    }
-    await this.#history.execute(new SkeletonEditCommand(this.#session, `Link ${a}-${b}`, {
-      state,
-      change: (skeleton) => {
-        const linked = skeleton.segments.some(([x, y]) => (x === a && y === b) || (x === b && y === a));
-        if (!linked) skeleton.segments.push([a, b]);
-      },
-    }));
-    state.select({ kind: 'joint', id: b });
+  #addJoint(ray) {
+    return this.#actions.addJoint({ origin: ray.origin.toArray(), direction: ray.direction.toArray() });
   }
-
-  async #addJoint(ray) {
-    if (this.#placing) return; // one placement at a time: the next id depends on this one
-    this.#placing = true;
-    try {
-      const state = this.#state;
-      const origin = ray.origin.toArray();
-      const direction = ray.direction.toArray();
-      const previous = state.selectedJoint()?.id ?? null;
-      let placement;
-      try {
-        const placed = await this.#session.pick(origin, direction);
-        placement = { position: placed.position, seedFaces: placed.seedFaces };
-      } catch (error) {
-        // A server that picks only for a session with a skeleton places the joint from the ray
-        // itself when the skeleton arrives.
-        if (error.code !== 'conflict') throw error;
-        placement = { ray: { origin, direction } };
-      }
-      let id = null;
-      await this.#history.execute(new SkeletonEditCommand(this.#session,
-        previous ? `Add a joint linked to ${previous}` : 'Add a joint', {
-          state,
-          change: (skeleton) => {
-            id = nextJointId(skeleton.joints);
-            skeleton.joints.push({ id, alpha: 1, beta: 1, ...placement });
-            if (previous && skeleton.joints.some((joint) => joint.id === previous)) {
-              skeleton.segments.push([previous, id]);
-            }
-          },
-        }));
-      state.select({ kind: 'joint', id });
-    } finally {
-      this.#placing = false;
-    }
-  }
-}
-
-// "joint1", "joint2", ...: the first number not taken.
-export function nextJointId(joints) {
-  const taken = new Set(joints.map((joint) => joint.id));
-  let n = 1;
-  while (taken.has(`joint${n}`)) n += 1;
-  return `joint${n}`;
 }

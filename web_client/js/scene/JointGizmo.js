@@ -3,29 +3,28 @@
 // end of the drag). Pose step: the selected joint, or every joint of the selected branch, is
 // moved or turned as one rigid body about the gizmo; the joints become fixed, edits stream live
 // (at most one per display frame, the server coalesces anyway) and the drag is one undoable
-// pose edit. The handle hangs under the viewport's model root, so its own (local) matrix is in
-// model coordinates, the server's, whichever way up the model is shown.
+// pose edit; Actions makes both commands (moveJointsAtRest, recordPoseDrag). The handle hangs
+// under the viewport's model root, so its own (local) matrix is in model coordinates, the
+// server's, whichever way up the model is shown.
 
 import * as THREE from 'three';
 import { Mode } from '../app/State.js';
 import { describeError } from '../net/Protocol.js';
-import { SkeletonEditCommand } from '../commands/SkeletonEditCommand.js';
-import { PoseEditCommand } from '../commands/PoseEditCommand.js';
 
 export class JointGizmo {
   #state;
   #session;
-  #history;
+  #actions;
   #viewport;
   #skeletonView;
   #handle = new THREE.Object3D();
   #drag = null;
   #sendScheduled = false;
 
-  constructor(state, session, history, viewport, skeletonView) {
+  constructor(state, session, actions, viewport, skeletonView) {
     this.#state = state;
     this.#session = session;
-    this.#history = history;
+    this.#actions = actions;
     this.#viewport = viewport;
     this.#skeletonView = skeletonView;
     viewport.modelRoot.add(this.#handle);
@@ -140,18 +139,11 @@ export class JointGizmo {
       return;
     }
     if (drag.mode === Mode.SKELETON) {
-      const after = structuredClone(this.#state.skeleton);
-      const command = new SkeletonEditCommand(this.#session, 'Move joint',
-        { before: drag.skeleton, after });
-      this.#history.execute(command).catch((error) => {
-        this.#state.setSkeleton(drag.skeleton);
-        this.#state.notify('error', `The joint cannot go there. ${describeError(error)}`);
-      });
+      this.#actions.moveJointsAtRest(drag.skeleton, structuredClone(this.#state.skeleton));
       return;
     }
     this.#send(drag.entries);
-    this.#history.record(new PoseEditCommand(this.#session, this.#state,
-      drag.ids.length > 1 ? 'Move branch' : 'Move joint', drag.poseBefore, drag.entries));
+    this.#actions.recordPoseDrag(drag.ids, drag.poseBefore, drag.entries);
     this.#attach();
   }
 }
