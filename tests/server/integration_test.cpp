@@ -33,6 +33,8 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto summary = json::parse(api.call("GET", base, s.token)->body);
   const auto vertices = summary["vertices"].get<std::uint32_t>();
   EXPECT_TRUE(summary["weights"].get<bool>());
+  // The bar's straight skeleton is one branch, its joints in chain order (tp::branches).
+  EXPECT_EQ(summary["branches"], json::array({json(joint_ids(api, s))}));
 
   auto mesh = api.call("GET", base + "/mesh", s.token);
   ASSERT_EQ(mesh->status, 200);

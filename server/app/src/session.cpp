@@ -38,6 +38,20 @@ std::span<const std::int32_t> flat(const Faces& f) {
 
 Error conflict(std::string message) { return Error{ErrorCode::kConflict, std::move(message), ""}; }
 
+// The skeleton's branches (tensepose/core/skeleton.h) as joint names in chain order, a cycle
+// repeating its first joint: the page selects a branch to move it as one.
+nlohmann::json branch_names(const Skeleton& skeleton) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Branch& branch : branches(skeleton)) {
+    nlohmann::json names = nlohmann::json::array();
+    for (std::int32_t j : branch.joints) {
+      names.push_back(skeleton.joints[static_cast<std::size_t>(j)].name);
+    }
+    out.push_back(std::move(names));
+  }
+  return out;
+}
+
 // GET /mesh: quantized on the grid, with the frame order computed once here.
 std::shared_ptr<const std::vector<std::uint8_t>> served_mesh(
     const Mesh& mesh, const protocol::QuantizationGrid& grid) {
@@ -99,6 +113,7 @@ nlohmann::json Session::summary() const {
           {"bbox", {{"min", box.min}, {"max", box.max}}},
           {"skeleton", joints > 0},
           {"joints", joints},
+          {"branches", skeleton_ ? branch_names(*skeleton_) : nlohmann::json::array()},
           {"weights", has_weights_},
           {"weights_running", weights_running_.load()},
           {"frame", frame_number_},
@@ -159,6 +174,7 @@ Expected<nlohmann::json> Session::set_skeleton(const protocol::SkeletonDoc& doc)
   const double build_ms = ms_since(start);
   auto deformer = std::make_unique<Deformer>(std::move(created.value()));
   protocol::SkeletonDoc bound = bridge::to_doc(deformer->skeleton(), doc.stiffness, doc.gamma);
+  nlohmann::json bound_branches = branch_names(deformer->skeleton());
   {
     std::lock_guard state(state_mutex_);
     if (weights_running_.load()) return conflict("weights are being computed");
@@ -184,6 +200,7 @@ Expected<nlohmann::json> Session::set_skeleton(const protocol::SkeletonDoc& doc)
   return nlohmann::json{{"skeleton", std::move(bound_json)},
                         {"joints", bound.joints.size()},
                         {"segments", bound.segments.size()},
+                        {"branches", std::move(bound_branches)},
                         {"build_ms", build_ms}};
 }
 

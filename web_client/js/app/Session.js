@@ -121,7 +121,7 @@ export class Session {
       this.#state.signals.restMeshLoaded.dispatch(rest);
       this.#state.setUpAxis(view.upAxis ?? UpAxis.Y);
       this.#state.setSession({ ...session, name: view.name, quantization: info.quantization });
-      this.#state.setSkeleton(skeleton);
+      this.#state.setSkeleton(skeleton, info.branches);
       this.#state.setWeights(session.hasWeights ? WeightsStatus.READY : WeightsStatus.NONE);
       if (pose) this.#state.setJointStates(pose.joints);
       this.#state.setMode(mode);
@@ -239,11 +239,12 @@ export class Session {
   // Sends the whole skeleton (the server needs one joint at least) and adopts the bound answer.
   // The server drops the weights and frees every joint, so the page does the same.
   async commitSkeleton(skeleton) {
-    const bound = skeleton.joints.length > 0 ? await this.#api.putSkeleton(skeleton) : skeleton;
+    const bound = skeleton.joints.length > 0 ? await this.#api.putSkeleton(skeleton)
+      : { skeleton, branches: [] };
     this.#forgetSavedStates();
     this.#state.setEdited(true);
     this.#state.jointStates = new Map();
-    this.#state.setSkeleton(bound);
+    this.#state.setSkeleton(bound.skeleton, bound.branches);
     this.#state.setWeights(WeightsStatus.NONE);
   }
 

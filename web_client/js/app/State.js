@@ -4,7 +4,6 @@
 // here change state only; talking to the server is Session's job.
 
 import { Signal } from './Signal.js';
-import { computeBranches } from './Branches.js';
 
 export const Mode = Object.freeze({ SKELETON: 'skeleton', WEIGHTS: 'weights', POSE: 'pose' });
 export const WeightsStatus = Object.freeze({
@@ -87,9 +86,14 @@ export class State {
     this.signals.modeChanged.dispatch(mode);
   }
 
-  setSkeleton(skeleton) {
+  // `chains`: the skeleton's branches as the server derived them (Protocol's
+  // parseBranchChains); without them the branches stay as they are, which is right for a
+  // skeleton with the same segments (a joint dragged, a weight parameter) and for one without
+  // segments.
+  setSkeleton(skeleton, chains = null) {
     this.skeleton = skeleton;
-    this.branches = computeBranches(skeleton.joints.map((joint) => joint.id), skeleton.segments);
+    if (chains) this.branches = branchesOfChains(chains, skeleton.segments);
+    else if (skeleton.segments.length === 0) this.branches = [];
     const ids = new Set(skeleton.joints.map((joint) => joint.id));
     for (const id of [...this.jointStates.keys()]) if (!ids.has(id)) this.jointStates.delete(id);
     // A selection the new skeleton lacks (a renamed or deleted joint) is dropped before anyone
@@ -187,4 +191,18 @@ export class State {
   segmentIndex([a, b]) {
     return this.skeleton.segments.findIndex(([x, y]) => (x === a && y === b) || (x === b && y === a));
   }
+}
+
+// The server's branch chains (joint ids in chain order, a cycle repeating its first joint) as
+// the page uses them: {joints: each joint once, in chain order; segments: indices into
+// `segments` of the chain's links}. A branch is selected to move as one (design/STGM.md
+// section 1); the server derives them (tp::branches), the page only looks its segments up.
+export function branchesOfChains(chains, segments) {
+  const indexOf = (a, b) => segments.findIndex(([x, y]) => (x === a && y === b) || (x === b && y === a));
+  return chains.map((chain) => {
+    const links = chain.slice(1).map((id, k) => indexOf(chain[k], id));
+    if (links.includes(-1)) throw new Error(`branch ${chain.join('-')} is not a chain of segments`);
+    const closed = chain.length > 2 && chain[0] === chain.at(-1);
+    return { joints: closed ? chain.slice(0, -1) : [...chain], segments: links };
+  });
 }

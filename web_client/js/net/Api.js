@@ -5,7 +5,7 @@
 
 import {
   API_BASE, ApiError, errorFromResponse, parseJointStates, parseJointWeights, parsePick,
-  parseRegions, parseSamples, parseSessionCreated, parseSessionInfo, parseSkeleton, skeletonDocument,
+  parseBranchChains, parseRegions, parseSamples, parseSessionCreated, parseSessionInfo, parseSkeleton, skeletonDocument,
 } from './Protocol.js';
 
 export class Api {
@@ -124,10 +124,12 @@ export class Api {
     return parseSkeleton(await this.#json('GET', '/skeleton'));
   }
 
-  // Sends the whole skeleton; resolves to the bound skeleton the server made of it.
+  // Sends the whole skeleton; resolves to {skeleton, branches}: the bound skeleton the server
+  // made of it, and its branches (id chains).
   async putSkeleton(skeleton) {
     const body = await this.#json('PUT', '/skeleton', { json: skeletonDocument(skeleton) });
-    return parseSkeleton(body.skeleton, '/skeleton');
+    return { skeleton: parseSkeleton(body.skeleton, '/skeleton'),
+      branches: parseBranchChains(body.branches, '/branches') };
   }
 
   async computeWeights(options) {

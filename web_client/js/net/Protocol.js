@@ -162,7 +162,19 @@ export function parseSessionInfo(body) {
     quantization: quantization(body.quantization, '/quantization'),
     hasSkeleton: boolean(body.skeleton, '/skeleton'),
     hasWeights: boolean(body.weights, '/weights'),
+    branches: parseBranchChains(body.branches, '/branches'),
   };
+}
+
+// The skeleton's branches as the server derives them (GET /sessions/{id}, PUT /skeleton): each
+// an array of joint ids in chain order, a cycle repeating its first joint at the end.
+export function parseBranchChains(value, path) {
+  return array(value, path).map((chain, i) => {
+    const at = `${path}/${i}`;
+    array(chain, at);
+    if (chain.length < 2) fail('expected two joint ids at least', at);
+    return chain.map((id, k) => string(id, `${at}/${k}`));
+  });
 }
 
 // The WebSocket URL with the token, as the server gave it (it already carries ?token=).
