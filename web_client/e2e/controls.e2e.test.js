@@ -51,6 +51,21 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
     return { picker, drawn, mesh };
   }, point);
 
+  // Client points of the move gizmo's drawn x arrow heads, as the last frame drew them.
+  const drawnArrowHeads = () => app(() => {
+    const { viewport } = window.tensepose;
+    return viewport.gizmo._gizmo.gizmo.translate.children.filter((child) => child.name === 'X'
+      && child.visible).map((child) => {
+      child.geometry.computeBoundingSphere();
+      return { r: child.geometry.boundingSphere.radius,
+        centre: child.geometry.boundingSphere.center.clone().applyMatrix4(child.matrixWorld) };
+    }).filter(({ r }) => r < 0.1).map(({ centre }) => {
+      const v = centre.clone().project(viewport.camera);
+      const rect = viewport.canvas.getBoundingClientRect();
+      return { x: rect.left + (v.x + 1) / 2 * rect.width, y: rect.top + (1 - v.y) / 2 * rect.height };
+    });
+  });
+
   try {
     await t.test('setup: the bar sample, skeleton cleared', async () => {
       await page.goto(server.base);
@@ -84,6 +99,34 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       assert.notEqual(placed, first);
       assert.deepEqual(await segments(), [[first, placed]], 'linked to the selected joint');
       await kit.shot('controls-01-joint-beside-gizmo');
+    });
+
+    await t.test('a click before the next frame is drawn meets the gizmo where it is now', async () => {
+      // Firefox under software rendering draws the frame after a selection change later than
+      // chromium: a click in between met three's gizmo pickers where the last frame had put
+      // them, at the joint selected before, and was taken as a press on the gizmo. Frames are
+      // held back here, so every click of this step comes before the next frame.
+      await kit.rendered();
+      const head = (await drawnArrowHeads()).reduce((a, b) => (b.x > a.x ? b : a));
+      assert.ok((await gizmoAt(head)).mesh, 'the drawn +x arrow head lies over the model');
+      await app(() => {
+        const { renderer } = window.tensepose.viewport;
+        renderer.heldRender = renderer.render;
+        renderer.render = () => {};
+      });
+      try {
+        await page.keyboard.press('Escape'); // a new chain: the next joint links to nothing
+        const far = await placeJoint(await barPoint(0.85)); // the gizmo moves to it, not drawn
+        const placed = await placeJoint(head); // where the old frame drew the gizmo's arrow
+        assert.ok((await segments()).some(([a, b]) => a === far && b === placed),
+          'a joint, linked to the selected one');
+      } finally {
+        await app(() => {
+          const { renderer } = window.tensepose.viewport;
+          renderer.render = renderer.heldRender;
+          window.tensepose.viewport.requestRender();
+        });
+      }
     });
 
     await t.test('the issue\'s case: a knee selected, a click on the leg below it adds a joint', async () => {
@@ -130,19 +173,7 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       await waitFor((id) => window.tensepose.state.selection?.id === id, first);
       await kit.rendered(); // the gizmo is drawn on the joint
       // The drawn heads of the x arrow; the one on the +x side of the joint.
-      const heads = await app(() => {
-        const { viewport } = window.tensepose;
-        return viewport.gizmo._gizmo.gizmo.translate.children.filter((child) => child.name === 'X'
-          && child.visible).map((child) => {
-          child.geometry.computeBoundingSphere();
-          return { r: child.geometry.boundingSphere.radius,
-            centre: child.geometry.boundingSphere.center.clone().applyMatrix4(child.matrixWorld) };
-        }).filter(({ r }) => r < 0.1).map(({ centre }) => {
-          const v = centre.clone().project(viewport.camera);
-          const rect = viewport.canvas.getBoundingClientRect();
-          return { x: rect.left + (v.x + 1) / 2 * rect.width, y: rect.top + (1 - v.y) / 2 * rect.height };
-        });
-      });
+      const heads = await drawnArrowHeads();
       assert.equal(heads.length, 2, 'two drawn heads on the x axis');
       const head = heads.reduce((a, b) => (b.x > a.x ? b : a));
       const count = (await joints()).length;

@@ -8,6 +8,14 @@
 // only when a drawn handle (arrow, plane square, centre) lies within HIT_TOLERANCE_PX of the
 // pointer, tested by a small bundle of rays around it; elsewhere the press is the page's.
 // Rotate mode keeps three's pickers: its rings are thin and its pickers hug them.
+//
+// Both tests, three's and this one, raycast the gizmo's pickers and handles where a frame last
+// placed them: three moves and scales them onto the attached object, for the camera, only when
+// the scene is drawn. A press between a selection change (or a camera move) and the next frame
+// met the gizmo where it was: at the joint selected before, so a click on the model there, say
+// for the next joint of a limb, was taken as a press on the gizmo and placed nothing. Firefox
+// under software rendering draws that frame late enough for a quick click to fall in between.
+// placeBeforeHitTest puts the gizmo where it is now before every hit test.
 
 import * as THREE from 'three';
 
@@ -54,6 +62,18 @@ export function handlesNear(controls, pointer) {
     }
   }
   return names;
+}
+
+// Wraps controls.pointerHover (called on hover and again on press) so that its hit test sees the
+// gizmo placed for the attached object and the camera as they are, drawn or not yet. Returns the
+// controls.
+export function placeBeforeHitTest(controls) {
+  const hover = controls.pointerHover.bind(controls);
+  controls.pointerHover = (pointer) => {
+    if (controls.object !== undefined) controls.getHelper().updateMatrixWorld(true);
+    hover(pointer);
+  };
+  return controls;
 }
 
 // Wraps controls.pointerHover (called on hover and again on press) so that in translate mode the

@@ -10,7 +10,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { TransformControls } from 'three/addons/controls/TransformControls.js';
 import { preferCentreHandle } from './GizmoCentre.js';
-import { grabOnlyVisibleHandles } from './GizmoHandles.js';
+import { grabOnlyVisibleHandles, placeBeforeHitTest } from './GizmoHandles.js';
 
 const X_AXIS = new THREE.Vector3(1, 0, 0);
 
@@ -43,9 +43,10 @@ export class Viewport {
     this.orbit.addEventListener('change', () => this.requestRender());
 
     // A press on the middle of the gizmo moves in the view plane, never along the depth axis;
-    // a press grabs the move gizmo only on a handle it draws (not on its wide invisible pickers).
-    this.gizmo = grabOnlyVisibleHandles(preferCentreHandle(
-      new TransformControls(this.camera, this.canvas)));
+    // a press grabs the move gizmo only on a handle it draws (not on its wide invisible pickers),
+    // where it is drawn for the current selection and camera, even before the next frame.
+    this.gizmo = grabOnlyVisibleHandles(preferCentreHandle(placeBeforeHitTest(
+      new TransformControls(this.camera, this.canvas))));
     this.gizmo.setSize(0.9);
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (event) => {
