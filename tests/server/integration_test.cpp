@@ -33,6 +33,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto summary = json::parse(api.call("GET", base, s.token)->body);
   const auto vertices = summary["vertices"].get<std::uint32_t>();
   EXPECT_TRUE(summary["weights"].get<bool>());
+  EXPECT_EQ(summary["stream"], s.stream);
   // The bar's straight skeleton is one branch, its joints in chain order (tp::branches).
   EXPECT_EQ(summary["branches"], json::array({json(joint_ids(api, s))}));
 
@@ -200,8 +201,12 @@ TEST(ServerIntegration, RestartRestoresSessionWithItsPose) {
   auto res = api.call("GET", "/api/v1/sessions/" + s.id + "/pose", s.token);
   ASSERT_EQ(res->status, 200) << res->body;
   EXPECT_EQ(json::parse(res->body)["pose"]["joints"].size(), pose["joints"].size());
-  EXPECT_TRUE(json::parse(api.call("GET", "/api/v1/sessions/" + s.id, s.token)->body)["weights"]
-                  .get<bool>());
+  const json info = json::parse(api.call("GET", "/api/v1/sessions/" + s.id, s.token)->body);
+  EXPECT_TRUE(info["weights"].get<bool>());
+  // The stream URL is the restarted server's, on its own --ws-port: a page resuming the session
+  // takes it from here, not from the first run's POST /sessions.
+  EXPECT_EQ(info["stream"],
+            "ws://127.0.0.1:" + std::to_string(restarted.ws_port()) + stream_target(s));
   restarted.stop();
   std::filesystem::remove_all(dir.string() + "-keep");
 }

@@ -51,7 +51,7 @@ export function skipReason() {
   return null;
 }
 
-function freePort() {
+export function freePort() {
   return new Promise((resolvePort, reject) => {
     const server = createServer();
     server.once('error', reject);

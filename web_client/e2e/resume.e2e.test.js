@@ -2,23 +2,45 @@
 // resumes the same session with its pose, in the Pose step, and says so; opening another model
 // over unsaved work asks first, and Cancel keeps the session on the server; a saved session
 // file opens in the step it was saved in with its pose on screen (also a file saved without the
-// page's part); a `?session=` address whose key this tab does not hold says so.
+// page's part); a `?session=` address whose key this tab does not hold says so. Leaving the page
+// asks ("leave the page?") while there are changes not saved to a file, and not after saving.
+// After a server restart on another --ws-port, a reload streams from the new port.
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { readFileSync, writeFileSync } from 'node:fs';
-import { BROWSER, artifactPath, objVertices, skipReason, startServer } from './harness.js';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { BROWSER, artifactPath, freePort, objVertices, skipReason, startServer } from './harness.js';
 import { WAIT, openPage, screenVersusExport } from './page.js';
 
 const skip = skipReason();
 if (skip) console.log(`# e2e skipped: ${skip}`);
 
 test(`NoWorkIsLostAcrossReloadsAndOpens (${BROWSER})`, { skip: skip ?? false, timeout: 180000 }, async (t) => {
-  const server = await startServer({ logName: 'resume-server.log' });
+  // A data directory of the test's own: the server is restarted on it.
+  const dataDir = mkdtempSync(join(tmpdir(), 'tensepose-e2e-resume-'));
+  let server = await startServer({ dataDir, logName: 'resume-server.log' });
   const kit = await openPage(server);
   const { page, app, waitFor } = kit;
   const tipPosition = (id) => app((joint) => window.tensepose.state.jointStates.get(joint)?.position, id);
   const near = (a, b, tolerance) => Math.hypot(...a.map((x, k) => x - b[k])) <= tolerance;
+  // Reloads the page, accepting a leave-page prompt; resolves to whether there was one.
+  const reload = async () => {
+    let asked = false;
+    const onDialog = (dialog) => {
+      asked = asked || dialog.type() === 'beforeunload';
+      dialog.accept().catch(() => {});
+    };
+    page.on('dialog', onDialog);
+    try {
+      await page.reload();
+      await waitFor(() => window.tensepose?.state.connection.state === 'open');
+    } finally {
+      page.off('dialog', onDialog);
+    }
+    return asked;
+  };
 
   try {
     let tip;
@@ -45,9 +67,8 @@ test(`NoWorkIsLostAcrossReloadsAndOpens (${BROWSER})`, { skip: skip ?? false, ti
       assert.ok(!near(posed, rest, 0.05), 'the drag posed the tip');
     });
 
-    await t.test('a reload resumes the same session, posed, in the Pose step, and says so', async () => {
-      await page.reload();
-      await waitFor(() => window.tensepose?.state.connection.state === 'open');
+    await t.test('a reload asks first (unsaved), then resumes the same session, posed, in the Pose step, and says so', async () => {
+      assert.equal(await reload(), true, 'the leave-page prompt: closing the tab would lose the key');
       assert.equal(await kit.sessionId(), sessionId, 'the same session');
       assert.equal(await app(() => window.tensepose.state.mode), 'pose');
       await waitFor(() => window.tensepose.state.stats.frame >= 1);
@@ -81,6 +102,8 @@ test(`NoWorkIsLostAcrossReloadsAndOpens (${BROWSER})`, { skip: skip ?? false, ti
       await download.saveAs(savedFile);
       const saved = JSON.parse(readFileSync(savedFile, 'utf8'));
       assert.deepEqual(saved.page, { step: 'pose', up: 'y' });
+      assert.equal(await reload(), false, 'saved: leaving does not ask');
+      assert.equal(await kit.sessionId(), sessionId, 'and the reload resumed it');
       const old = await app(() => window.tensepose.session.api.session);
       await kit.openSample('bar');
       assert.ok(await page.isHidden('[data-testid=confirm]'));
@@ -130,9 +153,24 @@ test(`NoWorkIsLostAcrossReloadsAndOpens (${BROWSER})`, { skip: skip ?? false, ti
       }
     });
 
+    await t.test('after a restart on another --ws-port, a reload streams from the new port', async () => {
+      const id = await kit.sessionId();
+      const { port, wsPort } = server.ports;
+      await server.stop();
+      let newWsPort = await freePort();
+      while (newWsPort === wsPort) newWsPort = await freePort();
+      server = await startServer({ dataDir, ports: { port, wsPort: newWsPort },
+        logName: 'resume-server-restarted.log' });
+      await reload();
+      assert.equal(await kit.sessionId(), id, 'the same session, restored by the server');
+      const stream = await app(() => window.tensepose.session.api.session.stream);
+      assert.match(stream, new RegExp(`^ws://[^/]+:${newWsPort}/`), 'the stream URL of the new run');
+    });
+
     assert.deepEqual(kit.problems, [], 'no script errors in the page');
   } finally {
     await kit.close();
     await server.stop();
+    rmSync(dataDir, { recursive: true, force: true });
   }
 });

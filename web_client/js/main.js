@@ -30,6 +30,7 @@ import { mountKeyboard } from './ui/Keyboard.js';
 import { mountConfirmDialog } from './ui/ConfirmDialog.js';
 import { UpAxisMemory } from './app/UpAxis.js';
 import { TabSession, mountTabSession } from './app/TabSession.js';
+import { mountUnloadWarning } from './app/UnloadWarning.js';
 
 const DRACO_PATH = new URL('../node_modules/three/examples/jsm/libs/draco/', import.meta.url).href;
 
@@ -70,6 +71,7 @@ mountPosePanel($('[data-panel=pose]'), state, actions);
 const start = mountStartOverlay($('#start'), state, actions, api);
 mountToolbar($('#topbar'), state, actions, history, start.show);
 mountKeyboard(state, actions);
+mountUnloadWarning(window, state, history);
 
 const showPanel = () => {
   for (const panel of document.querySelectorAll('[data-panel]')) {

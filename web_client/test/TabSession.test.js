@@ -37,14 +37,16 @@ test('SavedSessionResumesAfterReload', () => {
   // A reload: same storage, the address as the page left it.
   const reloaded = tab(first.location.search, first.storage);
   assert.deepEqual(reloaded.tab.startup(), { resume: { id: 'a'.repeat(32), token: 't0k',
-    stream: 'ws://h:1/s?token=t0k', name: 'fox.ply', mode: 'pose', upAxis: 'z', edited: true } });
+    name: 'fox.ply', mode: 'pose', upAxis: 'z', edited: true } });
 });
 
+// Not the stream URL: the server may listen on another --ws-port after a restart, and gives
+// the URL again on resume (GET /sessions/{id}).
 test('OnlyTheNeededFieldsAreStored', () => {
   const { tab: t, storage } = tab();
   t.save(state());
   assert.deepEqual(Object.keys(JSON.parse(storage.getItem('tensepose.session'))).sort(),
-    ['edited', 'id', 'mode', 'name', 'stream', 'token', 'upAxis']);
+    ['edited', 'id', 'mode', 'name', 'token', 'upAxis']);
 });
 
 test('AddressOfAnotherSessionIsAnOrphan', () => {

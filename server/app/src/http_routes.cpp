@@ -42,15 +42,24 @@ struct Routes {
     res.set_content(body.dump(), "application/json");
   }
 
-  // The session of /sessions/{id}..., or nullptr after answering 401/404.
-  std::shared_ptr<Session> authenticate(const Request& req, Response& res) const {
+  // The token of an "Authorization: Bearer TOKEN" header, empty without one.
+  static std::string bearer_token(const Request& req) {
     const std::string header = req.get_header_value("Authorization");
     static const std::string kBearer = "Bearer ";
     if (header.size() <= kBearer.size() || header.compare(0, kBearer.size(), kBearer) != 0) {
+      return "";
+    }
+    return header.substr(kBearer.size());
+  }
+
+  // The session of /sessions/{id}..., or nullptr after answering 401/404.
+  std::shared_ptr<Session> authenticate(const Request& req, Response& res) const {
+    const std::string token = bearer_token(req);
+    if (token.empty()) {
       send_error(res, {ErrorCode::kUnauthorized, "an Authorization: Bearer token is required", ""});
       return nullptr;
     }
-    auto session = service.find(req.matches[1].str(), header.substr(kBearer.size()));
+    auto session = service.find(req.matches[1].str(), token);
     if (!session) send_error(res, {ErrorCode::kNotFound, "no such session", ""});
     return session;
   }
@@ -285,8 +294,14 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   bodies.Post("/api/v1/sessions",
               [routes](const Request& req, Response& res) { routes->create_session(req, res); });
 
-  http.Get(kSession, r.session_route([](const Routes&, const SessionPtr& s, const Request&,
-                                        Response& res) { Routes::send_json(res, s->summary()); }));
+  // With the stream URL as POST /sessions gives it, for this server's --ws-port now: a page
+  // that resumes a session after a server restart takes it from here.
+  http.Get(kSession, r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                                        Response& res) {
+    json body = s->summary();
+    body["stream"] = self.stream_url(req, *s, Routes::bearer_token(req));
+    Routes::send_json(res, body);
+  }));
   bodies.Delete(kSession, r.session_route([](const Routes& self, const SessionPtr& s,
                                              const Request&, Response& res) {
     if (auto error = self.service.remove(s)) return self.send_error(res, *error);

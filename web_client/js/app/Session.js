@@ -88,7 +88,9 @@ export class Session {
         code = error.code;
         throw error;
       });
-      this.#api.session = { id: record.id, token: record.token, stream: record.stream,
+      // The stream URL of the server as it runs now (its --ws-port may differ from the run
+      // that created the session), not the one the tab kept.
+      this.#api.session = { id: record.id, token: record.token, stream: info.stream,
         vertices: info.vertices, faces: info.faces, bbox: info.bbox,
         hasSkeleton: info.hasSkeleton, hasWeights: info.hasWeights };
       return this.#api.session;

@@ -1,12 +1,13 @@
-// TabSession: the session this browser tab works on survives a reload. Its id, bearer token and
-// stream URL, with what the page needs to show it as it was (file name, step, up axis, whether
-// it holds work not saved to a file), live in the tab's sessionStorage, and the address bar
+// TabSession: the session this browser tab works on survives a reload. Its id and bearer token,
+// with what the page needs to show it as it was (file name, step, up axis, whether it holds work
+// not saved to a file), live in the tab's sessionStorage (not the stream URL: the server gives it
+// again on resume, for the port it listens on then), and the address bar
 // shows `?session=ID`. At start the page resumes the stored session when the address names it
 // (or names none). sessionStorage belongs to the tab, so the token never leaves it: a
 // `?session=` link opened in another tab has no key, and the page says so.
 
 const STORAGE_KEY = 'tensepose.session';
-const FIELDS = ['id', 'token', 'stream', 'name', 'mode', 'upAxis', 'edited'];
+const FIELDS = ['id', 'token', 'name', 'mode', 'upAxis', 'edited'];
 
 export class TabSession {
   #storage;
@@ -24,7 +25,7 @@ export class TabSession {
     try {
       const record = JSON.parse(this.#storage.getItem(STORAGE_KEY) ?? 'null');
       return record && typeof record.id === 'string' && typeof record.token === 'string'
-        && typeof record.stream === 'string' ? record : null;
+        ? record : null;
     } catch {
       return null;
     }
@@ -51,7 +52,7 @@ export class TabSession {
       this.clear();
       return;
     }
-    const record = { id: session.id, token: session.token, stream: session.stream,
+    const record = { id: session.id, token: session.token,
       name: session.name ?? '', mode: state.mode, upAxis: state.upAxis, edited: state.edited };
     try {
       this.#storage.setItem(STORAGE_KEY, JSON.stringify(record, FIELDS));

@@ -7,6 +7,7 @@ export class History {
   #undo = [];
   #redo = [];
   #queue = Promise.resolve();
+  #running = 0; // steps queued or running
   #onChange;
 
   constructor(onChange) {
@@ -19,6 +20,11 @@ export class History {
 
   get canRedo() {
     return this.#redo.length > 0;
+  }
+
+  // A command (or undo, redo) is queued or running: its change may not have reached the server.
+  get busy() {
+    return this.#running > 0;
   }
 
   get undoLabel() {
@@ -76,8 +82,12 @@ export class History {
   }
 
   #enqueue(step) {
+    this.#running += 1;
     const run = this.#queue.then(step).then(() => true);
     this.#queue = run.catch(() => false);
-    return run.finally(() => this.#onChange());
+    return run.finally(() => {
+      this.#running -= 1;
+      this.#onChange();
+    });
   }
 }

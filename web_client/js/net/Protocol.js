@@ -163,6 +163,7 @@ export function parseSessionInfo(body) {
     hasSkeleton: boolean(body.skeleton, '/skeleton'),
     hasWeights: boolean(body.weights, '/weights'),
     branches: parseBranchChains(body.branches, '/branches'),
+    stream: string(body.stream, '/stream'),
   };
 }
 
