@@ -20,7 +20,6 @@ export class Actions {
 
   #confirm;
   #upAxes;
-  #placing = false;
 
   // confirm(question) resolves to whether the user agreed (ConfirmDialog); upAxes: UpAxisMemory.
   constructor({ state, session, history, viewport, confirm, upAxes }) {
@@ -191,6 +190,8 @@ export class Actions {
     });
     if (this.#state.joint(newId)) this.#state.select({ kind: 'joint', id: newId });
   }
+
+  #placing = false; // a joint placement is on its way (addJoint)
 
   // A click on the model: a new joint where the ray enters the shape (the server places it
   // between the two surfaces the ray crosses), linked to the selected joint, and selected.
