@@ -20,6 +20,9 @@ add_library(tensepose_service STATIC
   src/samples.cpp
   src/service.cpp
   src/service_restore.cpp
+  src/frame_scheduler.cpp
+  src/listener_set.cpp
+  src/posing_model.cpp
   src/session.cpp
   src/session_store.cpp
   src/token_hash.cpp

@@ -73,7 +73,7 @@ TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
   auto session = service.create_from_sample("bar");
   ASSERT_TRUE(session.is_ok()) << session.error().message;
   Session& s = *session.value();
-  EXPECT_TRUE(s.summary()["weights"].get<bool>());
+  EXPECT_TRUE(s.summary().weights);
   FramePtr frame = edit_and_wait(s, bar_pose(s, 1.2));
   ASSERT_NE(frame, nullptr);
   auto decoded = protocol::decode_frame(frame->bytes, basis_of(s));
@@ -183,12 +183,12 @@ TEST_F(ServiceTest, BadEditIsRefusedAndChangesNothing) {
   ASSERT_TRUE(session.is_ok());
   Session& s = *session.value();
   ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.5)), nullptr);
-  const auto before = s.pose_json();
+  const auto before = protocol::to_json(s.pose());
   auto unknown = s.apply_edit(bend("no-such-joint", 0.3), std::nullopt);
   ASSERT_FALSE(unknown.is_ok());
   EXPECT_EQ(unknown.error().code, protocol::ErrorCode::kUnknownId);
   EXPECT_EQ(unknown.error().path, "/joints/0/id");
-  EXPECT_EQ(s.pose_json(), before);
+  EXPECT_EQ(protocol::to_json(s.pose()), before);
 }
 
 TEST_F(ServiceTest, BadSkeletonIsRefusedAndTheOldOneStays) {
@@ -204,7 +204,7 @@ TEST_F(ServiceTest, BadSkeletonIsRefusedAndTheOldOneStays) {
   ASSERT_FALSE(result.is_ok());
   EXPECT_EQ(result.error().code, protocol::ErrorCode::kInvalidArgument);
   EXPECT_EQ(protocol::to_json(*s.skeleton_doc()), before);
-  EXPECT_TRUE(s.summary()["weights"].get<bool>());
+  EXPECT_TRUE(s.summary().weights);
 }
 
 TEST_F(ServiceTest, BurstOfEditsCoalescesIntoFewFramesEndingWithTheLastEdit) {
@@ -309,14 +309,14 @@ TEST_F(ServiceTest, DocumentRoundTripRestoresSkeletonWeightsAndPose) {
   ASSERT_TRUE(session.is_ok());
   Session& s = *session.value();
   ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.7)), nullptr);
-  const auto pose_before = s.pose_json()["pose"];
+  const auto pose_before = protocol::to_json(s.pose().pose);
   auto doc = protocol::session_from_json(protocol::to_json(s.document()));
   ASSERT_TRUE(doc.is_ok()) << doc.error().message;
   auto replaced = service.replace_with_document(session.value(), doc.value());
   ASSERT_TRUE(replaced.is_ok()) << replaced.error().message;
   EXPECT_EQ(replaced.value()->id(), s.id());
-  EXPECT_TRUE(replaced.value()->summary()["weights"].get<bool>());
-  EXPECT_EQ(replaced.value()->pose_json()["pose"], pose_before);
+  EXPECT_TRUE(replaced.value()->summary().weights);
+  EXPECT_EQ(protocol::to_json(replaced.value()->pose().pose), pose_before);
   EXPECT_EQ(service.find(s.id(), token), replaced.value());
 }
 
@@ -344,16 +344,16 @@ TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
     Session& s = *session.value();
     ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
     id = s.id();
-    pose = s.pose_json()["pose"];
+    pose = protocol::to_json(s.pose().pose);
     service.shutdown();  // saves the unsaved pose
   }
   Service restarted(options(dir.string()), metrics);
   EXPECT_EQ(restarted.restore(), 1u);
   auto session = restarted.find(id, token);
   ASSERT_NE(session, nullptr);
-  EXPECT_TRUE(session->summary()["weights"].get<bool>());
+  EXPECT_TRUE(session->summary().weights);
   // Positions went through float32 storage: compare with a relative tolerance of 1e-6.
-  const auto restored = session->pose_json()["pose"]["joints"];
+  const auto restored = protocol::to_json(session->pose().pose)["joints"];
   ASSERT_EQ(restored.size(), pose["joints"].size());
   for (std::size_t j = 0; j < restored.size(); ++j) {
     EXPECT_EQ(restored[j]["id"], pose["joints"][j]["id"]);

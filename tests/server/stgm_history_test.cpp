@@ -134,7 +134,7 @@ TEST_F(StgmHistoryTest, ResetWithNothingPinnedReturnsTheWholeStructureToRest) {
 }
 
 TEST_F(StgmHistoryTest, RestoringANameNeverSavedIsRefusedAndChangesNothing) {
-  const auto before = session->pose_json();
+  const auto before = protocol::to_json(session->pose());
   protocol::PoseDoc doc;
   doc.joints = {fixed_at("head", {2, 0, 0})};
   doc.restore = "nothing-saved";
@@ -142,7 +142,7 @@ TEST_F(StgmHistoryTest, RestoringANameNeverSavedIsRefusedAndChangesNothing) {
   ASSERT_FALSE(edit.is_ok());
   EXPECT_EQ(edit.error().code, protocol::ErrorCode::kUnknownId);
   EXPECT_EQ(edit.error().path, "/restore");
-  EXPECT_EQ(session->pose_json(), before);
+  EXPECT_EQ(protocol::to_json(session->pose()), before);
 }
 
 }  // namespace

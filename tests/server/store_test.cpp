@@ -61,8 +61,8 @@ TEST(Store, ALateWriteOfAReplacedSessionDoesNotOverwriteItsReplacement) {
   EXPECT_EQ(restarted.restore(), 1u);
   auto session = restarted.find(id, token);
   ASSERT_NE(session, nullptr);
-  EXPECT_FALSE(session->summary()["weights"].get<bool>());  // the document's state, not the old
-  EXPECT_EQ(session->pose_json()["pose"]["joints"].size(), 1u);
+  EXPECT_FALSE(session->summary().weights);  // the document's state, not the old
+  EXPECT_EQ(protocol::to_json(session->pose().pose)["joints"].size(), 1u);
   std::filesystem::remove_all(dir);
 }
 

@@ -129,7 +129,7 @@ struct Routes {
     }
     if (!created) return send_error(res, created.error());
     const Session& s = *created.value();
-    json summary = s.summary();
+    json summary = protocol::to_json(s.summary());
     json body = {{"id", s.id()},
                  {"token", token},
                  {"vertices", summary["vertices"]},
@@ -285,8 +285,10 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   bodies.Post("/api/v1/sessions",
               [routes](const Request& req, Response& res) { routes->create_session(req, res); });
 
-  http.Get(kSession, r.session_route([](const Routes&, const SessionPtr& s, const Request&,
-                                        Response& res) { Routes::send_json(res, s->summary()); }));
+  http.Get(kSession,
+           r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
+             Routes::send_json(res, protocol::to_json(s->summary()));
+           }));
   bodies.Delete(kSession, r.session_route([](const Routes& self, const SessionPtr& s,
                                              const Request&, Response& res) {
     if (auto error = self.service.remove(s)) return self.send_error(res, *error);
@@ -306,7 +308,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     if (!ray) return self.send_error(res, ray.error());
     auto picked = s->pick(ray.value());
     if (!picked) return self.send_error(res, picked.error());
-    Routes::send_json(res, picked.value());
+    Routes::send_json(res, protocol::to_json(picked.value()));
   }));
   http.Get(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
                                                       const Request&, Response& res) {
@@ -324,7 +326,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     auto result = s->set_skeleton(doc.value());
     if (!result) return self.send_error(res, result.error());
     if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
-    Routes::send_json(res, result.value());
+    Routes::send_json(res, protocol::to_json(result.value()));
   }));
   bodies.Post(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
                                                         const Request& req, Response& res) {
@@ -339,19 +341,22 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     auto result = s->compute_weights(request);
     if (!result) return self.send_error(res, result.error());
     if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
-    Routes::send_json(res, result.value());
+    Routes::send_json(res, protocol::to_json(result.value()));
   }));
   http.Get(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
                                                      const Request& req, Response& res) {
-    std::optional<std::string> joint;
-    if (req.has_param("joint")) joint = req.get_param_value("joint");
-    auto result = s->weights_json(joint);
+    if (req.has_param("joint")) {
+      auto result = s->joint_weights(req.get_param_value("joint"));
+      if (!result) return self.send_error(res, result.error());
+      return Routes::send_json(res, protocol::to_json(result.value()));
+    }
+    auto result = s->weights();
     if (!result) return self.send_error(res, result.error());
-    Routes::send_json(res, result.value());
+    Routes::send_json(res, protocol::to_json(result.value()));
   }));
   http.Get(kSession + "/pose",
            r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
-             Routes::send_json(res, s->pose_json());
+             Routes::send_json(res, protocol::to_json(s->pose()));
            }));
   bodies.Put(kSession + "/pose",
              r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
@@ -374,7 +379,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     if (!doc) return self.send_error(res, doc.error());
     auto replaced = self.service.replace_with_document(s, doc.value());
     if (!replaced) return self.send_error(res, replaced.error());
-    Routes::send_json(res, replaced.value()->summary());
+    Routes::send_json(res, protocol::to_json(replaced.value()->summary()));
   }));
 
   // Anything else under /api/: 405 for a known path with another method, else 404.

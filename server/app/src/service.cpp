@@ -294,7 +294,7 @@ void Service::save_light(const std::shared_ptr<Session>& session) {
   }
   try {
     if (saved_version != version) {
-      store_->save_pose(session->id(), session->pose_json()["pose"].dump());
+      store_->save_pose(session->id(), protocol::to_json(session->pose().pose).dump());
       std::lock_guard lock(mutex_);
       saved_pose_version_[session->id()] = version;
     }

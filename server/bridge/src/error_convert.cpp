@@ -29,4 +29,10 @@ protocol::Error to_error(const Status& status, std::string path) {
   return protocol::Error{to_error_code(status.code()), status.message(), std::move(path)};
 }
 
+protocol::Error ray_error(const Status& status, std::string path) {
+  protocol::Error error = to_error(status, std::move(path));
+  if (status.code() == StatusCode::kNotFound) error.code = protocol::ErrorCode::kRayMiss;
+  return error;
+}
+
 }  // namespace tp::bridge

@@ -21,13 +21,7 @@ protocol::Parsed<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh&
     joint.beta = in.beta;
     if (in.ray) {
       auto placed = place_joint_from_ray(mesh, to_core(in.ray->origin), to_core(in.ray->direction));
-      if (!placed.is_ok()) {
-        protocol::Error error = to_error(placed.status(), path + "/ray");
-        if (placed.status().code() == StatusCode::kNotFound) {
-          error.code = protocol::ErrorCode::kRayMiss;
-        }
-        return error;
-      }
+      if (!placed.is_ok()) return ray_error(placed.status(), path + "/ray");
       joint.rest_position = placed->position;
       joint.seed_faces = placed->seed_faces;
     } else {

@@ -13,5 +13,8 @@ namespace tp::bridge {
 // kUnsupported -> unsupported_format, kLimitExceeded -> limit_exceeded, kInternal -> internal.
 protocol::ErrorCode to_error_code(StatusCode code);
 protocol::Error to_error(const Status& status, std::string path = "");
+// A failed placement of a joint by ray (picking.h): a ray that meets no face (kNotFound) is
+// ray_miss, other failures map as to_error.
+protocol::Error ray_error(const Status& status, std::string path = "");
 
 }  // namespace tp::bridge

@@ -1,0 +1,281 @@
+// PosingModel: skeleton binding, the weights job, pose edits and the frame's solve of one
+// session (posing_model.h).
+#include "posing_model.h"
+
+#include <chrono>
+
+#include "tensepose/bridge/error_convert.h"
+#include "tensepose/bridge/pose_convert.h"
+#include "tensepose/bridge/skeleton_convert.h"
+#include "tensepose/core/picking.h"
+#include "tensepose/core/rig.h"
+#include "tensepose/core/weights.h"
+
+namespace tp::server {
+namespace {
+
+using protocol::Error;
+using protocol::ErrorCode;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+Error conflict(std::string message) { return Error{ErrorCode::kConflict, std::move(message), ""}; }
+
+std::vector<JointState> joint_states_of(const Deformer& deformer) {
+  std::vector<JointState> out;
+  for (std::size_t j = 0; j < deformer.skeleton().joints.size(); ++j) {
+    out.push_back(deformer.joint_state(static_cast<std::int32_t>(j)));
+  }
+  return out;
+}
+
+}  // namespace
+
+PosingModel::PosingModel(std::shared_ptr<const Mesh> mesh,
+                         std::shared_ptr<const MeshTopology> topology, SessionLimits limits,
+                         Metrics& metrics)
+    : mesh_(std::move(mesh)), topology_(std::move(topology)), limits_(limits), metrics_(metrics) {}
+
+Expected<protocol::PickResponse> PosingModel::pick(const protocol::Ray& ray) const {
+  auto placed =
+      place_joint_from_ray(*mesh_, bridge::to_core(ray.origin), bridge::to_core(ray.direction));
+  if (!placed.is_ok()) return bridge::ray_error(placed.status());
+  return protocol::PickResponse{bridge::to_wire(placed->position), placed->seed_faces,
+                                placed->hits};
+}
+
+Expected<protocol::SkeletonResponse> PosingModel::set_skeleton(const protocol::SkeletonDoc& doc) {
+  if (weights_running_.load()) return conflict("weights are being computed");
+  if (doc.joints.size() > limits_.max_joints) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "at most " + std::to_string(limits_.max_joints) + " joints are allowed",
+                 "/joints"};
+  }
+  auto skeleton = bridge::to_core(doc, *mesh_);
+  if (!skeleton) return skeleton.error();
+  DeformerOptions options;
+  options.stiffness = doc.stiffness;
+  options.max_joints = limits_.max_joints;
+  const auto start = Clock::now();
+  auto created = Deformer::create(mesh_, topology_, std::move(skeleton.value()), options);
+  if (!created.is_ok()) return bridge::to_error(created.status());
+  const double build_ms = ms_since(start);
+  auto deformer = std::make_unique<Deformer>(std::move(created.value()));
+  auto bound = std::make_shared<const Skeleton>(deformer->skeleton());
+  {
+    std::lock_guard state(state_mutex_);
+    if (weights_running_.load()) return conflict("weights are being computed");
+    std::vector<JointState> rest = joint_states_of(*deformer);
+    deformer_ = std::move(deformer);
+    ++skeleton_generation_;
+    std::lock_guard pose(pose_mutex_);
+    skeleton_ = bound;
+    stiffness_ = doc.stiffness;
+    gamma_ = doc.gamma;
+    has_weights_ = false;
+    target_ = Pose::all_free(*skeleton_);
+    history_.clear();
+    current_ = std::move(rest);
+  }
+  return protocol::SkeletonResponse{bridge::to_doc(*bound, doc.stiffness, doc.gamma), build_ms};
+}
+
+std::optional<protocol::SkeletonDoc> PosingModel::skeleton_doc() const {
+  std::lock_guard lock(pose_mutex_);
+  if (!skeleton_) return std::nullopt;
+  return bridge::to_doc(*skeleton_, stiffness_, gamma_);
+}
+
+std::size_t PosingModel::joint_count() const {
+  std::lock_guard lock(pose_mutex_);
+  return skeleton_ ? skeleton_->joints.size() : 0;
+}
+
+bool PosingModel::has_weights() const {
+  std::lock_guard lock(pose_mutex_);
+  return has_weights_;
+}
+
+Expected<protocol::WeightsResponse> PosingModel::compute_weights(
+    const protocol::WeightsRequest& request, const std::function<void(double)>& progress) {
+  std::vector<WeightJoint> joints;
+  WeightOptions options;
+  std::uint64_t generation = 0;
+  Skeleton updated;
+  {
+    std::lock_guard state(state_mutex_);
+    if (!deformer_) return conflict("the session has no skeleton");
+    {
+      std::lock_guard pose(pose_mutex_);
+      updated = *skeleton_;
+      options.gamma = gamma_;
+    }
+    for (std::size_t i = 0; i < request.joints.size(); ++i) {
+      auto k = updated.find(request.joints[i].id);
+      if (!k) {
+        return Error{ErrorCode::kUnknownId, "no joint '" + request.joints[i].id + "'",
+                     "/joints/" + std::to_string(i) + "/id"};
+      }
+      Joint& joint = updated.joints[static_cast<std::size_t>(*k)];
+      if (request.joints[i].alpha) joint.alpha = *request.joints[i].alpha;
+      if (request.joints[i].beta) joint.beta = *request.joints[i].beta;
+    }
+    if (request.gamma) options.gamma = *request.gamma;
+    if (weights_running_.exchange(true)) return conflict("weights are being computed already");
+    joints = deformer_->weight_joints();
+    for (std::size_t k = 0; k < joints.size(); ++k) {
+      joints[k].alpha = updated.joints[k].alpha;
+      joints[k].beta = updated.joints[k].beta;
+    }
+    options.segment_length = deformer_->segment_length();
+    generation = skeleton_generation_;
+  }
+  struct Running {
+    std::atomic<bool>& flag;
+    ~Running() { flag.store(false); }
+  } running{weights_running_};
+  options.threads = limits_.weight_threads;
+  options.progress = progress;
+  const auto start = Clock::now();
+  auto result = tp::compute_weights(*mesh_, *topology_, joints, options);
+  protocol::WeightsResponse response;
+  response.ms = ms_since(start);
+  if (!result.is_ok()) return bridge::to_error(result.status());
+  metrics_.observe(Metrics::Histogram::kWeights, response.ms / 1000.0);
+  response.seeds_ms = result->timings.seeds_ms;
+  response.islands_ms = result->timings.islands_ms;
+  response.growth_ms = result->timings.growth_ms;
+  response.smoothing_ms = result->timings.smoothing_ms;
+  response.islands_removed = result->islands_removed;
+  response.nonzeros = result->weights.nonzeros();
+  for (std::int32_t j : result->regionless_joints) {
+    response.regionless_joints.push_back(updated.joints[static_cast<std::size_t>(j)].name);
+  }
+  std::lock_guard state(state_mutex_);
+  if (generation != skeleton_generation_) return conflict("the skeleton changed meanwhile");
+  if (Status s = deformer_->set_weights(std::move(result.value())); !s.is_ok()) {
+    return bridge::to_error(s);
+  }
+  std::lock_guard pose(pose_mutex_);
+  skeleton_ = std::make_shared<const Skeleton>(std::move(updated));
+  gamma_ = options.gamma;
+  has_weights_ = true;
+  return response;
+}
+
+Expected<protocol::WeightsDump> PosingModel::weights_dump() const {
+  protocol::WeightsDump dump;
+  {
+    std::lock_guard state(state_mutex_);
+    if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
+    const WeightResult& w = *deformer_->weights();
+    dump.region = w.region;
+    dump.offsets = w.weights.offsets;
+    dump.joint = w.weights.joint;
+    dump.weight = w.weights.weight;
+    for (const Joint& j : deformer_->skeleton().joints) dump.joints.push_back(j.name);
+  }
+  return dump;
+}
+
+Expected<protocol::JointWeightsDump> PosingModel::joint_weights(const std::string& joint) const {
+  std::lock_guard state(state_mutex_);
+  if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
+  auto k = deformer_->skeleton().find(joint);
+  if (!k) return Error{ErrorCode::kUnknownId, "no joint '" + joint + "'", "?joint"};
+  const SkinWeights& w = deformer_->weights()->weights;
+  protocol::JointWeightsDump dump{joint, std::vector<double>(mesh_->num_vertices(), 0.0)};
+  for (std::size_t v = 0; v + 1 < w.offsets.size(); ++v) {
+    for (auto e = w.offsets[v]; e < w.offsets[v + 1]; ++e) {
+      if (w.joint[static_cast<std::size_t>(e)] == *k) {
+        dump.dense[v] = w.weight[static_cast<std::size_t>(e)];
+      }
+    }
+  }
+  return dump;
+}
+
+MaybeError PosingModel::edit(const protocol::PoseDoc& doc) {
+  std::lock_guard lock(pose_mutex_);
+  if (!skeleton_) return conflict("the session has no skeleton");
+  auto pose = bridge::to_core(doc, *skeleton_, target_, current_);
+  if (!pose) return pose.error();
+  if (Status s = validate_pose(pose.value(), *skeleton_); !s.is_ok()) return bridge::to_error(s);
+  if (auto e = history_.queue(doc, target_)) return *e;
+  target_ = std::move(pose.value());
+  return std::nullopt;
+}
+
+protocol::PoseDoc PosingModel::target_doc() const {
+  std::lock_guard lock(pose_mutex_);
+  if (!skeleton_) return {};
+  return bridge::to_doc(target_, *skeleton_);
+}
+
+std::vector<protocol::JointStateDoc> PosingModel::joint_states() const {
+  std::lock_guard lock(pose_mutex_);
+  return joint_docs(current_);
+}
+
+std::vector<protocol::JointStateDoc> PosingModel::joint_docs(
+    const std::vector<JointState>& states) const {
+  std::vector<protocol::JointStateDoc> out;
+  if (!skeleton_) return out;
+  for (std::size_t j = 0; j < states.size() && j < skeleton_->joints.size(); ++j) {
+    out.push_back(bridge::to_doc(states[j], skeleton_->joints[j].name));
+  }
+  return out;
+}
+
+FrameSolve PosingModel::solve_into(Positions& out) {
+  FrameSolve solved;
+  std::lock_guard state(state_mutex_);
+  Pose pose;
+  std::vector<PoseHistory::Op> ops;
+  {
+    std::lock_guard lock(pose_mutex_);
+    pose = target_;
+    ops = history_.take();
+  }
+  if (!deformer_) {
+    out = mesh_->positions;
+    return solved;
+  }
+  auto start = Clock::now();
+  history_.run(ops, *deformer_);
+  // The target was validated against this skeleton (skeleton changes reset it under both locks).
+  if (deformer_->set_pose(pose).is_ok()) deformer_->solve();
+  solved.solve_ms = ms_since(start);
+  start = Clock::now();
+  deformer_->deform(out);
+  solved.blend_ms = ms_since(start);
+  std::vector<JointState> states = joint_states_of(*deformer_);
+  std::lock_guard lock(pose_mutex_);
+  solved.joints = joint_docs(states);
+  current_ = std::move(states);
+  return solved;
+}
+
+void PosingModel::fill_document(protocol::SessionDoc& doc) const {
+  std::lock_guard lock(pose_mutex_);
+  if (!skeleton_) return;
+  doc.skeleton = bridge::to_doc(*skeleton_, stiffness_, gamma_);
+  doc.weights = has_weights_;
+  doc.pose = bridge::to_doc(target_, *skeleton_);
+}
+
+Expected<std::vector<std::uint8_t>> PosingModel::export_rig() const {
+  std::lock_guard state(state_mutex_);
+  if (!deformer_ || !deformer_->has_weights()) {
+    return conflict("a rig needs a skeleton and weights: compute the weights first");
+  }
+  const RigKeyframe pose{0.0, deformer_->joint_frames()};
+  auto rig = tp::export_rig(*deformer_, std::span(&pose, 1));
+  if (!rig.is_ok()) return bridge::to_error(rig.status(), "");
+  return std::move(rig.value().glb);
+}
+
+}  // namespace tp::server
