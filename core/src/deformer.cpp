@@ -114,6 +114,52 @@ Status Deformer::set_pose(const Pose& pose) {
   return Status::ok();
 }
 
+Status Deformer::apply(const PoseEdit& edit) {
+  std::vector<JointState> current;
+  current.reserve(skeleton_.joints.size());
+  for (std::size_t j = 0; j < skeleton_.joints.size(); ++j) {
+    current.push_back(joint_state(static_cast<std::int32_t>(j)));
+  }
+  Result<Pose> pose = edited_pose(pose_, edit, skeleton_, current);
+  if (!pose.is_ok()) return pose.status();
+  pose_ = std::move(pose).value();
+  for (auto& target : pose_.targets) {
+    if (target) target->rotation.normalize();
+  }
+  return Status::ok();
+}
+
+Result<Pose> Deformer::edited_pose(const Pose& base, const PoseEdit& edit, const Skeleton& skeleton,
+                                   std::span<const JointState> current) {
+  Pose pose = edit.replace ? Pose::all_free(skeleton) : base;
+  pose.targets.resize(skeleton.joints.size());
+  for (const JointEdit& in : edit.joints) {
+    if (in.joint < 0 || static_cast<std::size_t>(in.joint) >= skeleton.joints.size()) {
+      return invalid_argument("pose edit of joint " + std::to_string(in.joint) + ", skeleton has " +
+                              std::to_string(skeleton.joints.size()));
+    }
+    const auto k = static_cast<std::size_t>(in.joint);
+    if (!in.fixed) {
+      pose.targets[k].reset();
+      continue;
+    }
+    JointTarget target;
+    if (k < base.targets.size() && base.targets[k] && !edit.replace) {
+      target = *base.targets[k];
+    } else if (k < current.size()) {
+      target.position = current[k].position;
+      target.rotation = current[k].rotation;
+    } else {
+      target.position = skeleton.joints[k].rest_position;
+    }
+    if (in.position) target.position = *in.position;
+    if (in.rotation) target.rotation = *in.rotation;
+    pose.targets[k] = target;
+  }
+  if (Status s = validate_pose(pose, skeleton); !s) return s;
+  return pose;
+}
+
 namespace {
 
 bool same_pose(const Pose& a, const Pose& b) {

@@ -50,10 +50,9 @@ int deform(const Args& args) {
   if (!json) return fail(error);
   protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(*json);
   if (!doc) return fail(describe(doc.error(), pose_path));
-  protocol::Parsed<Pose> pose =
-      bridge::to_core(doc.value(), d.skeleton(), Pose::all_free(d.skeleton()));
-  if (!pose) return fail(describe(pose.error(), pose_path));
-  if (Status st = d.set_pose(pose.value()); !st) return fail(pose_path + ": " + st.message());
+  protocol::Parsed<PoseEdit> edit = bridge::to_core(doc.value(), d.skeleton());
+  if (!edit) return fail(describe(edit.error(), pose_path));
+  if (Status st = d.apply(edit.value()); !st) return fail(pose_path + ": " + st.message());
 
   const StgmSolveReport report = d.solve();
   const auto t0 = Clock::now();

@@ -46,11 +46,18 @@ std::optional<std::vector<TimedPose>> read_pose_sequence(const std::string& path
       error = describe(e, path);
       break;
     }
-    protocol::Parsed<Pose> pose = bridge::to_core(doc.value(), skeleton, Pose::all_free(skeleton));
-    if (!pose) {
-      protocol::Error e = pose.error();
+    protocol::Parsed<PoseEdit> edit = bridge::to_core(doc.value(), skeleton);
+    if (!edit) {
+      protocol::Error e = edit.error();
       e.path = at + (timed ? "/pose" : "") + e.path;
       error = describe(e, path);
+      break;
+    }
+    // Each pose of the file starts from rest (no solved state): a joint fixed without a
+    // position stays at its rest position.
+    Result<Pose> pose = Deformer::edited_pose(Pose::all_free(skeleton), edit.value(), skeleton, {});
+    if (!pose.is_ok()) {
+      error = path + ": pose " + std::to_string(i) + ": " + pose.status().message();
       break;
     }
     timed_pose.pose = std::move(pose).value();

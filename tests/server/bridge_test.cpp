@@ -1,4 +1,4 @@
-// Bridge: pose documents merge into a base pose as documented; skeleton documents resolve ids
+// Bridge: pose documents resolve their joint ids into pose edits; skeleton documents resolve ids
 // and ray placement with the path of the joint at fault.
 #include <gtest/gtest.h>
 
@@ -10,15 +10,14 @@
 namespace tp::bridge {
 namespace {
 
-Skeleton three_joints() {
+// Only the names matter to resolving a pose document.
+Skeleton named(std::initializer_list<const char*> names) {
   Skeleton s;
-  for (const char* name : {"a", "b", "c"}) {
+  for (const char* name : names) {
     Joint j;
     j.name = name;
-    j.rest_position = Eigen::Vector3d(static_cast<double>(s.joints.size()), 0, 0);
-    s.joints.push_back(j);
+    s.joints.push_back(std::move(j));
   }
-  s.segments = {{0, 1}, {1, 2}};
   return s;
 }
 
@@ -29,50 +28,33 @@ protocol::PoseDoc doc_of(std::vector<protocol::JointPoseDoc> joints, bool replac
   return doc;
 }
 
-TEST(PoseConvert, PartialUpdateKeepsUnlistedJoints) {
-  Skeleton s = three_joints();
-  Pose base = Pose::all_free(s);
-  base.targets[0] = JointTarget{Eigen::Vector3d(5, 0, 0), Eigen::Quaterniond::Identity()};
-  auto pose = to_core(doc_of({{"c", true, protocol::Vec3{2, 1, 0}, std::nullopt}}), s, base);
-  ASSERT_TRUE(pose.is_ok());
-  ASSERT_TRUE(pose->targets[0].has_value());
-  EXPECT_EQ(pose->targets[0]->position.x(), 5.0);  // unchanged
-  EXPECT_FALSE(pose->targets[1].has_value());
-  EXPECT_EQ(pose->targets[2]->position.y(), 1.0);
-}
-
-TEST(PoseConvert, ReplaceFreesUnlistedJoints) {
-  Skeleton s = three_joints();
-  Pose base = Pose::all_fixed_at_rest(s);
-  auto pose = to_core(doc_of({{"b", true, std::nullopt, std::nullopt}}, true), s, base);
-  ASSERT_TRUE(pose.is_ok());
-  EXPECT_FALSE(pose->targets[0].has_value());
-  ASSERT_TRUE(pose->targets[1].has_value());
-  EXPECT_EQ(pose->targets[1]->position.x(), 1.0);  // rest, since `current` is empty
-  EXPECT_FALSE(pose->targets[2].has_value());
-}
-
-TEST(PoseConvert, MissingPositionMeansWhereTheJointIsNow) {
-  Skeleton s = three_joints();
-  std::vector<JointState> current(3);
-  current[1].position = Eigen::Vector3d(1, 2, 3);
-  current[1].rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+// The bridge only resolves ids; what an edit does to a pose is core's (tests/core/pose_edit_test).
+TEST(PoseConvert, IdsResolveToJointIndicesWithTheGivenFieldsOnly) {
+  Skeleton s = named({"a", "b", "c"});
   protocol::Quat spin = {0, 0, std::sin(0.25), std::cos(0.25)};
-  auto pose = to_core(doc_of({{"b", true, std::nullopt, spin}}), s, Pose::all_free(s), current);
-  ASSERT_TRUE(pose.is_ok());
-  EXPECT_EQ(pose->targets[1]->position, Eigen::Vector3d(1, 2, 3));
-  EXPECT_NEAR(pose->targets[1]->rotation.z(), std::sin(0.25), 1e-12);
+  auto edit = to_core(doc_of({{"c", true, protocol::Vec3{2, 1, 0}, std::nullopt},
+                              {"b", true, std::nullopt, spin},
+                              {"a", false, std::nullopt, std::nullopt}},
+                             true),
+                      s);
+  ASSERT_TRUE(edit.is_ok());
+  EXPECT_TRUE(edit->replace);
+  ASSERT_EQ(edit->joints.size(), 3u);
+  EXPECT_EQ(edit->joints[0].joint, 2);
+  EXPECT_EQ(*edit->joints[0].position, Eigen::Vector3d(2, 1, 0));
+  EXPECT_FALSE(edit->joints[0].rotation.has_value());
+  EXPECT_EQ(edit->joints[1].joint, 1);
+  EXPECT_FALSE(edit->joints[1].position.has_value());  // "where it is now": the deformer decides
+  EXPECT_NEAR(edit->joints[1].rotation->z(), std::sin(0.25), 1e-12);
+  EXPECT_EQ(edit->joints[2].joint, 0);
+  EXPECT_FALSE(edit->joints[2].fixed);
 }
 
-TEST(PoseConvert, FixedFalseFreesAndUnknownIdNamesItsPath) {
-  Skeleton s = three_joints();
-  auto freed =
-      to_core(doc_of({{"a", false, std::nullopt, std::nullopt}}), s, Pose::all_fixed_at_rest(s));
-  ASSERT_TRUE(freed.is_ok());
-  EXPECT_FALSE(freed->targets[0].has_value());
+TEST(PoseConvert, UnknownIdNamesItsPath) {
+  Skeleton s = named({"a", "b", "c"});
   auto unknown = to_core(
       doc_of({{"a", true, std::nullopt, std::nullopt}, {"zz", true, std::nullopt, std::nullopt}}),
-      s, Pose::all_free(s));
+      s);
   ASSERT_FALSE(unknown.is_ok());
   EXPECT_EQ(unknown.error().code, protocol::ErrorCode::kUnknownId);
   EXPECT_EQ(unknown.error().path, "/joints/1/id");

@@ -114,10 +114,9 @@ FrameAndCore frame_and_core(Session& s, double angle) {
   w.segment_length = deformer->segment_length();
   w.threads = 1;
   EXPECT_TRUE(deformer->compute_weights(w).is_ok());
-  auto core_pose =
-      bridge::to_core(pose, deformer->skeleton(), Pose::all_free(deformer->skeleton()));
-  EXPECT_TRUE(core_pose.is_ok());
-  EXPECT_TRUE(deformer->set_pose(core_pose.value()).is_ok());
+  auto edit = bridge::to_core(pose, deformer->skeleton());
+  EXPECT_TRUE(edit.is_ok());
+  EXPECT_TRUE(deformer->apply(edit.value()).is_ok());
   deformer->solve();
   deformer->deform(out.expected);
   // Bound: half a grid step, plus float32 rounding of coordinates of magnitude < 20 (2e-6),

@@ -3,6 +3,8 @@
 
 #include <utility>
 
+#include "log.h"
+
 namespace tp::server {
 namespace {
 
@@ -143,6 +145,11 @@ void FrameScheduler::run_frame_job() {
   metrics_.observe(Metrics::Histogram::kBlend, solved.blend_ms / 1000.0);
   metrics_.observe(Metrics::Histogram::kEncode, encode_ms / 1000.0);
   if (edits > 0) metrics_.observe(Metrics::Histogram::kEditToFrame, ms_since(since) / 1000.0);
+  if (solved.error) {
+    log_event("error", "pose_refused", {{"message", solved.error->message}});
+    listeners_->send_text(std::make_shared<const std::string>(
+        protocol::error_message(*solved.error, frame->edit_seq).dump()));
+  }
   listeners_->send_frame(frame);
   if (again) workers_.submit([self = shared_from_this()] { self->run_frame_job(); });
 }

@@ -201,11 +201,12 @@ Expected<protocol::JointWeightsDump> PosingModel::joint_weights(const std::strin
 MaybeError PosingModel::edit(const protocol::PoseDoc& doc) {
   std::lock_guard lock(pose_mutex_);
   if (!skeleton_) return conflict("the session has no skeleton");
-  auto pose = bridge::to_core(doc, *skeleton_, target_, current_);
-  if (!pose) return pose.error();
-  if (Status s = validate_pose(pose.value(), *skeleton_); !s.is_ok()) return bridge::to_error(s);
+  auto edit = bridge::to_core(doc, *skeleton_);
+  if (!edit) return edit.error();
+  Result<Pose> pose = Deformer::edited_pose(target_, edit.value(), *skeleton_, current_);
+  if (!pose.is_ok()) return bridge::to_error(pose.status());
   if (auto e = history_.queue(doc, target_)) return *e;
-  target_ = std::move(pose.value());
+  target_ = std::move(pose).value();
   return std::nullopt;
 }
 
@@ -246,8 +247,13 @@ FrameSolve PosingModel::solve_into(Positions& out) {
   }
   auto start = Clock::now();
   history_.run(ops, *deformer_);
-  // The target was validated against this skeleton (skeleton changes reset it under both locks).
-  if (deformer_->set_pose(pose).is_ok()) deformer_->solve();
+  // The target was validated against this skeleton (skeleton changes reset it under both locks):
+  // a refusal here is a bug, reported with the frame, which then shows the previous pose.
+  if (Status s = deformer_->set_pose(pose); s.is_ok()) {
+    deformer_->solve();
+  } else {
+    solved.error = bridge::to_error(s);
+  }
   solved.solve_ms = ms_since(start);
   start = Clock::now();
   deformer_->deform(out);

@@ -44,6 +44,7 @@ struct SessionLimits {
 struct FrameSolve {
   std::vector<protocol::JointStateDoc> joints;  // empty without a skeleton
   double solve_ms = 0.0, blend_ms = 0.0;
+  MaybeError error;  // the deformer refused the target pose (the frame shows the previous one)
 };
 
 class PosingModel {

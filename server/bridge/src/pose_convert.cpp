@@ -1,4 +1,4 @@
-// Pose document <-> tp::Pose; joint states -> wire.
+// Pose document <-> tp::PoseEdit / tp::Pose; joint states -> wire.
 #include "tensepose/bridge/pose_convert.h"
 
 namespace tp::bridge {
@@ -10,10 +10,9 @@ Eigen::Quaterniond to_core(const protocol::Quat& q) {
   return Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
 }
 
-protocol::Parsed<Pose> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton,
-                               const Pose& base, std::span<const JointState> current) {
-  Pose pose = doc.replace ? Pose::all_free(skeleton) : base;
-  pose.targets.resize(skeleton.joints.size());
+protocol::Parsed<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton) {
+  PoseEdit edit;
+  edit.replace = doc.replace;
   for (std::size_t i = 0; i < doc.joints.size(); ++i) {
     const protocol::JointPoseDoc& in = doc.joints[i];
     auto joint = skeleton.find(in.id);
@@ -21,25 +20,14 @@ protocol::Parsed<Pose> to_core(const protocol::PoseDoc& doc, const Skeleton& ske
       return protocol::Error{protocol::ErrorCode::kUnknownId, "no joint '" + in.id + "'",
                              "/joints/" + std::to_string(i) + "/id"};
     }
-    const auto k = static_cast<std::size_t>(*joint);
-    if (!in.fixed) {
-      pose.targets[k].reset();
-      continue;
-    }
-    JointTarget target;
-    if (k < base.targets.size() && base.targets[k] && !doc.replace) {
-      target = *base.targets[k];
-    } else if (k < current.size()) {
-      target.position = current[k].position;
-      target.rotation = current[k].rotation;
-    } else {
-      target.position = skeleton.joints[k].rest_position;
-    }
-    if (in.position) target.position = to_core(*in.position);
-    if (in.rotation) target.rotation = to_core(*in.rotation);
-    pose.targets[k] = target;
+    JointEdit out;
+    out.joint = *joint;
+    out.fixed = in.fixed;
+    if (in.position) out.position = to_core(*in.position);
+    if (in.rotation) out.rotation = to_core(*in.rotation);
+    edit.joints.push_back(std::move(out));
   }
-  return pose;
+  return edit;
 }
 
 protocol::PoseDoc to_doc(const Pose& pose, const Skeleton& skeleton) {

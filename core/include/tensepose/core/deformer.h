@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "tensepose/core/mesh.h"
@@ -44,6 +45,19 @@ struct JointState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   bool fixed = false;
+};
+
+// One edit of the pose (a pose document with its joint names resolved): the listed joints
+// change; the others keep their targets, or become free when `replace`.
+struct JointEdit {
+  std::int32_t joint = 0;
+  bool fixed = true;                           // false: the joint becomes free
+  std::optional<Eigen::Vector3d> position;     // absent: where the joint is now
+  std::optional<Eigen::Quaterniond> rotation;  // absent: its rotation now
+};
+struct PoseEdit {
+  bool replace = false;  // start from every joint free instead of the pose edited
+  std::vector<JointEdit> joints;
 };
 
 // The STGM state with the pose it is the equilibrium of (when `solved`): what undo and redo
@@ -86,6 +100,16 @@ class Deformer {
 
   // Replaces the pose (validated first; nothing changes on error).
   Status set_pose(const Pose& pose);
+  // Applies an edit to the pose (edited_pose with this pose and the joint states; nothing
+  // changes on error).
+  Status apply(const PoseEdit& edit);
+  // The pose `edit` makes of `base`, validated (validate_pose). A joint fixed without a position
+  // or rotation stays where it is: its target in `base` when it was fixed there (and the edit
+  // does not replace), else its state in `current` (one per joint, e.g. the solved states;
+  // empty: the rest position and no rotation). Joint indices outside the skeleton are
+  // kInvalidArgument.
+  static Result<Pose> edited_pose(const Pose& base, const PoseEdit& edit, const Skeleton& skeleton,
+                                  std::span<const JointState> current);
   const Pose& pose() const { return pose_; }
 
   // Moves the STGM from its current state to the equilibrium of the current pose. When the

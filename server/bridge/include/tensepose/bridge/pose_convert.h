@@ -1,15 +1,11 @@
-// Pose document <-> tp::Pose, and joint states -> their wire form.
+// Pose document <-> tp::PoseEdit / tp::Pose, and joint states -> their wire form.
 //
-// to_core applies `doc` on top of `base` (a partial update; with doc.replace, on top of an
-// all-free pose). A listed joint without position/rotation keeps them "as it is now": its target
-// in `base` when it was fixed there, else its state in `current` (one per joint, e.g. the
-// solved JointStates; empty means the rest position and no rotation, as for a pose file).
-// Unknown ids are kUnknownId at /joints/i/id.
+// to_core resolves the joint ids of a pose document into a PoseEdit; what an edit means (a
+// listed joint without position/rotation stays where it is) is the deformer's rule
+// (Deformer::apply, Deformer::edited_pose). Unknown ids are kUnknownId at /joints/i/id.
 #pragma once
 
-#include <span>
 #include <string>
-#include <vector>
 
 #include "tensepose/core/deformer.h"
 #include "tensepose/core/pose.h"
@@ -19,8 +15,7 @@
 
 namespace tp::bridge {
 
-protocol::Parsed<Pose> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton,
-                               const Pose& base, std::span<const JointState> current = {});
+protocol::Parsed<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton);
 
 // The fixed joints of `pose` (free joints are not listed).
 protocol::PoseDoc to_doc(const Pose& pose, const Skeleton& skeleton);
