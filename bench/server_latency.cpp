@@ -16,7 +16,6 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -69,36 +68,6 @@ Scene generated(std::string name, GeneratedShape shape) {
   return {std::move(name), drc_of(shape.mesh), MeshFormat::kDrc, std::move(shape.skeleton)};
 }
 
-// Joints at the centroids of `segments + 1` slabs along the mesh's principal axis.
-tp::Skeleton axis_skeleton(const tp::Mesh& mesh, int segments) {
-  const Eigen::RowVector3d mean = mesh.positions.colwise().mean();
-  const Eigen::MatrixXd centred = mesh.positions.rowwise() - mean;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(centred.transpose() * centred);
-  const Eigen::Vector3d axis = eigen.eigenvectors().col(2);
-  const Eigen::VectorXd t = centred * axis;
-  const double lo = t.minCoeff(), hi = t.maxCoeff();
-  tp::Skeleton s;
-  for (int k = 0; k <= segments; ++k) {
-    const double a = lo + (hi - lo) * k / (segments + 1.0);
-    const double b = lo + (hi - lo) * (k + 1.0) / (segments + 1.0);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (Eigen::Index v = 0; v < t.size(); ++v) {
-      if (t[v] >= a && t[v] <= b) {
-        sum += mesh.positions.row(v).transpose();
-        ++n;
-      }
-    }
-    tp::Joint j;
-    j.name = "a" + std::to_string(k);
-    j.rest_position =
-        n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
-    s.joints.push_back(j);
-  }
-  for (int k = 0; k < segments; ++k) s.segments.push_back({k, k + 1});
-  return s;
-}
-
 std::optional<Scene> shared_mesh(const std::string& file, const std::string& tgf,
                                  MeshFormat format) {
   const std::filesystem::path dir = TENSEPOSE_SHARED_MESHES;
@@ -113,7 +82,7 @@ std::optional<Scene> shared_mesh(const std::string& file, const std::string& tgf
     if (!s.is_ok()) return std::nullopt;
     skeleton = std::move(s).value();
   } else {
-    skeleton = axis_skeleton(loaded->mesh, 5);
+    skeleton = tp::principal_axis_skeleton(loaded->mesh, 5);
   }
   return Scene{file, std::move(bytes), format, std::move(skeleton)};
 }

@@ -2,6 +2,7 @@
 #include "tensepose/core/shapes.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <array>
@@ -323,6 +324,35 @@ Mesh subdivide_midpoint(const Mesh& mesh) {
     f.push_back({ab, bc, ca});
   }
   return to_mesh(v, f);
+}
+
+Skeleton principal_axis_skeleton(const Mesh& mesh, int segments) {
+  const Eigen::RowVector3d mean = mesh.positions.colwise().mean();
+  const Positions centred = mesh.positions.rowwise() - mean;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
+  const Eigen::Vector3d axis = svd.matrixV().col(0);
+  const Eigen::VectorXd t = centred * axis;
+  const double lo = t.minCoeff(), hi = t.maxCoeff();
+  Skeleton s;
+  for (int k = 0; k <= segments; ++k) {
+    const double a = lo + (hi - lo) * (k + 0.25) / (segments + 0.5),
+                 b = a + 0.25 * (hi - lo) / (segments + 0.5);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (Eigen::Index v = 0; v < t.size(); ++v) {
+      if (t[v] >= a && t[v] <= b) {
+        sum += mesh.positions.row(v).transpose();
+        ++n;
+      }
+    }
+    Joint j;
+    j.name = "a" + std::to_string(k);
+    j.rest_position =
+        n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
+    s.joints.push_back(j);
+  }
+  for (int k = 0; k < segments; ++k) s.segments.push_back({k, k + 1});
+  return s;
 }
 
 }  // namespace tp

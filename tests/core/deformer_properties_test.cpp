@@ -265,38 +265,6 @@ std::filesystem::path shared(const char* name) {
   return std::filesystem::path(TENSEPOSE_SHARED_MESHES) / name;
 }
 
-// A skeleton for meshes that come without one: joints on the principal axis, at the centroids
-// of the vertices in equal slabs along it.
-Skeleton axis_skeleton(const Mesh& mesh, int segments) {
-  const Eigen::RowVector3d mean = mesh.positions.colwise().mean();
-  const Positions centred = mesh.positions.rowwise() - mean;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeThinV);
-  const Eigen::Vector3d axis = svd.matrixV().col(0);
-  const Eigen::VectorXd t = centred * axis;
-  const double lo = t.minCoeff(), hi = t.maxCoeff();
-  Skeleton s;
-  for (int k = 0; k <= segments; ++k) {
-    const double a = lo + (hi - lo) * (k + 0.25) / (segments + 0.5),
-                 b = a + 0.25 * (hi - lo) / (segments + 0.5);
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int n = 0;
-    for (Eigen::Index v = 0; v < t.size(); ++v) {
-      if (t[v] >= a && t[v] <= b) {
-        sum += mesh.positions.row(v).transpose();
-        ++n;
-      }
-    }
-    Joint j;
-    j.name = "a";
-    j.name += std::to_string(k);
-    j.rest_position =
-        n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d(mean.transpose() + 0.5 * (a + b) * axis);
-    s.joints.push_back(j);
-  }
-  for (int k = 0; k < segments; ++k) s.segments.push_back({k, k + 1});
-  return s;
-}
-
 class SharedMeshes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
@@ -314,7 +282,7 @@ TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
     ASSERT_TRUE(s.is_ok()) << s.status().to_string();
     skeleton = std::move(s).value();
   } else {
-    skeleton = axis_skeleton(loaded->mesh, 5);
+    skeleton = principal_axis_skeleton(loaded->mesh, 5);
   }
   Posable p = make_posable(loaded->mesh, skeleton);
   expect_rest_is_identity(p);

@@ -51,7 +51,6 @@ protocol::Parsed<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh&
     }
     skeleton.segments.push_back(Segment{*ia, *ib});
   }
-  if (Status status = validate_skeleton(skeleton); !status.is_ok()) return to_error(status);
   return skeleton;
 }
 

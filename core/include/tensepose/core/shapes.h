@@ -41,6 +41,12 @@ GeneratedShape make_creature(const CreatureOptions& options = {});
 // segment lengths and directions (not a symmetric toy): 21 joints, 20 segments.
 Skeleton make_branching_skeleton();
 
+// A chain of `segments` + 1 joints ("a0", "a1", ...) along the mesh's principal axis (the first
+// right singular vector of the centred positions), each at the centroid of the vertices in a thin
+// slab across the axis, the slabs equally spaced from end to end: a skeleton for meshes that come
+// without one (benchmarks, tests). A slab no vertex falls in puts its joint on the axis.
+Skeleton principal_axis_skeleton(const Mesh& mesh, int segments);
+
 // 1-to-4 midpoint subdivision (positions of new vertices on edge midpoints): for scaling runs.
 Mesh subdivide_midpoint(const Mesh& mesh);
 

@@ -3,7 +3,8 @@
 // to_core places joints given by a ray on `mesh` (picking.h: midway between the first two faces
 // hit; those faces become the seed faces), keeps given seed faces, and resolves segment ids.
 // Errors carry the path of the joint or segment at fault (ray_miss at /joints/i/ray). Whether
-// the skeleton fits the mesh (joints inside, seed faces valid) is checked by tp::Deformer::create.
+// the skeleton is valid (validate_skeleton: unique names, segments between distinct joints...)
+// and fits the mesh (joints inside, seed faces valid) is checked once, by tp::Deformer::create.
 #pragma once
 
 #include "tensepose/core/mesh.h"
