@@ -2,6 +2,8 @@
 // state hub in step with the server through Api (HTTP) and Stream (WebSocket), routes frames
 // through the FramePipeline into the mesh view, and measures what the status bar shows. Commands
 // and panels call these methods; none of them talks to the network directly.
+// The name is the page's side of one server session (the server's is server/app/src/session.h:
+// mesh, model, frame scheduler, listeners); the command-line tool has no session (RiggedMesh).
 
 import { Stream, StreamState } from './Stream.js';
 import {
