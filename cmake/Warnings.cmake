@@ -17,3 +17,9 @@ function(tensepose_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
 endfunction()
+
+# -Wconversion (STYLE.md: implicit narrowing made visible), on the targets that compile clean with
+# it: protocol, bridge, the server and the command-line tool. Core and the tests do not yet.
+function(tensepose_conversion_warnings target)
+  target_compile_options(${target} PRIVATE -Wconversion)
+endfunction()

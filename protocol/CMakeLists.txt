@@ -8,6 +8,4 @@ target_link_libraries(tensepose_protocol
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE draco::draco)
 tensepose_warnings(tensepose_protocol)
-# -Wconversion as ../shared/design/STYLE.md asks (implicit narrowing is visible); the protocol
-# compiles clean with it.
-target_compile_options(tensepose_protocol PRIVATE -Wconversion)
+tensepose_conversion_warnings(tensepose_protocol)

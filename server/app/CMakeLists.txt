@@ -32,6 +32,7 @@ target_link_libraries(tensepose_service
   PUBLIC tensepose::bridge tensepose::protocol tensepose::core Threads::Threads
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto)
 tensepose_warnings(tensepose_service)
+tensepose_conversion_warnings(tensepose_service)
 
 # The transports, as a library so that the latency benchmark can run them in-process.
 add_library(tensepose_transport STATIC
@@ -47,10 +48,12 @@ target_compile_definitions(tensepose_transport PRIVATE
   TENSEPOSE_VERSION="${PROJECT_VERSION}"
   TENSEPOSE_DEFAULT_WEB_DIR="${PROJECT_SOURCE_DIR}/web_client")
 tensepose_warnings(tensepose_transport)
+tensepose_conversion_warnings(tensepose_transport)
 
 add_executable(tensepose-server src/main.cpp)
 target_link_libraries(tensepose-server PRIVATE tensepose_transport)
 tensepose_warnings(tensepose-server)
+tensepose_conversion_warnings(tensepose-server)
 
 # Edit-to-frame latency on loopback (bench/server_latency.cpp; not a Google Benchmark: it
 # measures whole round trips through the real transports).
