@@ -8,3 +8,4 @@ target_link_libraries(tensepose_protocol
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE draco::draco)
 tensepose_warnings(tensepose_protocol)
+tensepose_conversion_warnings(tensepose_protocol)

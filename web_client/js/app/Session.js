@@ -3,6 +3,8 @@
 // meshes the FramePipeline decodes (signals restMeshLoaded and frameDecoded, which the mesh view
 // follows), and measures what the status bar shows. Commands and panels call these methods;
 // none of them talks to the network directly.
+// The name is the page's side of one server session (the server's is server/app/src/session.h:
+// mesh, model, frame scheduler, listeners); the command-line tool has no session (RiggedMesh).
 
 import { Stream, StreamState } from '../net/Stream.js';
 import {
