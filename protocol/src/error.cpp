@@ -12,7 +12,7 @@ struct CodeName {
   const char* name;
 };
 
-constexpr std::array<CodeName, 17> kNames = {{
+constexpr std::array<CodeName, 20> kNames = {{
     {ErrorCode::kParseError, "parse_error"},
     {ErrorCode::kInvalidField, "invalid_field"},
     {ErrorCode::kUnknownId, "unknown_id"},
@@ -29,6 +29,9 @@ constexpr std::array<CodeName, 17> kNames = {{
     {ErrorCode::kProtocolVersion, "protocol_version"},
     {ErrorCode::kTimeout, "timeout"},
     {ErrorCode::kStoreUnavailable, "store_unavailable"},
+    {ErrorCode::kServerBusy, "server_busy"},
+    {ErrorCode::kRateLimited, "rate_limited"},
+    {ErrorCode::kMemoryBudget, "memory_budget"},
     {ErrorCode::kInternal, "internal"},
 }};
 

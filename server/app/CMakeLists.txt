@@ -22,7 +22,9 @@ add_library(tensepose_service STATIC
   src/service_restore.cpp
   src/session.cpp
   src/session_store.cpp
+  src/stream_tickets.cpp
   src/token_hash.cpp
+  src/work_gate.cpp
   src/worker_pool.cpp)
 target_include_directories(tensepose_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tensepose_service
@@ -33,6 +35,8 @@ tensepose_warnings(tensepose_service)
 # The transports, as a library so that the latency benchmark can run them in-process.
 add_library(tensepose_transport STATIC
   src/body_limits.cpp
+  src/connection_cap.cpp
+  src/creation_rate.cpp
   src/health_routes.cpp
   src/http_routes.cpp
   src/server_options.cpp

@@ -18,6 +18,10 @@
 //   static-escape    ../ and %2e%2e paths outside --web are not served
 //   slow-body        HTTP request headers then a stalled body (slowloris, 4 connections): the
 //                    server times out (--read-timeout 2) and keeps serving meanwhile
+//   heavy-flood      12 creature uploads at once: 201 or 503 server_busy (+ Retry-After) past
+//                    the heavy-work slots and queue, /health answering meanwhile
+//   stream-ticket    a stream ticket opens the stream once; the second use is 404
+//   creation-rate    tetrahedron uploads until 429 rate_limited (--session-rate; run last)
 //
 //   node --experimental-websocket tests/load/hostile.mjs --spawn build/ci/bin/tensepose-server
 // Exit status 0 when every check passed.
@@ -340,6 +344,61 @@ await check('static-escape', async () => {
     codes.push(c);
   }
   return `${paths.length} traversal paths refused (${[...new Set(codes)].join('/')})`;
+});
+
+await check('heavy-flood', async () => {
+  // 12 creature uploads at once (weights computed at creation) against 2 heavy slots + 4 queue
+  // places: every answer is 201 or 503 server_busy with Retry-After, /health answers meanwhile.
+  const flood = Array.from({ length: 12 }, () =>
+    api(base, 'POST', '/sessions', { body: { sample: 'creature' }, raw: true }));
+  const t = Date.now();
+  const h = await fetch(`${base}/api/v1/health`, { signal: AbortSignal.timeout(3000) });
+  const healthMs = Date.now() - t;
+  if (!h.ok) throw new Error(`health HTTP ${h.status} during the flood`);
+  const answers = await Promise.all(flood);
+  const codes = {};
+  for (const r of answers) {
+    const body = await r.json();
+    if (r.status === 201) {
+      await api(base, 'DELETE', `/sessions/${body.id}`, { token: body.token });
+    } else if (r.status !== 503 || body.error.code !== 'server_busy' || !r.headers.get('retry-after')) {
+      throw new Error(`HTTP ${r.status} ${JSON.stringify(body)}`);
+    }
+    codes[r.status] = (codes[r.status] || 0) + 1;
+  }
+  if (!codes[503]) throw new Error(`no server_busy among ${JSON.stringify(codes)}`);
+  return `${JSON.stringify(codes)}; health in ${healthMs} ms during the flood`;
+});
+
+await check('stream-ticket', async () => {
+  const issued = await api(base, 'POST', `/sessions/${good.id}/stream-ticket`, { token: good.token });
+  if (issued.stream.includes(good.token)) throw new Error('the ticket URL carries the token');
+  const first = await rawUpgrade(issued.stream);
+  first.socket.destroy();
+  const second = await rawUpgrade(issued.stream);
+  second.socket.destroy();
+  if (first.status !== 101 || second.status !== 404) {
+    throw new Error(`first use HTTP ${first.status}, second use HTTP ${second.status}`);
+  }
+  return 'first use 101, second 404';
+});
+
+await check('creation-rate', async () => {
+  // Last: it spends this client's creations (--session-rate per minute per address).
+  const made = [];
+  let refused = null;
+  for (let i = 0; i < 200 && !refused; ++i) {
+    const r = await api(base, 'POST', '/sessions?format=obj', {
+      body: 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n',
+      contentType: 'model/obj', raw: true });
+    const body = await r.json();
+    if (r.status === 201) made.push(body);
+    else if (r.status === 429 && body.error.code === 'rate_limited') refused = r;
+    else throw new Error(`HTTP ${r.status} ${JSON.stringify(body)}`);
+  }
+  for (const m of made) await api(base, 'DELETE', `/sessions/${m.id}`, { token: m.token });
+  if (!refused) throw new Error('200 creations, none refused');
+  return `429 rate_limited after ${made.length} creations, Retry-After ${refused.headers.get('retry-after')} s`;
 });
 
 clearInterval(editTimer);

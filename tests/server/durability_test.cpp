@@ -27,12 +27,6 @@ std::string file_bytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-double metric(Api& api, const std::string& name) {
-  const std::string text = api.call("GET", "/api/v1/metrics")->body;
-  const std::size_t at = text.find("\n" + name + " ");
-  return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
-}
-
 TEST(Durability, AcknowledgedSessionsSurviveKillNineAmidWrites) {
   ServerProcess server;
   const auto dir = server.data_dir();

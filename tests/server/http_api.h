@@ -50,6 +50,13 @@ class Api {
   httplib::Client client_;
 };
 
+// The value of an unlabelled series of GET /metrics; -1 when it is not there.
+inline double metric(Api& api, const std::string& name) {
+  const std::string text = api.call("GET", "/api/v1/metrics")->body;
+  const std::size_t at = text.find("\n" + name + " ");
+  return at == std::string::npos ? -1.0 : std::stod(text.substr(at + name.size() + 2));
+}
+
 inline void expect_error(const httplib::Result& res, int status, const std::string& code,
                          const std::string& path = "*") {
   ASSERT_TRUE(res);

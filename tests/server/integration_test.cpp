@@ -443,5 +443,45 @@ TEST(ServerIntegration, CreatureHeadReleasedAfterALargePullHangsAtRest) {
   EXPECT_TRUE(near(position(rest, "neck"), {1.3, 0.4, 0.0}, 1e-9)) << rest.dump();
 }
 
+// A stream ticket opens the stream in place of the bearer token, once, for its own session
+// only; the token URL keeps working.
+TEST(ServerIntegration, AStreamTicketOpensOneStreamOfItsSessionOnce) {
+  ServerProcess server;
+  Api api(server.port());
+  Created s = api.create_sample("bar");
+  Created other = api.create_sample("bar");
+  const std::string path = "/api/v1/sessions/" + s.id + "/stream-ticket";
+  expect_error(api.call("POST", path), 401, "unauthorized");
+  expect_error(api.call("POST", path, other.token), 404, "not_found");
+  auto issued = api.call("POST", path, s.token);
+  ASSERT_EQ(issued->status, 201) << issued->body;
+  const json body = json::parse(issued->body);
+  const std::string ticket = body["ticket"];
+  const std::string stream = body["stream"];
+  EXPECT_EQ(stream.find(s.token), std::string::npos) << "the ticket URL carries the token";
+  EXPECT_NE(stream.find("/api/v1/sessions/" + s.id + "/stream?ticket=" + ticket),
+            std::string::npos);
+  EXPECT_GT(body["expires_in_s"].get<int>(), 0);
+  const std::string target = "/api/v1/sessions/" + s.id + "/stream?ticket=" + ticket;
+  {
+    WsClient ws;
+    ASSERT_EQ(ws.connect(server.ws_port(), target), 101);
+    ws.send_text(R"({"type":"hello","protocol":2})");
+    auto welcome = ws.read_until([](const WsMessage& m) { return !m.binary; });
+    ASSERT_TRUE(welcome);
+    EXPECT_EQ(welcome->json()["type"], "welcome");
+  }
+  WsClient again;
+  EXPECT_EQ(again.connect(server.ws_port(), target), 404) << "a ticket is used up";
+  // A ticket of one session opens no other (and is used up by the attempt).
+  const std::string other_ticket = json::parse(api.call("POST", path, s.token)->body)["ticket"];
+  WsClient wrong;
+  EXPECT_EQ(wrong.connect(server.ws_port(),
+                          "/api/v1/sessions/" + other.id + "/stream?ticket=" + other_ticket),
+            404);
+  WsClient by_token;
+  EXPECT_EQ(by_token.connect(server.ws_port(), stream_target(s)), 101);
+}
+
 }  // namespace
 }  // namespace tp::test

@@ -1,4 +1,6 @@
-// Liveness and readiness of the real tensepose-server (issue 12): the WebSocket accept loop
+// Liveness and readiness of the real tensepose-server (issue 12): a restart answers /health
+// before its stored sessions are loaded (they load on demand or in the background), the
+// WebSocket accept loop
 // survives running out of file descriptors, connections past --max-ws-connections are closed,
 // GET /ready says not ready while the store cannot take a write or the server drains, GET
 // /health stays the liveness answer, SIGHUP reopens the log file.
@@ -23,21 +25,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-int connect_to(int port) {
-  int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = htons(static_cast<std::uint16_t>(port));
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  timeval timeout{2, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  return fd;
-}
-
 // The first bytes the WebSocket port answers to a request for an unknown path ("" when it
 // does not answer within 2 s or closes at once).
 std::string ws_port_answer(int port) {
@@ -51,13 +38,35 @@ std::string ws_port_answer(int port) {
   return n > 0 ? std::string(buffer, static_cast<std::size_t>(n)) : "";
 }
 
-bool eventually(const std::function<bool()>& check, std::chrono::milliseconds within = 5s) {
-  const auto deadline = std::chrono::steady_clock::now() + within;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (check()) return true;
-    std::this_thread::sleep_for(50ms);
+// The ports are bound before the stored sessions load: a liveness probe sees a restart alive
+// while its sessions (weights recomputed for each) are still loading. Ordering, not time: the
+// first /health answer (the one ServerProcess waits for) must come while sessions are pending.
+TEST(Liveness, ARestartAnswersHealthBeforeItsStoredSessionsAreLoaded) {
+  ServerProcess server;
+  Api api(server.port());
+  std::vector<Created> sessions;
+  for (int i = 0; i < 6; ++i) sessions.push_back(api.create_sample("creature"));
+  ASSERT_EQ(server.stop(), 0);
+  ServerProcess restarted({}, server.data_dir());
+  Api again(restarted.port());
+  const json health = json::parse(again.call("GET", "/api/v1/health")->body);
+  EXPECT_GT(health.value("restore_pending", 0), 0)
+      << "every stored session was loaded before /health answered: " << health.dump();
+  // A pending session loads on its first request (waiting for that one), weights included.
+  const Created& last = sessions.back();
+  auto res = again.call("GET", "/api/v1/sessions/" + last.id, last.token);
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_TRUE(json::parse(res->body)["weights"].get<bool>());
+  // The background thread loads the others; a wrong token loads nothing and finds nothing.
+  EXPECT_TRUE(eventually(
+      [&] {
+        return json::parse(again.call("GET", "/api/v1/health")->body)["restore_pending"] == 0;
+      },
+      120s));
+  for (const auto& s : sessions) {
+    EXPECT_EQ(again.call("GET", "/api/v1/sessions/" + s.id, s.token)->status, 200);
+    expect_error(again.call("GET", "/api/v1/sessions/" + s.id, "wrong"), 404, "not_found");
   }
-  return check();
 }
 
 TEST(Liveness, WebSocketAcceptLoopSurvivesRunningOutOfDescriptors) {

@@ -4,7 +4,9 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -41,5 +43,11 @@ class ServerProcess {
 
 // A loopback TCP port nobody listens on right now.
 int free_port();
+// A TCP connection to 127.0.0.1:port with a 2 s receive timeout; -1 when refused.
+int connect_to(int port);
+// Polls `check` every 20 ms until it holds or `within` passed; returns its last answer. For
+// states the server reaches by itself (a connection closed, a session loaded), not for time.
+bool eventually(const std::function<bool()>& check,
+                std::chrono::milliseconds within = std::chrono::seconds(5));
 
 }  // namespace tp::test

@@ -1,4 +1,5 @@
-// Persistence and containment inside the service (issue 12): a replaced session's late write
+// Persistence and containment inside the service (issue 12): stored sessions beyond
+// --max-sessions stay stored and load when a slot frees, a replaced session's late write
 // does not overwrite its replacement, a version 0 database (tokens in clear) is migrated and its
 // tokens still open their sessions, a worker job that throws fails alone.
 #include <gtest/gtest.h>
@@ -103,6 +104,44 @@ TEST(Store, AVersionZeroDatabaseIsMigratedAndItsTokensStillWork) {
             token_hash(token));
   sqlite3_finalize(st);
   sqlite3_close(db);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Store, StoredSessionsBeyondMaxSessionsStayStoredAndLoadWhenASlotFrees) {
+  const auto dir = fresh_dir("max");
+  Metrics metrics;
+  std::vector<std::pair<std::string, std::string>> stored;  // id, token
+  {
+    Service service(with_store(dir), metrics);
+    for (int i = 0; i < 2; ++i) {
+      std::string token;
+      auto created = service.create_from_sample("bar", &token);
+      ASSERT_TRUE(created.is_ok());
+      stored.emplace_back(created.value()->id(), token);
+    }
+    service.shutdown();
+  }
+  ServiceOptions one = with_store(dir);
+  one.max_sessions = 1;
+  Service restarted(one, metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  EXPECT_EQ(restarted.restore_pending(), 1u);
+  auto a = restarted.lookup(stored[0].first, stored[0].second);
+  auto b = restarted.lookup(stored[1].first, stored[1].second);
+  ASSERT_NE(a.is_ok(), b.is_ok()) << "exactly one fits in the limit";
+  const auto& [waiting_id, waiting_token] = a.is_ok() ? stored[1] : stored[0];
+  auto refused = a.is_ok() ? b : a;
+  EXPECT_EQ(refused.error().code, protocol::ErrorCode::kTooManySessions);
+  // The stored one holds its slot against new sessions; it loads once the loaded one goes.
+  auto fresh = restarted.create_from_sample("bar");
+  ASSERT_FALSE(fresh.is_ok());
+  EXPECT_EQ(fresh.error().code, protocol::ErrorCode::kTooManySessions);
+  EXPECT_FALSE(restarted.remove(a.is_ok() ? a.value() : b.value()).has_value());
+  auto loaded = restarted.lookup(waiting_id, waiting_token);
+  ASSERT_TRUE(loaded.is_ok()) << loaded.error().message;
+  EXPECT_TRUE(loaded.value()->summary()["weights"].get<bool>());
+  EXPECT_EQ(restarted.restore_pending(), 0u);
+  restarted.shutdown();
   std::filesystem::remove_all(dir);
 }
 

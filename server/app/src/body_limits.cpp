@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "connection_cap.h"
+
 namespace tp::server {
 namespace {
 
@@ -112,6 +114,12 @@ BodyLimits::BodyLimits(httplib::Server& http, std::size_t max_bytes, BodyErrorWr
       } else {
         ++it;
       }
+    }
+    if (ConnectionCap::shedding()) {
+      writer(res, 503, "the server holds --max-http-connections connections: retry later");
+      res.set_header("Retry-After", "1");
+      res.set_header("Connection", "close");
+      return Handled::Handled;
     }
     // PRI (the HTTP/2 preface) has its body read without any route: refuse it here.
     if (req.method == "PRI") {

@@ -11,13 +11,14 @@ void add_health_routes(httplib::Server& http, Service& service, Metrics& metrics
                        ServerState& state) {
   // Liveness fails only when a listener stopped for good (a restart is the cure); exhausted
   // descriptors or a failing store are readiness matters.
-  http.Get("/api/v1/health", [&state](const httplib::Request&, httplib::Response& res) {
+  http.Get("/api/v1/health", [&state, &service](const httplib::Request&, httplib::Response& res) {
     const bool ws = state.ws_listening ? state.ws_listening() : false;
     const bool alive = state.draining || ws;
     res.status = alive ? 200 : 503;
     nlohmann::json body = {{"status", alive ? "ok" : "failing"},
                            {"version", TENSEPOSE_VERSION},
-                           {"protocol", protocol::kProtocolVersion}};
+                           {"protocol", protocol::kProtocolVersion},
+                           {"restore_pending", service.restore_pending()}};
     if (!alive) body["checks"] = {{"ws_listening", ws}};
     res.set_content(body.dump(), "application/json");
   });

@@ -7,6 +7,8 @@
 #include <cctype>
 
 #include "body_limits.h"
+#include "connection_cap.h"
+#include "creation_rate.h"
 #include "health_routes.h"
 #include "log.h"
 #include "tensepose/bridge/load_report_json.h"
@@ -14,6 +16,7 @@
 #include "tensepose/core/rig.h"
 #include "tensepose/protocol/messages.h"
 #include "tensepose/protocol/version.h"
+#include "work_gate.h"
 
 namespace tp::server {
 namespace {
@@ -30,10 +33,13 @@ struct Routes {
   Service& service;
   Metrics& metrics;
   const ServerOptions& options;
+  std::shared_ptr<WorkGate> gate;
+  std::shared_ptr<CreationRate> creations;
 
   void send_error(Response& res, const Error& error) const {
     metrics.count_error(error.code);
     res.status = http_status(error.code);
+    if (error.code == ErrorCode::kServerBusy) res.set_header("Retry-After", "1");
     res.set_content(protocol::to_json(error).dump(), "application/json");
   }
 
@@ -50,9 +56,12 @@ struct Routes {
       send_error(res, {ErrorCode::kUnauthorized, "an Authorization: Bearer token is required", ""});
       return nullptr;
     }
-    auto session = service.find(req.matches[1].str(), header.substr(kBearer.size()));
-    if (!session) send_error(res, {ErrorCode::kNotFound, "no such session", ""});
-    return session;
+    auto session = service.lookup(req.matches[1].str(), header.substr(kBearer.size()));
+    if (!session) {
+      send_error(res, session.error());
+      return nullptr;
+    }
+    return session.value();
   }
 
   std::optional<json> body_json(const Request& req, Response& res) const {
@@ -64,10 +73,11 @@ struct Routes {
     return std::move(parsed.value());
   }
 
+  // The session's stream URL with `query` (token=... or ticket=...).
   std::string stream_url(const Request& req, const Session& session,
-                         const std::string& token) const {
+                         const std::string& query) const {
     const std::string tail =
-        std::string(protocol::kApiBase) + "/sessions/" + session.id() + "/stream?token=" + token;
+        std::string(protocol::kApiBase) + "/sessions/" + session.id() + "/stream?" + query;
     if (!options.public_stream_url.empty()) {
       std::string base = options.public_stream_url;
       while (!base.empty() && base.back() == '/') base.pop_back();
@@ -135,7 +145,7 @@ struct Routes {
                  {"vertices", summary["vertices"]},
                  {"faces", summary["faces"]},
                  {"bbox", summary["bbox"]},
-                 {"stream", stream_url(req, s, token)},
+                 {"stream", stream_url(req, s, "token=" + token)},
                  {"skeleton", summary["skeleton"]},
                  {"weights", summary["weights"]},
                  {"load_report", bridge::to_json(s.load_report())}};
@@ -205,11 +215,32 @@ struct Routes {
                     "model/gltf-binary");
   }
 
+  // Runs `work` in a heavy-work slot (work_gate.h), or answers 503 server_busy at once.
+  template <typename F>
+  void heavy(Response& res, F&& work) const {
+    auto slot = gate->enter();
+    if (!slot) {
+      return send_error(res, {ErrorCode::kServerBusy,
+                              "every heavy-work slot and its queue are taken: retry later", ""});
+    }
+    work();
+  }
+
   // Registers `handler` for an authenticated session route.
   template <typename F>
   httplib::Server::Handler session_route(F handler) const {
     return [this, handler](const Request& req, Response& res) {
       if (auto session = authenticate(req, res)) handler(*this, session, req, res);
+    };
+  }
+
+  // An authenticated session route whose handler does heavy work.
+  template <typename F>
+  httplib::Server::Handler heavy_route(F handler) const {
+    return [this, handler](const Request& req, Response& res) {
+      if (auto session = authenticate(req, res)) {
+        heavy(res, [&] { handler(*this, session, req, res); });
+      }
     };
   }
 };
@@ -243,8 +274,12 @@ int http_status(ErrorCode code) {
     case ErrorCode::kRayMiss:
     case ErrorCode::kLimitExceeded:
       return 422;
+    case ErrorCode::kRateLimited:
+      return 429;
     case ErrorCode::kTooManySessions:
     case ErrorCode::kStoreUnavailable:
+    case ErrorCode::kServerBusy:
+    case ErrorCode::kMemoryBudget:
       return 503;
     case ErrorCode::kInternal:
       return 500;
@@ -254,11 +289,26 @@ int http_status(ErrorCode code) {
 
 void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
                     const ServerOptions& options, ServerState& state) {
-  auto routes = std::make_shared<Routes>(Routes{service, metrics, options});
-  const int threads = options.http_threads;
-  http.new_task_queue = [threads] {
-    return new httplib::ThreadPool(static_cast<std::size_t>(threads));
-  };
+  auto routes = std::make_shared<Routes>(
+      Routes{service, metrics, options,
+             std::make_shared<WorkGate>(options.heavy_workers, options.heavy_queue),
+             std::make_shared<CreationRate>(options.session_rate_per_minute)});
+  auto connections = std::make_shared<std::atomic<std::size_t>>(0);
+  auto shed = std::make_shared<std::atomic<std::size_t>>(0);
+  http.new_task_queue = [threads = static_cast<std::size_t>(options.http_threads),
+                         cap = options.max_http_connections, connections,
+                         shed] { return new ConnectionCap(threads, cap, *connections, *shed); };
+  metrics.add_gauge("tensepose_http_connections", "HTTP connections queued or being served",
+                    [connections] { return static_cast<double>(connections->load()); });
+  metrics.add_gauge("tensepose_http_shed_connections",
+                    "HTTP connections past --max-http-connections since start (answered 503)",
+                    [shed] { return static_cast<double>(shed->load()); });
+  metrics.add_gauge("tensepose_heavy_running", "HTTP requests doing heavy work now",
+                    [gate = routes->gate] { return static_cast<double>(gate->running()); });
+  metrics.add_gauge("tensepose_heavy_queue_depth", "HTTP requests waiting for a heavy-work slot",
+                    [gate = routes->gate] { return static_cast<double>(gate->waiting()); });
+  metrics.add_gauge("tensepose_heavy_refused", "HTTP requests refused with server_busy since start",
+                    [gate = routes->gate] { return static_cast<double>(gate->refused()); });
   http.set_tcp_nodelay(true);
   http.set_payload_max_length(options.max_body_bytes);
   http.set_read_timeout(options.read_timeout_s, 0);
@@ -279,11 +329,20 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
                       if (status == 400) code = ErrorCode::kParseError;
                       if (status == 405) code = ErrorCode::kMethodNotAllowed;
                       if (status == 415) code = ErrorCode::kUnsupportedFormat;
+                      if (status == 503) code = ErrorCode::kServerBusy;
                       routes->send_error(res, {code, message, ""});
                       res.status = status;
                     });
-  bodies.Post("/api/v1/sessions",
-              [routes](const Request& req, Response& res) { routes->create_session(req, res); });
+  bodies.Post("/api/v1/sessions", [routes](const Request& req, Response& res) {
+    int retry_after = 0;
+    if (!routes->creations->take(req.remote_addr, CreationRate::Clock::now(), retry_after)) {
+      res.set_header("Retry-After", std::to_string(retry_after));
+      return routes->send_error(
+          res, {ErrorCode::kRateLimited,
+                "this client creates sessions faster than --session-rate per minute", ""});
+    }
+    routes->heavy(res, [&] { routes->create_session(req, res); });
+  });
 
   http.Get(kSession, r.session_route([](const Routes&, const SessionPtr& s, const Request&,
                                         Response& res) { Routes::send_json(res, s->summary()); }));
@@ -308,6 +367,16 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     if (!picked) return self.send_error(res, picked.error());
     Routes::send_json(res, picked.value());
   }));
+  bodies.Post(kSession + "/stream-ticket",
+              r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                                 Response& res) {
+                const std::string ticket = self.service.issue_stream_ticket(*s);
+                Routes::send_json(res,
+                                  {{"ticket", ticket},
+                                   {"stream", self.stream_url(req, *s, "ticket=" + ticket)},
+                                   {"expires_in_s", self.service.stream_ticket_lifetime().count()}},
+                                  201);
+              }));
   http.Get(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
                                                       const Request&, Response& res) {
     auto doc = s->skeleton_doc();
@@ -315,8 +384,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
       return self.send_error(res, {ErrorCode::kConflict, "the session has no skeleton", ""});
     Routes::send_json(res, protocol::to_json(*doc));
   }));
-  bodies.Put(kSession + "/skeleton", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                        const Request& req, Response& res) {
+  bodies.Put(kSession + "/skeleton", r.heavy_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
     auto body = self.body_json(req, res);
     if (!body) return;
     auto doc = protocol::skeleton_from_json(*body);
@@ -326,8 +395,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
     if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
     Routes::send_json(res, result.value());
   }));
-  bodies.Post(kSession + "/weights", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                        const Request& req, Response& res) {
+  bodies.Post(kSession + "/weights", r.heavy_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
     protocol::WeightsRequest request;
     if (!req.body.empty()) {
       auto body = self.body_json(req, res);
@@ -354,20 +423,20 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
              Routes::send_json(res, s->pose_json());
            }));
   bodies.Put(kSession + "/pose",
-             r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
-                                Response& res) { self.put_pose(*s, req, res); }));
+             r.heavy_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                              Response& res) { self.put_pose(*s, req, res); }));
   http.Get(kSession + "/export",
-           r.session_route([](const Routes& self, const SessionPtr& s, const Request& req,
-                              Response& res) { self.export_mesh(*s, req, res); }));
+           r.heavy_route([](const Routes& self, const SessionPtr& s, const Request& req,
+                            Response& res) { self.export_mesh(*s, req, res); }));
   http.Get(kSession + "/rig",
-           r.session_route([](const Routes& self, const SessionPtr& s, const Request&,
-                              Response& res) { self.export_rig(*s, res); }));
+           r.heavy_route([](const Routes& self, const SessionPtr& s, const Request&,
+                            Response& res) { self.export_rig(*s, res); }));
   http.Get(kSession + "/document",
            r.session_route([](const Routes&, const SessionPtr& s, const Request&, Response& res) {
              Routes::send_json(res, protocol::to_json(s->document()));
            }));
-  bodies.Put(kSession + "/document", r.session_route([](const Routes& self, const SessionPtr& s,
-                                                        const Request& req, Response& res) {
+  bodies.Put(kSession + "/document", r.heavy_route([](const Routes& self, const SessionPtr& s,
+                                                      const Request& req, Response& res) {
     auto body = self.body_json(req, res);
     if (!body) return;
     auto doc = protocol::session_from_json(*body);
@@ -380,7 +449,7 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   // Anything else under /api/: 405 for a known path with another method, else 404.
   auto fallback = [routes](const Request& req, Response& res) {
     static const std::regex kKnown(
-        R"(/api/v1/(health|ready|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|rig|document))?)?))");
+        R"(/api/v1/(health|ready|metrics|samples|sessions(/[^/]+(/(mesh|pick|skeleton|weights|pose|export|rig|document|stream-ticket))?)?))");
     if (req.path.rfind("/api/", 0) != 0) {
       routes->send_error(res, {ErrorCode::kNotFound, "not found", ""});
     } else if (std::regex_match(req.path, kKnown)) {

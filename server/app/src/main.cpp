@@ -1,5 +1,6 @@
 // tensepose-server: posing sessions over HTTP (cpp-httplib) and WebSocket (Beast).
-// Wiring only: flags, the service, the two transports, their liveness (an HTTP accept loop that
+// Wiring only: flags, the service, the two transports (bound before the stored sessions load:
+// service_restore.cpp), their liveness (an HTTP accept loop that
 // cpp-httplib ends on an accept error is bound and started again), SIGHUP (reopen the log
 // file) and the drain on SIGTERM/SIGINT: not ready at once, --drain-grace seconds of service,
 // then stop accepting, close WebSockets (1001), finish frame jobs, save unsaved poses; all
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
     set_log_file(options->log_file);
     Metrics metrics;
     Service service(options->service, metrics);
-    const std::size_t restored = service.restore();
+    const std::size_t stored = service.index_stored();
     WsServer ws(service, metrics, *options);
     ServerState state;
     state.ws_listening = [&ws] { return ws.listening(); };
@@ -55,6 +56,14 @@ int main(int argc, char** argv) {
                       [] { return static_cast<double>(resident_memory_bytes()); });
     metrics.add_gauge("tensepose_open_fds", "open file descriptors of the process",
                       [] { return static_cast<double>(open_file_descriptors()); });
+    metrics.add_gauge("tensepose_restore_pending_sessions", "stored sessions not loaded yet",
+                      [&service] { return static_cast<double>(service.restore_pending()); });
+    metrics.add_gauge("tensepose_memory_budget_used_bytes",
+                      "estimated bytes of the sessions in memory (--memory-budget-mb)",
+                      [&service] { return static_cast<double>(service.budget_used()); });
+    metrics.add_gauge("tensepose_log_dropped_lines",
+                      "log lines dropped since start because the log queue was full",
+                      [] { return static_cast<double>(log_dropped_lines()); });
     metrics.add_gauge("tensepose_worker_queue_depth", "frame jobs waiting for a worker",
                       [&service] { return static_cast<double>(service.worker_queue_depth()); });
     metrics.add_gauge("tensepose_worker_job_exceptions",
@@ -67,9 +76,11 @@ int main(int argc, char** argv) {
     configure_http(http, service, metrics, *options, state);
     if (!http.bind_to_port(options->host.c_str(), options->port)) {
       log_event("error", "listen_failed", {{"host", options->host}, {"port", options->port}});
+      flush_log(std::chrono::seconds(2));
       return 1;
     }
     ws.start();
+    service.start_restore();  // after binding: /health answers while stored sessions load
     std::atomic<bool> stopping{false};
     std::thread http_thread([&] {
       while (!stopping) {
@@ -88,7 +99,7 @@ int main(int argc, char** argv) {
                {"port", options->port},
                {"ws_port", options->ws_port},
                {"data", options->service.data_dir},
-               {"restored_sessions", restored}});
+               {"stored_sessions", stored}});
 
     int received = 0;
     while (sigwait(&signals, &received) == 0 && received == SIGHUP) {
@@ -100,6 +111,7 @@ int main(int argc, char** argv) {
     std::thread([timeout = options->drain_timeout_s] {
       std::this_thread::sleep_for(std::chrono::seconds(timeout));
       log_event("error", "drain_timeout", {{"seconds", timeout}});
+      flush_log(std::chrono::seconds(1));
       ::_exit(1);
     }).detach();
     std::this_thread::sleep_for(std::chrono::seconds(options->drain_grace_s));
@@ -111,7 +123,9 @@ int main(int argc, char** argv) {
     log_event("info", "stopped");
   } catch (const std::exception& e) {
     log_event("error", "fatal", {{"what", e.what()}});
+    flush_log(std::chrono::seconds(2));
     return 1;
   }
+  flush_log(std::chrono::seconds(2));
   return 0;
 }

@@ -1,6 +1,7 @@
 // Flag parsing for tensepose-server: --name VALUE or --name=VALUE, every flag documented here.
 #include "server_options.h"
 
+#include <algorithm>
 #include <charconv>
 #include <functional>
 #include <sstream>
@@ -52,6 +53,7 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
   o.service.data_dir = "tensepose-data";
   std::int64_t idle = o.service.idle_timeout.count();
   int bits = o.service.session.quantization_bits;
+  std::size_t budget_mb = o.service.memory_budget_bytes >> 20;
   std::vector<Flag> flags = {
       {"host", "address to listen on", text(o.host), o.host},
       {"port", "HTTP port (JSON API under /api/v1 and the UI at /)", number(o.port, 0, 65535),
@@ -80,10 +82,29 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
        str(o.service.session.max_joints)},
       {"max-sessions", "sessions held at once",
        number<std::size_t>(o.service.max_sessions, 1, 1'000'000), str(o.service.max_sessions)},
+      {"memory-budget-mb",
+       "estimated memory of all sessions (mesh, topology, weights); more are refused with "
+       "503 memory_budget before any work (0: no budget)",
+       number<std::size_t>(budget_mb, 0, std::size_t{1} << 24), str(budget_mb)},
+      {"session-rate",
+       "sessions one client address may create per minute (429 rate_limited past it; 0: no "
+       "limit)",
+       number(o.session_rate_per_minute, 0, 1'000'000), str(o.session_rate_per_minute)},
       {"idle-timeout", "seconds after which an untouched session is deleted",
        number<std::int64_t>(idle, 1, std::int64_t{1} << 40), str(idle)},
       {"http-threads", "HTTP worker pool size", number(o.http_threads, 1, 1024),
        str(o.http_threads)},
+      {"heavy-workers",
+       "HTTP requests doing heavy work at once (uploads, skeletons, weights, documents, exports, "
+       "PUT /pose); at most --http-threads - 1",
+       number(o.heavy_workers, 1, 1024), str(o.heavy_workers)},
+      {"heavy-queue",
+       "HTTP requests waiting for a heavy-work slot (more get 503 server_busy); at most "
+       "--http-threads - 1 - --heavy-workers",
+       number(o.heavy_queue, 0, 1024), str(o.heavy_queue)},
+      {"max-http-connections",
+       "HTTP connections open at once (more are answered 503 server_busy and closed)",
+       number<std::size_t>(o.max_http_connections, 1, 1'000'000), str(o.max_http_connections)},
       {"ws-threads", "WebSocket I/O threads", number(o.ws_threads, 1, 64), str(o.ws_threads)},
       {"workers", "frame workers (solve + blend + encode)", number(o.service.workers, 1, 256),
        str(o.service.workers)},
@@ -152,7 +173,11 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
     }
   }
   if (o.ws_port == 0) o.ws_port = o.port == 0 ? 0 : o.port + 1;
+  // Heavy work never holds every HTTP thread (work_gate.h): one stays for /health and light calls.
+  o.heavy_workers = std::max(1, std::min(o.heavy_workers, o.http_threads - 1));
+  o.heavy_queue = std::max(0, std::min(o.heavy_queue, o.http_threads - 1 - o.heavy_workers));
   o.service.idle_timeout = std::chrono::seconds(idle);
+  o.service.memory_budget_bytes = budget_mb << 20;
   o.service.session.quantization_bits = bits;
   return o;
 }

@@ -19,6 +19,10 @@ struct ServerOptions {
   std::size_t max_ws_message_bytes = 1u << 20;
   std::size_t max_ws_connections = 1024;
   int http_threads = 8;
+  int heavy_workers = 2;  // work_gate.h; clamped below http_threads with heavy_queue
+  int heavy_queue = 4;
+  std::size_t max_http_connections = 512;
+  int session_rate_per_minute = 120;  // per client address (creation_rate.h)
   int ws_threads = 1;
   int read_timeout_s = 10;
   int write_timeout_s = 10;

@@ -36,6 +36,7 @@ void Service::shutdown() {
   }
   background_wake_.notify_all();
   if (background_.joinable()) background_.join();
+  if (restorer_.joinable()) restorer_.join();
   workers_.stop();
   save_poses();
 }
@@ -63,7 +64,7 @@ void Service::background() {
 
 MaybeError Service::admit() const {
   std::lock_guard lock(mutex_);
-  if (sessions_.size() >= options_.max_sessions) {
+  if (sessions_.size() + pending_.size() >= options_.max_sessions) {
     return Error{ErrorCode::kTooManySessions,
                  "the server holds " + std::to_string(options_.max_sessions) + " sessions already",
                  ""};
@@ -81,11 +82,45 @@ Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string to
   if (loaded->mesh.num_faces() == 0) {
     return Error{ErrorCode::kInvalidArgument, "the mesh has no faces", ""};
   }
-  auto session =
-      std::make_shared<Session>(std::move(id), std::move(token_hash), std::move(loaded.value()),
-                                options_.session, workers_, metrics_);
-  session->request_frame();
+  auto session = make_session(std::move(id), std::move(token_hash), std::move(loaded.value()));
+  if (!session) return session;
+  session.value()->request_frame();
   return session;
+}
+
+std::size_t Service::estimated_bytes(const Mesh& mesh) {
+  return static_cast<std::size_t>(mesh.num_vertices()) * kBytesPerVertex +
+         static_cast<std::size_t>(mesh.num_faces()) * kBytesPerFace;
+}
+
+Expected<std::shared_ptr<Session>> Service::make_session(std::string id, std::string token_hash,
+                                                         LoadedMesh loaded) {
+  const std::size_t bytes = estimated_bytes(loaded.mesh);
+  if (options_.memory_budget_bytes > 0) {
+    std::size_t used = budget_used_->load();
+    do {
+      if (used + bytes > options_.memory_budget_bytes) {
+        return Error{ErrorCode::kMemoryBudget,
+                     "this session needs about " + std::to_string(bytes >> 20) +
+                         " MB, and the server's memory budget has " +
+                         std::to_string((options_.memory_budget_bytes -
+                                         std::min(used, options_.memory_budget_bytes)) >>
+                                        20) +
+                         " MB left",
+                     ""};
+      }
+    } while (!budget_used_->compare_exchange_weak(used, used + bytes));
+  } else {
+    budget_used_->fetch_add(bytes);
+  }
+  // The estimate is given back when the session's memory is: when its last holder lets go.
+  return std::shared_ptr<Session>(
+      new Session(std::move(id), std::move(token_hash), std::move(loaded), options_.session,
+                  workers_, metrics_),
+      [used = budget_used_, bytes](Session* session) {
+        delete session;
+        used->fetch_sub(bytes);
+      });
 }
 
 void Service::insert(const std::shared_ptr<Session>& session) {
@@ -144,8 +179,9 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   loaded.report.input_faces = loaded.mesh.num_faces();
   loaded.report.components = 1;
   const std::string clear = new_token();
-  auto session = std::make_shared<Session>(new_session_id(), token_hash(clear), std::move(loaded),
-                                           options_.session, workers_, metrics_);
+  auto made = make_session(new_session_id(), token_hash(clear), std::move(loaded));
+  if (!made) return made;
+  auto session = made.value();
   auto skeleton = session->set_skeleton(sample->skeleton);
   if (!skeleton) return skeleton.error();
   auto weights = session->compute_weights({});
@@ -187,7 +223,8 @@ Expected<std::shared_ptr<Session>> Service::replace_with_document(
   return session;
 }
 
-std::shared_ptr<Session> Service::find(const std::string& id, const std::string& token) {
+Expected<std::shared_ptr<Session>> Service::lookup(const std::string& id,
+                                                   const std::string& token) {
   std::shared_ptr<Session> session;
   {
     std::lock_guard lock(mutex_);
@@ -198,8 +235,36 @@ std::shared_ptr<Session> Service::find(const std::string& id, const std::string&
   static const std::string kNobody(64, '\0');
   const bool match =
       constant_time_equal(session ? session->token_hash() : kNobody, token_hash(token));
-  if (!session || !match) return nullptr;
+  if (!session && pending_token_matches(id, token)) {
+    auto loaded = load_pending(id);
+    if (!loaded) return loaded;
+    session = loaded.value();
+  } else if (!session || !match) {
+    return Error{ErrorCode::kNotFound, "no such session", ""};
+  }
   session->touch();
+  return session;
+}
+
+std::shared_ptr<Session> Service::find(const std::string& id, const std::string& token) {
+  auto session = lookup(id, token);
+  return session ? session.value() : nullptr;
+}
+
+std::string Service::issue_stream_ticket(const Session& session) {
+  return tickets_.issue(session.id(), SteadyClock::now());
+}
+
+std::shared_ptr<Session> Service::redeem_stream_ticket(const std::string& id,
+                                                       const std::string& ticket) {
+  if (!tickets_.redeem(id, ticket, SteadyClock::now())) return nullptr;
+  std::shared_ptr<Session> session;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = sessions_.find(id);
+    if (it != sessions_.end()) session = it->second;
+  }
+  if (session) session->touch();
   return session;
 }
 
@@ -221,6 +286,7 @@ MaybeError Service::remove(const std::shared_ptr<Session>& session) {
     saved_activity_.erase(session->id());
     unsaved_.erase(session->id());
   }
+  session->cancel();  // a weights computation of it stops now instead of running to its end
   session->close_listeners("deleted");
   return std::nullopt;
 }
@@ -336,7 +402,7 @@ std::size_t Service::expire_idle(SteadyClock::time_point now) {
       }
     }
   }
-  std::size_t removed = 0;
+  std::size_t removed = expire_pending();
   for (const auto& session : idle) {
     if (remove(session)) continue;  // the store failed: tried again next pass
     log_event("info", "session_expired", {{"session", session->id()}});

@@ -1,7 +1,8 @@
 // Service: the registry of sessions and everything around them that is not a socket: creation
-// from uploads, samples and documents, lookup by id + token, deletion, persistence (restore at
-// start, full saves on structural changes, pose and activity saves every `save_interval`), idle
-// expiry (on the last activity, which is persisted: it holds across restarts).
+// from uploads, samples and documents, lookup by id + token, deletion, persistence (restore
+// after the ports are bound, on demand and in the background, full saves on structural changes,
+// pose and activity saves every `save_interval`), idle expiry (on the last activity, which is
+// persisted: it holds across restarts).
 //
 // Durability: a structural change is acknowledged only once written (else `store_unavailable`,
 // kept in memory and retried by the background pass); a deletion is written before the session
@@ -26,6 +27,7 @@
 #include "samples.h"
 #include "session.h"
 #include "session_store.h"
+#include "stream_tickets.h"
 #include "worker_pool.h"
 
 namespace tp::server {
@@ -38,6 +40,9 @@ struct ServiceOptions {
   std::chrono::milliseconds save_interval{500};
   int workers = 2;
   std::string data_dir;  // empty: no persistence
+  // Estimated bytes of all sessions in memory (Service::estimated_bytes); a session that would
+  // pass it is refused with memory_budget before it is built. 0: no budget.
+  std::size_t memory_budget_bytes = std::size_t{4} << 30;
 };
 
 class Service {
@@ -47,8 +52,16 @@ class Service {
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;
 
-  // Loads the persisted sessions; returns how many were restored (the others are logged).
+  // Restore (service_restore.cpp). index_stored reads the stored sessions' index (cheap: no
+  // meshes), deletes the expired ones and returns how many are pending; start_restore loads
+  // the pending ones on a background thread while fewer than max_sessions are loaded. A
+  // pending session is also loaded by its first lookup. restore() does both and waits: how
+  // many sessions are loaded (failures are logged and counted).
+  std::size_t index_stored();
+  void start_restore();
   std::size_t restore();
+  // Stored sessions not loaded yet (for /health and /metrics).
+  std::size_t restore_pending() const;
 
   // `token`, when given, receives the new session's bearer token: the only time it is known in
   // clear (the service keeps its hash).
@@ -62,8 +75,16 @@ class Service {
   Expected<std::shared_ptr<Session>> replace_with_document(const std::shared_ptr<Session>& session,
                                                            const protocol::SessionDoc& doc);
 
-  // nullptr when the id is unknown or the token wrong (indistinguishable on purpose).
+  // not_found when the id is unknown or the token wrong (indistinguishable on purpose);
+  // too_many_sessions or store_unavailable when a stored session cannot be loaded now.
+  Expected<std::shared_ptr<Session>> lookup(const std::string& id, const std::string& token);
+  // lookup, with nullptr for every error.
   std::shared_ptr<Session> find(const std::string& id, const std::string& token);
+  // A single-use stream ticket for the session (stream_tickets.h), in clear.
+  std::string issue_stream_ticket(const Session& session);
+  std::chrono::seconds stream_ticket_lifetime() const { return tickets_.lifetime(); }
+  // The session a live ticket was issued for (the ticket is used up); nullptr otherwise.
+  std::shared_ptr<Session> redeem_stream_ticket(const std::string& id, const std::string& ticket);
   // Deletes it from the store, then from memory. A store failure keeps it (store_unavailable).
   MaybeError remove(const std::shared_ptr<Session>& session);
   // Saves the whole session: store_unavailable when the write failed (retried in the
@@ -73,6 +94,14 @@ class Service {
   bool store_ready();
 
   std::size_t session_count() const;
+  // The memory budget: a session's estimated bytes from its mesh, with weights of up to 8
+  // joints per vertex (WeightOptions::max_influences), and the sum over sessions in memory.
+  // The constants are measured: RSS grows by ~11 MB per creature sample session (16396
+  // vertices, 32788 faces, 15 joints, weights computed), which they estimate as 11.5 MB.
+  static constexpr std::size_t kBytesPerVertex = 500;
+  static constexpr std::size_t kBytesPerFace = 100;
+  static std::size_t estimated_bytes(const Mesh& mesh);
+  std::size_t budget_used() const { return budget_used_->load(); }
   std::size_t worker_queue_depth() { return workers_.queued(); }
   std::size_t worker_failures() { return workers_.failed_jobs(); }
   nlohmann::json samples() { return samples_.list(); }
@@ -87,6 +116,14 @@ class Service {
   Expected<std::shared_ptr<Session>> build(std::string id, std::string token,
                                            std::span<const std::uint8_t> bytes, MeshFormat format);
   MaybeError admit() const;
+  // A new session object, within the memory budget (its estimate held until it is destroyed).
+  Expected<std::shared_ptr<Session>> make_session(std::string id, std::string token_hash,
+                                                  LoadedMesh loaded);
+  bool pending_token_matches(const std::string& id, const std::string& token) const;
+  // Loads one pending session (waits if another thread is loading it).
+  Expected<std::shared_ptr<Session>> load_pending(const std::string& id);
+  Expected<std::shared_ptr<Session>> load_stored(const StoredEntry& entry);
+  std::size_t expire_pending();  // pending sessions idle for longer than the timeout
   void insert(const std::shared_ptr<Session>& session);
   void discard(const std::shared_ptr<Session>& session);
   bool is_current(const Session& session) const;
@@ -99,7 +136,12 @@ class Service {
   Metrics& metrics_;
   WorkerPool workers_;
   SampleLibrary samples_;
+  StreamTickets tickets_{std::chrono::seconds(30)};
   std::unique_ptr<SessionStore> store_;
+  // Estimated bytes of the live session objects; shared with their deleters, which may run
+  // after the service is gone (a connection holding the last reference).
+  std::shared_ptr<std::atomic<std::size_t>> budget_used_ =
+      std::make_shared<std::atomic<std::size_t>>(0);
 
   // Lock order: persist_mutex_, then mutex_.
   std::mutex persist_mutex_;         // one store writer: snapshot, current check and write together
@@ -111,11 +153,16 @@ class Service {
   std::map<std::string, std::uint64_t> saved_pose_version_;
   std::map<std::string, std::int64_t> saved_activity_;  // Unix seconds
   std::set<std::string> unsaved_;  // structural save failed: retried by the background pass
+  std::map<std::string, StoredEntry> pending_;  // stored, not loaded yet (also while loading)
+  std::vector<std::string> pending_order_;      // most recently active first
+  std::set<std::string> loading_;               // pending ones being loaded by some thread
+  std::condition_variable loaded_;              // with mutex_: an id left loading_
 
   std::mutex background_mutex_;
   std::condition_variable background_wake_;
   bool stopping_ = false;
   std::thread background_;
+  std::thread restorer_;
 };
 
 }  // namespace tp::server

@@ -225,9 +225,11 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
   options.progress = [this](double fraction) {
     broadcast_text(protocol::progress_message("weights", fraction));
   };
+  options.cancel = &cancelled_;
   const auto start = Clock::now();
   auto result = tp::compute_weights(*mesh_, *topology_, joints, options);
   const double ms = ms_since(start);
+  if (cancelled_) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   if (!result.is_ok()) return bridge::to_error(result.status());
   metrics_.observe(Metrics::Histogram::kWeights, ms / 1000.0);
   const WeightTimings timings = result->timings;

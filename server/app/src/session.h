@@ -126,6 +126,9 @@ class Session : public std::enable_shared_from_this<Session> {
   std::size_t listener_count() const;
   void broadcast_text(const nlohmann::json& message);
   void close_listeners(const char* reason);
+  // Abandons a running weights computation for good (the session was deleted): it answers
+  // not_found and changes nothing.
+  void cancel() { cancelled_ = true; }
 
   SessionStats stats() const;
   void touch();
@@ -159,6 +162,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::optional<protocol::SkeletonDoc> skeleton_doc_;  // bound; source of alpha/beta/gamma
   std::uint64_t skeleton_generation_ = 0;
   std::atomic<bool> weights_running_{false};
+  std::atomic<bool> cancelled_{false};
 
   // Owned by the running frame job (one per session at a time): no lock.
   protocol::FrameEncoder encoder_;

@@ -174,25 +174,31 @@ void SessionStore::remove(const std::string& id) {
   st.step();
 }
 
-std::vector<StoredSession> SessionStore::load_all() {
+std::vector<StoredEntry> SessionStore::index() {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "SELECT id, token, last_active FROM sessions ORDER BY last_active DESC");
+  std::vector<StoredEntry> out;
+  while (st.step()) out.push_back({st.column_text(0), st.column_text(1), st.column_int(2)});
+  return out;
+}
+
+std::optional<StoredSession> SessionStore::load(const std::string& id) {
   std::lock_guard lock(mutex_);
   Statement st(db_,
                "SELECT id, token, mesh, skeleton, weights, pose, version, last_active"
-               " FROM sessions");
-  std::vector<StoredSession> out;
-  while (st.step()) {
-    StoredSession s;
-    s.id = st.column_text(0);
-    s.token_hash = st.column_text(1);
-    s.mesh_drc = st.column_blob(2);
-    if (!st.column_null(3)) s.skeleton = st.column_text(3);
-    s.weights = st.column_int(4) != 0;
-    s.pose = st.column_text(5);
-    s.version = static_cast<std::uint64_t>(st.column_int(6));
-    s.last_active = st.column_int(7);
-    out.push_back(std::move(s));
-  }
-  return out;
+               " FROM sessions WHERE id = ?1");
+  st.text(1, id);
+  if (!st.step()) return std::nullopt;
+  StoredSession s;
+  s.id = st.column_text(0);
+  s.token_hash = st.column_text(1);
+  s.mesh_drc = st.column_blob(2);
+  if (!st.column_null(3)) s.skeleton = st.column_text(3);
+  s.weights = st.column_int(4) != 0;
+  s.pose = st.column_text(5);
+  s.version = static_cast<std::uint64_t>(st.column_int(6));
+  s.last_active = st.column_int(7);
+  return s;
 }
 
 std::uint64_t SessionStore::max_version() {

@@ -30,6 +30,13 @@ struct StoredSession {
   std::int64_t last_active = 0;  // Unix seconds of the last client activity
 };
 
+// What the service needs to know of a stored session before loading it (no mesh, no weights).
+struct StoredEntry {
+  std::string id;
+  std::string token_hash;
+  std::int64_t last_active = 0;
+};
+
 class SessionStore {
  public:
   // Opens (creating) DIR/sessions.db; throws std::runtime_error when it cannot.
@@ -44,7 +51,10 @@ class SessionStore {
   void save_pose(const std::string& id, const std::string& pose);
   void save_activity(const std::string& id, std::int64_t last_active);
   void remove(const std::string& id);
-  std::vector<StoredSession> load_all();
+  // Every stored session, most recently active first: cheap (no blobs), for the index at start.
+  std::vector<StoredEntry> index();
+  // One stored session in full; nullopt when there is no such row.
+  std::optional<StoredSession> load(const std::string& id);
   // The largest version stored (the service continues its counter from it).
   std::uint64_t max_version();
   // Whether a write could start now (takes and releases the write lock).

@@ -19,23 +19,29 @@ using protocol::ErrorCode;
 constexpr std::size_t kMaxQueuedTexts = 256;
 
 // "/api/v1/sessions/{id}/stream?token=T" -> {id, token}; empty id when the path does not match.
-std::pair<std::string, std::optional<std::string>> parse_target(std::string_view target) {
+struct Target {
+  std::string id;
+  std::optional<std::string> token, ticket;
+};
+
+Target parse_target(std::string_view target) {
   const std::string_view prefix = "/api/v1/sessions/";
   const std::string_view suffix = "/stream";
   std::string_view path = target.substr(0, target.find('?'));
   std::string_view query = path.size() < target.size() ? target.substr(path.size() + 1) : "";
   if (path.substr(0, prefix.size()) != prefix || path.size() <= prefix.size() + suffix.size() ||
       path.substr(path.size() - suffix.size()) != suffix) {
-    return {"", std::nullopt};
+    return {};
   }
-  std::string id(path.substr(prefix.size(), path.size() - prefix.size() - suffix.size()));
-  std::optional<std::string> token;
+  Target out;
+  out.id = path.substr(prefix.size(), path.size() - prefix.size() - suffix.size());
   while (!query.empty()) {
     std::string_view pair = query.substr(0, query.find('&'));
     query = pair.size() < query.size() ? query.substr(pair.size() + 1) : "";
-    if (pair.substr(0, 6) == "token=") token = std::string(pair.substr(6));
+    if (pair.substr(0, 6) == "token=") out.token = std::string(pair.substr(6));
+    if (pair.substr(0, 7) == "ticket=") out.ticket = std::string(pair.substr(7));
   }
-  return {id, token};
+  return out;
 }
 
 }  // namespace
@@ -63,7 +69,7 @@ void WsConnection::shutdown() {
 
 void WsConnection::on_request(beast::error_code ec) {
   if (ec) return;  // no request: nothing to answer
-  auto [id, token] =
+  auto [id, token, ticket] =
       parse_target(std::string_view(request_.target().data(), request_.target().size()));
   if (id.empty())
     return reject(http::status::not_found, {ErrorCode::kNotFound, "no such route", ""});
@@ -80,11 +86,12 @@ void WsConnection::on_request(beast::error_code ec) {
     return reject(http::status::forbidden,
                   {ErrorCode::kUnauthorized, "this page's Origin may not open a stream", "Origin"});
   }
-  if (!token) {
+  if (!token && !ticket) {
     return reject(http::status::unauthorized,
-                  {ErrorCode::kUnauthorized, "a ?token= is required", "?token"});
+                  {ErrorCode::kUnauthorized, "a ?ticket= or ?token= is required", "?ticket"});
   }
-  session_ = context_.service.find(id, *token);
+  session_ = ticket ? context_.service.redeem_stream_ticket(id, *ticket)
+                    : context_.service.find(id, *token);
   if (!session_)
     return reject(http::status::not_found, {ErrorCode::kNotFound, "no such session", ""});
   beast::get_lowest_layer(ws_).expires_never();

@@ -31,6 +31,9 @@ enum class ErrorCode {
   kProtocolVersion,
   kTimeout,
   kStoreUnavailable,  // a durable write failed: the change is not (yet) saved
+  kServerBusy,        // every heavy-work slot and its queue are taken: retry later
+  kRateLimited,       // this client created sessions faster than allowed: retry later
+  kMemoryBudget,      // the session would not fit in the server's memory budget
   kInternal,
 };
 
