@@ -37,7 +37,8 @@ if (spawnAt < 0 || !argv[spawnAt + 1]) {
 }
 const MAX_WS = 256 * 1024;
 const server = await spawnServer(argv[spawnAt + 1],
-  ['--read-timeout', '2', '--max-ws-message-bytes', String(MAX_WS), '--stats-interval', '200']);
+  ['--read-timeout', '2', '--max-ws-message-bytes', String(MAX_WS), '--stats-interval', '200',
+    '--heavy-workers', '1', '--heavy-queue', '1']);
 const base = server.base;
 const results = [];
 
@@ -347,8 +348,8 @@ await check('static-escape', async () => {
 });
 
 await check('heavy-flood', async () => {
-  // 12 creature uploads at once (weights computed at creation) against 2 heavy slots + 4 queue
-  // places: every answer is 201 or 503 server_busy with Retry-After, /health answers meanwhile.
+  // 12 creature uploads at once (weights computed at creation) against 1 heavy slot + 1 queue
+  // place: every answer is 201 or 503 server_busy with Retry-After, /health answers meanwhile.
   const flood = Array.from({ length: 12 }, () =>
     api(base, 'POST', '/sessions', { body: { sample: 'creature' }, raw: true }));
   const t = Date.now();
@@ -385,20 +386,25 @@ await check('stream-ticket', async () => {
 
 await check('creation-rate', async () => {
   // Last: it spends this client's creations (--session-rate per minute per address).
-  const made = [];
+  // Each one is deleted at once, so --max-sessions is never what refuses.
+  let made = 0;
   let refused = null;
   for (let i = 0; i < 200 && !refused; ++i) {
     const r = await api(base, 'POST', '/sessions?format=obj', {
       body: 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n',
       contentType: 'model/obj', raw: true });
     const body = await r.json();
-    if (r.status === 201) made.push(body);
-    else if (r.status === 429 && body.error.code === 'rate_limited') refused = r;
-    else throw new Error(`HTTP ${r.status} ${JSON.stringify(body)}`);
+    if (r.status === 201) {
+      ++made;
+      await api(base, 'DELETE', `/sessions/${body.id}`, { token: body.token });
+    } else if (r.status === 429 && body.error.code === 'rate_limited') {
+      refused = r;
+    } else {
+      throw new Error(`HTTP ${r.status} ${JSON.stringify(body)}`);
+    }
   }
-  for (const m of made) await api(base, 'DELETE', `/sessions/${m.id}`, { token: m.token });
   if (!refused) throw new Error('200 creations, none refused');
-  return `429 rate_limited after ${made.length} creations, Retry-After ${refused.headers.get('retry-after')} s`;
+  return `429 rate_limited after ${made} creations, Retry-After ${refused.headers.get('retry-after')} s`;
 });
 
 clearInterval(editTimer);
