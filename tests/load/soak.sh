@@ -2,10 +2,11 @@
 # Soak under hostile load (issue 12): one tensepose-server, the load tool's good clients
 # (4 sessions x 30 edits/s) for DURATION seconds, and meanwhile every second a hostile request
 # (a 300 MB gzip bomb, an endless chunked body, a burst of 50 idle TCP connections to the
-# WebSocket port, a session created and deleted), /health and /ready timed (curl's time_total)
-# and the server's RSS sampled. Prints the load tool's report, the median, p99 and worst probe
-# times (issue target: 100 ms), the RSS samples, and after a SIGTERM and a restart on the same
-# data directory the sessions lost (acknowledged, never deleted, not there) and resurrected
+# WebSocket port, a session created and deleted, in the first minute also one created and
+# kept), /health and /ready timed (curl's time_total) and the server's RSS sampled. Prints the
+# load tool's report, the median, p99 and worst probe times (issue target: 100 ms), the RSS
+# samples (flat after the first minute), and after a SIGTERM and a restart on the same data
+# directory the sessions lost (acknowledged, never deleted, not there) and resurrected
 # (deleted with 204, there again), before and after the restart.
 #   tests/load/soak.sh build/ci/bin/tensepose-server [DURATION=300]
 set -euo pipefail
@@ -51,7 +52,9 @@ while [ $SECONDS -lt $end ]; do
     1) (head -c 20000000 /dev/zero | curl -s -o /dev/null --max-time 10 -H 'Transfer-Encoding: chunked' \
          -H 'Content-Type: application/json' --data-binary @- "$BASE/api/v1/sessions") & ;;
     2) (for _ in $(seq 50); do exec 3<>/dev/tcp/127.0.0.1/$((PORT + 1)) && sleep 2 & done; wait) & ;;
-    3) for fate in kept deleted; do
+    3) # Kept sessions only in the first minute (15 of them): RSS should be flat after it.
+       fates=deleted; [ $i -lt 60 ] && fates="kept deleted"
+       for fate in $fates; do
          S=$(curl -s -H 'Content-Type: application/json' -d '{"sample":"bar"}' "$BASE/api/v1/sessions")
          case $S in *'"token"'*) ;; *) continue ;; esac
          SID=$(echo "$S" | sed 's/.*"id":"\([0-9a-f]*\)".*/\1/')
@@ -74,10 +77,11 @@ wait $LOAD || true
 sleep 10  # the last hostile requests (curl --max-time 10, idle sockets of 2 s)
 cat "$WORK/load.txt"
 for route in health ready; do
-  grep "^$route " "$WORK/probe.txt" | awk -v r=$route '{n++; t[n]=$3; if ($2 != 200) bad++}
-    END {asort(t); p99 = int(0.99 * n + 0.999); if (p99 < 1) p99 = 1
-         printf "%s: %d probes, %d not 200, median %.1f ms, p99 %.1f ms, max %.1f ms\n", r, n,
-         bad, 1000*t[int((n+1)/2)], 1000*t[p99], 1000*t[n]}'
+  bad=$(grep "^$route " "$WORK/probe.txt" | awk '$2 != 200' | wc -l)
+  grep "^$route " "$WORK/probe.txt" | awk '{print $3}' | sort -n | awk -v r=$route -v bad="$bad" \
+    '{t[++n] = $1} END {p99 = int(0.99 * n + 0.999); if (p99 < 1) p99 = 1
+      printf "%s: %d probes, %d not 200, median %.1f ms, p99 %.1f ms, max %.1f ms\n", r, n,
+      bad, 1000*t[int((n+1)/2)], 1000*t[p99], 1000*t[n]}'
 done
 echo "RSS (s kB):"; tr '\n' ';' <"$WORK/rss.txt"; echo
 # Lost: acknowledged, never deleted, not 200. Resurrected: deleted with 204, not 404.

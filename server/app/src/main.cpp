@@ -1,10 +1,10 @@
 // tensepose-server: posing sessions over HTTP (cpp-httplib) and WebSocket (Beast).
 // Wiring only: flags, the service, the two transports (bound before the stored sessions load:
-// service_restore.cpp), their liveness (an HTTP accept loop that
-// cpp-httplib ends on an accept error is bound and started again), SIGHUP (reopen the log
-// file) and the drain on SIGTERM/SIGINT: not ready at once, --drain-grace seconds of service,
-// then stop accepting, close WebSockets (1001), finish frame jobs, save unsaved poses; all
-// within --drain-timeout, else exit(1).
+// service_restore.cpp), their liveness (an HTTP accept loop that cpp-httplib ends on an accept
+// error is bound and started again), SIGHUP (reopen the log file) and the drain on
+// SIGTERM/SIGINT: not ready at once, --drain-grace seconds of service, then stop accepting,
+// close WebSockets (1001), finish frame jobs, save unsaved poses, write the queued log lines;
+// all within --drain-timeout, else exit(1).
 // Project headers (Eigen) first: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include "http_routes.h"
 #include "log.h"

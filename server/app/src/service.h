@@ -2,7 +2,8 @@
 // from uploads, samples and documents, lookup by id + token, deletion, persistence (restore
 // after the ports are bound, on demand and in the background, full saves on structural changes,
 // pose and activity saves every `save_interval`), idle expiry (on the last activity, which is
-// persisted: it holds across restarts).
+// persisted: it holds across restarts), the memory budget (an estimate per session, refused
+// before it is built), single-use stream tickets.
 //
 // Durability: a structural change is acknowledged only once written (else `store_unavailable`,
 // kept in memory and retried by the background pass); a deletion is written before the session
