@@ -11,6 +11,7 @@
 #include <future>
 #include <iterator>
 #include <random>
+#include <thread>
 
 #include "service.h"
 #include "token_hash.h"
@@ -107,20 +108,29 @@ TEST(Store, AVersionZeroDatabaseIsMigratedAndItsTokensStillWork) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Store, StoredSessionsBeyondMaxSessionsStayStoredAndLoadWhenASlotFrees) {
-  const auto dir = fresh_dir("max");
-  Metrics metrics;
-  std::vector<std::pair<std::string, std::string>> stored;  // id, token
-  {
-    Service service(with_store(dir), metrics);
-    for (int i = 0; i < 2; ++i) {
-      std::string token;
-      auto created = service.create_from_sample("bar", &token);
-      ASSERT_TRUE(created.is_ok());
-      stored.emplace_back(created.value()->id(), token);
-    }
-    service.shutdown();
+// A fresh store directory with two bar sessions written to it, and their ids and tokens.
+struct TwoStoredBars {
+  std::filesystem::path dir;
+  std::vector<std::pair<std::string, std::string>> sessions;
+};
+
+TwoStoredBars two_stored_bars(const std::string& name, Metrics& metrics) {
+  TwoStoredBars out{fresh_dir(name), {}};
+  Service service(with_store(out.dir), metrics);
+  for (int i = 0; i < 2; ++i) {
+    std::string token;
+    auto created = service.create_from_sample("bar", &token);
+    EXPECT_TRUE(created.is_ok());
+    if (created.is_ok()) out.sessions.emplace_back(created.value()->id(), token);
   }
+  service.shutdown();
+  return out;
+}
+
+TEST(Store, StoredSessionsBeyondMaxSessionsStayStoredAndLoadWhenASlotFrees) {
+  Metrics metrics;
+  const auto [dir, stored] = two_stored_bars("max", metrics);
+  ASSERT_EQ(stored.size(), 2u);
   ServiceOptions one = with_store(dir);
   one.max_sessions = 1;
   Service restarted(one, metrics);
@@ -140,6 +150,42 @@ TEST(Store, StoredSessionsBeyondMaxSessionsStayStoredAndLoadWhenASlotFrees) {
   auto loaded = restarted.lookup(waiting_id, waiting_token);
   ASSERT_TRUE(loaded.is_ok()) << loaded.error().message;
   EXPECT_TRUE(loaded.value()->summary()["weights"].get<bool>());
+  EXPECT_EQ(restarted.restore_pending(), 0u);
+  restarted.shutdown();
+  std::filesystem::remove_all(dir);
+}
+
+// A bar session is estimated at ~1 MB (1442 vertices, 2880 faces): a 1.5 MB budget restores
+// one; the other stays pending (memory_budget) and loads once the first is gone.
+TEST(Store, AStoredSessionPastTheMemoryBudgetStaysPendingAndLoadsWhenTheBudgetFrees) {
+  Metrics metrics;
+  const auto [dir, stored] = two_stored_bars("budget", metrics);
+  ASSERT_EQ(stored.size(), 2u);
+  ServiceOptions small = with_store(dir);
+  small.memory_budget_bytes = 3u << 19;
+  Service restarted(small, metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  std::shared_ptr<Session> loaded;
+  std::size_t waiting = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    auto found = restarted.lookup(stored[i].first, stored[i].second);
+    if (found.is_ok()) {
+      loaded = found.value();
+    } else {
+      EXPECT_EQ(found.error().code, protocol::ErrorCode::kMemoryBudget);
+      waiting = i;
+    }
+  }
+  ASSERT_NE(loaded, nullptr);
+  EXPECT_EQ(restarted.restore_pending(), 1u) << "the refused one is still pending";
+  EXPECT_FALSE(restarted.remove(loaded).has_value());
+  loaded.reset();  // its estimate goes back once the last holder (maybe a frame job) lets go
+  auto later = restarted.lookup(stored[waiting].first, stored[waiting].second);
+  for (int i = 0; i < 500 && !later.is_ok(); ++i) {
+    std::this_thread::sleep_for(10ms);
+    later = restarted.lookup(stored[waiting].first, stored[waiting].second);
+  }
+  ASSERT_TRUE(later.is_ok()) << later.error().message;
   EXPECT_EQ(restarted.restore_pending(), 0u);
   restarted.shutdown();
   std::filesystem::remove_all(dir);

@@ -5,8 +5,9 @@
 // first authenticated request, or by one background thread, most recently active first, while
 // fewer than --max-sessions are loaded. Pending sessions hold their slot (new sessions are
 // refused while loaded + pending reach the limit); those beyond the limit stay in the store and
-// load on their first request once a slot is free (503 too_many_sessions until then). A
-// restored session keeps its persisted last activity, so expiry holds across restarts.
+// load on their first request once a slot is free (503 too_many_sessions until then, and
+// memory_budget while the budget has no room for it). A restored session keeps its persisted
+// last activity, so expiry holds across restarts.
 #include <ctime>
 
 #include "activity_clock.h"
@@ -173,8 +174,10 @@ Expected<std::shared_ptr<Session>> Service::load_pending(const std::string& id) 
   } catch (const std::exception& e) {
     result = store_error(id, e);
   }
-  // A store failure leaves it pending (tried again later); any other failure is final.
-  const bool final_failure = !result && result.error().code != ErrorCode::kStoreUnavailable;
+  // A store failure or a spent memory budget leaves it pending (tried again on its next
+  // request); any other failure is final.
+  const bool final_failure = !result && result.error().code != ErrorCode::kStoreUnavailable &&
+                             result.error().code != ErrorCode::kMemoryBudget;
   if (final_failure && result.error().code != ErrorCode::kNotFound) {
     metrics_.add(Metrics::Counter::kRestoreFailures);
     log_event("error", "restore_failed", {{"session", id}, {"message", result.error().message}});
