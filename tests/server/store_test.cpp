@@ -1,4 +1,5 @@
-// Persistence and containment inside the service (issue 12): a replaced session's late write
+// Persistence and containment inside the service (issue 12): stored sessions beyond
+// --max-sessions stay stored and load when a slot frees, a replaced session's late write
 // does not overwrite its replacement, a version 0 database (tokens in clear) is migrated and its
 // tokens still open their sessions, a worker job that throws fails alone.
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <future>
 #include <iterator>
 #include <random>
+#include <thread>
 
 #include "service.h"
 #include "token_hash.h"
@@ -103,6 +105,89 @@ TEST(Store, AVersionZeroDatabaseIsMigratedAndItsTokensStillWork) {
             token_hash(token));
   sqlite3_finalize(st);
   sqlite3_close(db);
+  std::filesystem::remove_all(dir);
+}
+
+// A fresh store directory with two bar sessions written to it, and their ids and tokens.
+struct TwoStoredBars {
+  std::filesystem::path dir;
+  std::vector<std::pair<std::string, std::string>> sessions;
+};
+
+TwoStoredBars two_stored_bars(const std::string& name, Metrics& metrics) {
+  TwoStoredBars out{fresh_dir(name), {}};
+  Service service(with_store(out.dir), metrics);
+  for (int i = 0; i < 2; ++i) {
+    std::string token;
+    auto created = service.create_from_sample("bar", &token);
+    EXPECT_TRUE(created.is_ok());
+    if (created.is_ok()) out.sessions.emplace_back(created.value()->id(), token);
+  }
+  service.shutdown();
+  return out;
+}
+
+TEST(Store, StoredSessionsBeyondMaxSessionsStayStoredAndLoadWhenASlotFrees) {
+  Metrics metrics;
+  const auto [dir, stored] = two_stored_bars("max", metrics);
+  ASSERT_EQ(stored.size(), 2u);
+  ServiceOptions one = with_store(dir);
+  one.max_sessions = 1;
+  Service restarted(one, metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  EXPECT_EQ(restarted.restore_pending(), 1u);
+  auto a = restarted.lookup(stored[0].first, stored[0].second);
+  auto b = restarted.lookup(stored[1].first, stored[1].second);
+  ASSERT_NE(a.is_ok(), b.is_ok()) << "exactly one fits in the limit";
+  const auto& [waiting_id, waiting_token] = a.is_ok() ? stored[1] : stored[0];
+  auto refused = a.is_ok() ? b : a;
+  EXPECT_EQ(refused.error().code, protocol::ErrorCode::kTooManySessions);
+  // The stored one holds its slot against new sessions; it loads once the loaded one goes.
+  auto fresh = restarted.create_from_sample("bar");
+  ASSERT_FALSE(fresh.is_ok());
+  EXPECT_EQ(fresh.error().code, protocol::ErrorCode::kTooManySessions);
+  EXPECT_FALSE(restarted.remove(a.is_ok() ? a.value() : b.value()).has_value());
+  auto loaded = restarted.lookup(waiting_id, waiting_token);
+  ASSERT_TRUE(loaded.is_ok()) << loaded.error().message;
+  EXPECT_TRUE(loaded.value()->summary().weights);
+  EXPECT_EQ(restarted.restore_pending(), 0u);
+  restarted.shutdown();
+  std::filesystem::remove_all(dir);
+}
+
+// A bar session is estimated at ~1 MB (1442 vertices, 2880 faces): a 1.5 MB budget restores
+// one; the other stays pending (memory_budget) and loads once the first is gone.
+TEST(Store, AStoredSessionPastTheMemoryBudgetStaysPendingAndLoadsWhenTheBudgetFrees) {
+  Metrics metrics;
+  const auto [dir, stored] = two_stored_bars("budget", metrics);
+  ASSERT_EQ(stored.size(), 2u);
+  ServiceOptions small = with_store(dir);
+  small.memory_budget_bytes = 3u << 19;
+  Service restarted(small, metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  std::shared_ptr<Session> loaded;
+  std::size_t waiting = 0;
+  for (std::size_t i = 0; i < 2; ++i) {
+    auto found = restarted.lookup(stored[i].first, stored[i].second);
+    if (found.is_ok()) {
+      loaded = found.value();
+    } else {
+      EXPECT_EQ(found.error().code, protocol::ErrorCode::kMemoryBudget);
+      waiting = i;
+    }
+  }
+  ASSERT_NE(loaded, nullptr);
+  EXPECT_EQ(restarted.restore_pending(), 1u) << "the refused one is still pending";
+  EXPECT_FALSE(restarted.remove(loaded).has_value());
+  loaded.reset();  // its estimate goes back once the last holder (maybe a frame job) lets go
+  auto later = restarted.lookup(stored[waiting].first, stored[waiting].second);
+  for (int i = 0; i < 500 && !later.is_ok(); ++i) {
+    std::this_thread::sleep_for(10ms);
+    later = restarted.lookup(stored[waiting].first, stored[waiting].second);
+  }
+  ASSERT_TRUE(later.is_ok()) << later.error().message;
+  EXPECT_EQ(restarted.restore_pending(), 0u);
+  restarted.shutdown();
   std::filesystem::remove_all(dir);
 }
 

@@ -160,10 +160,12 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
   } running{weights_running_};
   options.threads = limits_.weight_threads;
   options.progress = progress;
+  options.cancel = &cancelled_;
   const auto start = Clock::now();
   auto result = tp::compute_weights(*mesh_, *topology_, joints, options);
   protocol::WeightsResponse response;
   response.ms = ms_since(start);
+  if (cancelled_) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   if (!result.is_ok()) return bridge::to_error(result.status());
   metrics_.observe(Metrics::Histogram::kWeights, response.ms / 1000.0);
   response.seeds_ms = result->timings.seeds_ms;

@@ -67,6 +67,9 @@ class PosingModel {
                                                       const std::function<void(double)>& progress);
   bool has_weights() const;
   bool weights_running() const { return weights_running_.load(); }
+  // Abandons a running weights computation for good (the session was deleted): it answers
+  // not_found and changes nothing.
+  void cancel() { cancelled_ = true; }
   Expected<protocol::WeightsDump> weights_dump() const;
   Expected<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
 
@@ -97,6 +100,7 @@ class PosingModel {
   std::unique_ptr<Deformer> deformer_;
   std::uint64_t skeleton_generation_ = 0;
   std::atomic<bool> weights_running_{false};
+  std::atomic<bool> cancelled_{false};
 
   mutable std::mutex pose_mutex_;
   std::shared_ptr<const Skeleton> skeleton_;  // bound; alpha/beta of the last weights

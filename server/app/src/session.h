@@ -81,6 +81,9 @@ class Session {
   std::size_t listener_count() const { return listeners_->count(); }
   void broadcast_text(const nlohmann::json& message);
   void close_listeners(const char* reason) { listeners_->close(reason); }
+  // Abandons a running weights computation for good (the session was deleted): it answers
+  // not_found and changes nothing.
+  void cancel() { model_->cancel(); }
 
   SessionStats stats() const { return scheduler_->stats(); }
   void touch();
