@@ -12,7 +12,7 @@
 #include <set>
 #include <utility>
 
-#include "../../core/src/rig_tree.h"
+#include "../../core/src/deform/rig_tree.h"
 #include "tensepose/core/mesh_io.h"
 #include "tensepose/core/shapes.h"
 #include "tensepose/core/tgf.h"

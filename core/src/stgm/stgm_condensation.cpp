@@ -1,0 +1,115 @@
+// Static condensation of the STGM Newton system (see stgm_condensation.h).
+#include "stgm/stgm_condensation.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+
+namespace tp {
+
+StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structure) {
+  const auto units = static_cast<std::size_t>(structure.num_units);
+  hessian.resize(units);
+  gradient.resize(units);
+  unit_skipped.assign(units, 0);
+  hub_held.assign(structure.hubs.size(), 0);
+  eliminated_.resize(units);
+  const int n = 6 * static_cast<int>(structure.hubs.size());
+  std::vector<Eigen::Triplet<double>> triplets;
+  auto block = [&](int a, int b) {
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) triplets.emplace_back(6 * a + r, 6 * b + c, 0.0);
+  };
+  for (std::size_t h = 0; h < structure.hubs.size(); ++h)
+    block(static_cast<int>(h), static_cast<int>(h));
+  for (const auto& [a, b] : structure.unit_hubs) {
+    block(a, b);
+    block(b, a);
+  }
+  hubs_.resize(n, n);
+  hubs_.setFromTriplets(triplets.begin(), triplets.end());
+  hubs_.makeCompressed();
+  for (const auto& [a, b] : structure.unit_hubs) {
+    const int hubs[2] = {a, b};
+    std::array<int, 24> first{};
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int c = 0; c < 6; ++c)
+          first[static_cast<std::size_t>(12 * i + 6 * j + c)] = slot(6 * hubs[i], 6 * hubs[j] + c);
+    slots_.push_back(first);
+  }
+  rhs_.resize(n);
+}
+
+// Value index of (row, col); a 6 x 6 block's column c starts at slot(row0, col0 + c).
+int StgmCondensation::slot(int row, int col) const {
+  const int* begin = hubs_.innerIndexPtr() + hubs_.outerIndexPtr()[col];
+  const int* end = hubs_.innerIndexPtr() + hubs_.outerIndexPtr()[col + 1];
+  return static_cast<int>(std::lower_bound(begin, end, row) - hubs_.innerIndexPtr());
+}
+
+bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
+                             std::vector<InteriorStep>& interior_step) {
+  std::fill(hubs_.valuePtr(), hubs_.valuePtr() + hubs_.nonZeros(), 0.0);
+  rhs_.setZero();
+  double* values = hubs_.valuePtr();
+  for (std::size_t u = 0; u < hessian.size(); ++u) {
+    if (unit_skipped[u]) continue;
+    const UnitMatrix& K = hessian[u];
+    Eigen::Matrix<double, 18, 18> kii = K.bottomRightCorner<18, 18>();
+    kii.diagonal().array() += damping;
+    const Eigen::LLT<Eigen::Matrix<double, 18, 18>> llt(kii);
+    if (llt.info() != Eigen::Success) return false;
+    Eigen::Matrix<double, 18, 13> right;
+    right.leftCols<12>() = K.bottomLeftCorner<18, 12>();
+    right.col(12) = gradient[u].tail<18>();
+    eliminated_[u] = llt.solve(right);
+    const Eigen::Matrix<double, 12, 12> s =
+        K.topLeftCorner<12, 12>() - K.topRightCorner<12, 18>() * eliminated_[u].leftCols<12>();
+    const Eigen::Matrix<double, 12, 1> r =
+        gradient[u].head<12>() - K.topRightCorner<12, 18>() * eliminated_[u].col(12);
+    const auto [a, b] = st_.unit_hubs[u];
+    const int hubs[2] = {a, b};
+    for (int i = 0; i < 2; ++i) {
+      rhs_.segment<6>(6 * hubs[i]) -= r.segment<6>(6 * i);
+      for (int j = 0; j < 2; ++j) {
+        // Block (hub i, hub j): its column c holds 6 consecutive values (column-major).
+        for (int c = 0; c < 6; ++c) {
+          const int first = slots_[u][static_cast<std::size_t>(12 * i + 6 * j + c)];
+          for (int row = 0; row < 6; ++row) values[first + row] += s(6 * i + row, 6 * j + c);
+        }
+      }
+    }
+  }
+  for (std::size_t h = 0; h < hub_held.size(); ++h) {
+    for (int v = 0; v < 6; ++v) {
+      const int d = slot(6 * static_cast<int>(h) + v, 6 * static_cast<int>(h) + v);
+      if (hub_held[h]) {
+        values[d] = 1.0;
+        rhs_[6 * static_cast<Eigen::Index>(h) + v] = 0.0;
+      } else {
+        values[d] += damping;
+      }
+    }
+  }
+  if (!analysed_) {
+    ldlt_.analyzePattern(hubs_);
+    analysed_ = true;
+  }
+  ldlt_.factorize(hubs_);
+  if (ldlt_.info() != Eigen::Success || ldlt_.vectorD().minCoeff() <= 0) return false;
+  hub_step = ldlt_.solve(rhs_);
+  interior_step.resize(hessian.size());
+  for (std::size_t u = 0; u < hessian.size(); ++u) {
+    if (unit_skipped[u]) {
+      interior_step[u].setZero();
+      continue;
+    }
+    const auto [a, b] = st_.unit_hubs[u];
+    Eigen::Matrix<double, 12, 1> dh;
+    dh << hub_step.segment<6>(6 * a), hub_step.segment<6>(6 * b);
+    interior_step[u] = -eliminated_[u].col(12) - eliminated_[u].leftCols<12>() * dh;
+  }
+  return true;
+}
+
+}  // namespace tp
