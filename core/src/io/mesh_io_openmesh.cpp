@@ -18,6 +18,7 @@
 #include <OpenMesh/Core/Mesh/BaseKernel.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "io/mesh_file_checks.h"
@@ -205,17 +206,17 @@ void silence_openmesh() {
 Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshFormat format,
                                   const LoadOptions& options) {
   // OpenMesh's readers trust their input (they abort, crash or loop on malformed files):
-  // the bytes are checked first.
+  // the bytes are checked first, and what OFF and PLY headers declare is compared with what
+  // the reader read.
+  std::optional<DeclaredCounts> declared;
   if (format == MeshFormat::kObj) {
-    if (Status ok = check_obj_vertex_lines(bytes); !ok) return ok;
-    if (Status ok = check_obj_face_lines(bytes); !ok) return ok;
+    if (Status ok = check_obj(bytes); !ok) return ok;
   }
-  if (format == MeshFormat::kOff) {
-    if (Status ok = check_off_header(bytes); !ok) return ok;
-    if (Status ok = check_off_elements(bytes); !ok) return ok;
-  }
-  if (format == MeshFormat::kPly) {
-    if (Status ok = check_ply_header(bytes); !ok) return ok;
+  if (format == MeshFormat::kOff || format == MeshFormat::kPly) {
+    Result<DeclaredCounts> counts =
+        format == MeshFormat::kOff ? check_off(bytes) : check_ply(bytes);
+    if (!counts) return counts.status();
+    declared = *counts;
   }
   silence_openmesh();
   std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
@@ -227,11 +228,13 @@ Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshForma
     return parse_error(std::string("could not parse the ") + mesh_format_name(format) + " data (" +
                        std::to_string(bytes.size()) + " bytes)");
   }
-  if (Status ok =
-          check_reader_counts(bytes, format, static_cast<std::int64_t>(soup.positions.size()),
-                              importer.polygons_seen());
-      !ok) {
-    return ok;
+  if (declared) {
+    if (Status ok = check_counts_read(format == MeshFormat::kOff ? "OFF" : "PLY", *declared,
+                                      static_cast<std::int64_t>(soup.positions.size()),
+                                      importer.polygons_seen());
+        !ok) {
+      return ok;
+    }
   }
   return soup;
 }

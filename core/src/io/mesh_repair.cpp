@@ -134,11 +134,12 @@ void remove_duplicate_faces(Faces& faces, std::int64_t& removed) {
 
 }  // namespace
 
-Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOptions& options) {
-  LoadedMesh out;
-  LoadReport& report = out.report;
+namespace {
+
+// The soup's vertices are finite, its corners name vertices, and its fan triangles fit
+// `max_faces`; returns that triangle count (kParseError, kLimitExceeded, kInvalidArgument).
+Result<std::int64_t> check_soup(const PolygonSoup& soup, const LoadOptions& options) {
   const auto num_vertices = static_cast<std::int64_t>(soup.positions.size());
-  report.input_vertices = num_vertices;
   if (num_vertices == 0) {
     return parse_error("no vertices found: the data is empty or not a mesh file of this format");
   }
@@ -154,7 +155,6 @@ Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOption
                               ", " + std::to_string(p[1]) + ", " + std::to_string(p[2]) + ")");
     }
   }
-
   std::int64_t triangles = soup.unstored_triangles;
   for (std::int64_t i = 0; i < soup.num_polygons(); ++i) {
     const std::int64_t begin = soup.polygon_offsets[static_cast<std::size_t>(i)];
@@ -174,17 +174,12 @@ Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOption
     return limit_exceeded("the mesh has " + plural(triangles, "triangle") + ", more than the " +
                           std::to_string(options.max_faces) + " allowed");
   }
-  report.input_faces = triangles;
-  if (triangles == 0) return invalid_argument("the mesh has no faces");
+  return triangles;
+}
 
-  Mesh& mesh = out.mesh;
-  mesh.positions.resize(static_cast<Eigen::Index>(num_vertices), 3);
-  for (std::int64_t v = 0; v < num_vertices; ++v) {
-    const auto& p = soup.positions[static_cast<std::size_t>(v)];
-    mesh.positions.row(static_cast<Eigen::Index>(v)) << p[0], p[1], p[2];
-  }
-
-  // Fan triangulation, dropping repeated-corner and zero-area triangles on the way.
+// Fan triangulation of every polygon into `mesh.faces` (sized for `triangles`), dropping
+// repeated-corner and zero-area triangles on the way.
+void triangulate(const PolygonSoup& soup, std::int64_t triangles, Mesh& mesh, LoadReport& report) {
   mesh.faces.resize(static_cast<Eigen::Index>(triangles), 3);
   Eigen::Index kept = 0;
   const auto corner = [&soup](std::int64_t c) {
@@ -210,28 +205,10 @@ Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOption
     }
   }
   mesh.faces.conservativeResize(kept, Eigen::NoChange);
-  remove_duplicate_faces(mesh.faces, report.duplicate_faces_removed);
-  if (mesh.faces.rows() == 0) {
-    return invalid_argument("the mesh has no faces left after removing " +
-                            plural(report.degenerate_faces_removed, "degenerate face"));
-  }
+}
 
-  const EdgeTable edges = build_edge_table(mesh.faces, mesh.positions.rows());
-  const std::int64_t nonmanifold_edges = count_nonmanifold_edges(edges);
-  std::int64_t split_vertices = 0;
-  report.nonmanifold_vertices_split =
-      split_nonmanifold(mesh.positions, mesh.faces, edges, split_vertices);
-  if (nonmanifold_edges > 0 &&
-      count_nonmanifold_edges(build_edge_table(mesh.faces, mesh.positions.rows())) > 0) {
-    return invalid_argument("the mesh has " + plural(nonmanifold_edges, "non-manifold edge") +
-                            " (more than two faces on an edge) that cutting cannot resolve");
-  }
-
-  const MeshTopology topo = build_topology(mesh);
-  for (const std::int32_t c : topo.component) report.unreferenced_vertices += c < 0 ? 1 : 0;
-  report.components = topo.num_components;
-  report.boundary_edges = topo.boundary_edges;
-
+// One line per repair the report counts.
+void add_notes(LoadReport& report, std::int64_t nonmanifold_edges, std::int64_t split_vertices) {
   if (report.triangulated_polygons > 0) {
     report.notes.push_back(plural(report.triangulated_polygons, "polygon") +
                            " with more than three corners split into triangles (fan).");
@@ -258,6 +235,49 @@ Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOption
         plural(report.unreferenced_vertices, "unreferenced vertex", "unreferenced vertices") +
         " kept (ignored by the algorithms).");
   }
+}
+
+}  // namespace
+
+Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOptions& options) {
+  LoadedMesh out;
+  LoadReport& report = out.report;
+  const auto num_vertices = static_cast<std::int64_t>(soup.positions.size());
+  report.input_vertices = num_vertices;
+  Result<std::int64_t> triangles = check_soup(soup, options);
+  if (!triangles) return triangles.status();
+  report.input_faces = *triangles;
+  if (*triangles == 0) return invalid_argument("the mesh has no faces");
+
+  Mesh& mesh = out.mesh;
+  mesh.positions.resize(static_cast<Eigen::Index>(num_vertices), 3);
+  for (std::int64_t v = 0; v < num_vertices; ++v) {
+    const auto& p = soup.positions[static_cast<std::size_t>(v)];
+    mesh.positions.row(static_cast<Eigen::Index>(v)) << p[0], p[1], p[2];
+  }
+  triangulate(soup, *triangles, mesh, report);
+  remove_duplicate_faces(mesh.faces, report.duplicate_faces_removed);
+  if (mesh.faces.rows() == 0) {
+    return invalid_argument("the mesh has no faces left after removing " +
+                            plural(report.degenerate_faces_removed, "degenerate face"));
+  }
+
+  const EdgeTable edges = build_edge_table(mesh.faces, mesh.positions.rows());
+  const std::int64_t nonmanifold_edges = count_nonmanifold_edges(edges);
+  std::int64_t split_vertices = 0;
+  report.nonmanifold_vertices_split =
+      split_nonmanifold(mesh.positions, mesh.faces, edges, split_vertices);
+  if (nonmanifold_edges > 0 &&
+      count_nonmanifold_edges(build_edge_table(mesh.faces, mesh.positions.rows())) > 0) {
+    return invalid_argument("the mesh has " + plural(nonmanifold_edges, "non-manifold edge") +
+                            " (more than two faces on an edge) that cutting cannot resolve");
+  }
+
+  const MeshTopology topo = build_topology(mesh);
+  for (const std::int32_t c : topo.component) report.unreferenced_vertices += c < 0 ? 1 : 0;
+  report.components = topo.num_components;
+  report.boundary_edges = topo.boundary_edges;
+  add_notes(report, nonmanifold_edges, split_vertices);
   return out;
 }
 

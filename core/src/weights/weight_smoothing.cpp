@@ -233,31 +233,50 @@ class Smoother {
     return s <= 1.0 + 1.0 / kMaxSpacing ? kMaxSpacing : 1.0 / (s - 1.0);
   }
 
+  // Sampled smoothing: exact Eqn. 3.3 at centres h apart, blended into every vertex by tents.
   bool sampled(double ball, double budget, SmoothedWeights& out) {
-    // First guess: one centre per h^2 of area; then recalibrated on the centres found.
+    std::vector<std::int32_t> centres;
+    const double h = spacing_and_centres(ball, budget, centres);
+    if (h < 0) return false;
+    std::vector<double> foreign;
+    SkinWeights centre_weights;
+    if (!weigh_centres(centres, h, foreign, centre_weights)) return false;
+    Tents tents;
+    if (!tent_lists(centres, h, foreign, tents)) return false;
+    if (!blend(centre_weights, tents, out.weights)) return false;
+    out.centres = static_cast<std::int64_t>(centres.size());
+    out.spacing = h;
+    return true;
+  }
+
+  // The spacing h and its greedy centres; -1 when cancelled. First guess: one centre per h^2 of
+  // area; then recalibrated on the centres found.
+  double spacing_and_centres(double ball, double budget, std::vector<std::int32_t>& centres) {
     const bool automatic = options_.smoothing_spacing <= 0.0;
     double x = automatic ? spacing_for(topology_.total_area / (gamma_ * gamma_), ball, budget)
                          : options_.smoothing_spacing;
-    std::vector<std::int32_t> centres;
     phase(0.02, 0.06);
-    if (!select_centres(x * gamma_, centres)) return false;
+    if (!select_centres(x * gamma_, centres)) return -1.0;
     if (automatic) {
       const double refined = spacing_for(static_cast<double>(centres.size()) * x * x, ball, budget);
       if (std::abs(refined - x) > 0.15 * x) {
         x = refined;
         phase(0.06, 0.1);
-        if (!select_centres(x * gamma_, centres)) return false;
+        if (!select_centres(x * gamma_, centres)) return -1.0;
       }
     }
-    const double h = x * gamma_;
-    const auto nc = static_cast<std::int64_t>(centres.size());
+    return x * gamma_;
+  }
 
-    // Exact Eqn. 3.3 at each centre, and the distance to the first vertex of another region.
+  // Exact Eqn. 3.3 at each centre, and the distance to the first vertex of another region.
+  bool weigh_centres(const std::vector<std::int32_t>& centres, double h,
+                     std::vector<double>& foreign, SkinWeights& centre_weights) {
     phase(0.1, 0.75);
-    std::vector<double> foreign(nc);
+    const auto nc = static_cast<std::int64_t>(centres.size());
+    foreign.assign(centres.size(), 0.0);
     std::vector<RowBlock> blocks((nc + kCentreChunk - 1) / kCentreChunk);
     const auto all = std::numeric_limits<int>::max();
-    bool ok = chunks(nc, kCentreChunk, [&](int w, std::int64_t b, std::int64_t e) {
+    const bool ok = chunks(nc, kCentreChunk, [&](int w, std::int64_t b, std::int64_t e) {
       Scratch& s = scratch_[w];
       RowBlock& block = blocks[b / kCentreChunk];
       for (std::int64_t c = b; c < e; ++c) {
@@ -277,13 +296,25 @@ class Smoother {
       }
     });
     if (!ok) return false;
-    const SkinWeights centre_weights = assemble(blocks);
+    centre_weights = assemble(blocks);
+    return true;
+  }
 
-    // Tent weights of the centres within 2h of each vertex.
+  // Per vertex, the tent weights of the centres within 2h (CSR: tents[first[v] .. first[v+1]))
+  // and whether one of them is pure (its region's weight alone reaches the vertex).
+  struct Tents {
+    std::vector<std::int64_t> first;
+    std::vector<char> pure;
+    std::vector<std::pair<std::int32_t, float>> tents;
+  };
+
+  bool tent_lists(const std::vector<std::int32_t>& centres, double h,
+                  const std::vector<double>& foreign, Tents& out) {
     phase(0.75, 0.85);
+    const auto nc = static_cast<std::int64_t>(centres.size());
     const double tent_radius = 2.0 * h;
     std::vector<std::vector<Contribution>> floods((nc + kCentreChunk - 1) / kCentreChunk);
-    ok = chunks(nc, kCentreChunk, [&](int w, std::int64_t b, std::int64_t e) {
+    const bool ok = chunks(nc, kCentreChunk, [&](int w, std::int64_t b, std::int64_t e) {
       std::vector<Contribution>& list = floods[b / kCentreChunk];
       for (std::int64_t c = b; c < e; ++c) {
         const std::int32_t v = centres[c];
@@ -298,28 +329,30 @@ class Smoother {
       }
     });
     if (!ok) return false;
-    std::vector<std::int64_t> first(n_ + 1, 0);
-    std::vector<char> pure(n_, 0);
+    std::vector<std::int64_t>& first = out.first;
+    first.assign(n_ + 1, 0);
+    out.pure.assign(n_, 0);
     for (const auto& list : floods) {
       for (const Contribution& k : list) {
         ++first[k.vertex + 1];
-        pure[k.vertex] |= static_cast<char>(k.pure);
+        out.pure[k.vertex] |= static_cast<char>(k.pure);
       }
     }
     for (std::int32_t v = 0; v < n_; ++v) first[v + 1] += first[v];
-    std::vector<std::pair<std::int32_t, float>> tents(first[n_]);
-    {
-      std::vector<std::int64_t> fill(first.begin(), first.end() - 1);
-      for (auto& list : floods) {
-        for (const Contribution& k : list) tents[fill[k.vertex]++] = {k.centre, k.tent};
-        list = {};
-      }
+    out.tents.resize(first[n_]);
+    std::vector<std::int64_t> fill(first.begin(), first.end() - 1);
+    for (auto& list : floods) {
+      for (const Contribution& k : list) out.tents[fill[k.vertex]++] = {k.centre, k.tent};
+      list = {};
     }
+    return true;
+  }
 
-    // Blend the centres' weights into every vertex.
+  // Blends the centres' weights into every vertex.
+  bool blend(const SkinWeights& centre_weights, const Tents& tents, SkinWeights& weights) {
     phase(0.85, 1.0);
     std::vector<RowBlock> rows((n_ + kVertexChunk - 1) / kVertexChunk);
-    ok = chunks(n_, kVertexChunk, [&](int w, std::int64_t b, std::int64_t e) {
+    const bool ok = chunks(n_, kVertexChunk, [&](int w, std::int64_t b, std::int64_t e) {
       JointAccumulator& acc = scratch_[w].acc;
       RowBlock& block = rows[b / kVertexChunk];
       for (auto v = static_cast<std::int32_t>(b); v < e; ++v) {
@@ -327,9 +360,9 @@ class Smoother {
           block.count.push_back(0);
           continue;
         }
-        if (!pure[v]) {
-          for (std::int64_t k = first[v]; k < first[v + 1]; ++k) {
-            const auto [c, tent] = tents[k];
+        if (!tents.pure[v]) {
+          for (std::int64_t k = tents.first[v]; k < tents.first[v + 1]; ++k) {
+            const auto [c, tent] = tents.tents[k];
             for (std::int32_t i = centre_weights.offsets[c]; i < centre_weights.offsets[c + 1];
                  ++i) {
               acc.add(centre_weights.joint[i], tent * centre_weights.weight[i]);
@@ -341,9 +374,7 @@ class Smoother {
       }
     });
     if (!ok) return false;
-    out.weights = assemble(rows);
-    out.centres = nc;
-    out.spacing = h;
+    weights = assemble(rows);
     return true;
   }
 
