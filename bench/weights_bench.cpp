@@ -95,11 +95,10 @@ const Case* arm_case(int level) {
 
 void run(benchmark::State& state, const Case& c) {
   WeightOptions o;
-  o.segment_length = c.segment_length;
   o.gamma = 1.5;
   WeightResult last;
   for (auto _ : state) {
-    Result<WeightResult> r = compute_weights(c.mesh, c.topology, c.joints, o);
+    Result<WeightResult> r = compute_weights(c.mesh, c.topology, c.joints, c.segment_length, o);
     if (!r) {
       state.SkipWithError(r.status().to_string().c_str());
       return;

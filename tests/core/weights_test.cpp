@@ -27,15 +27,15 @@ struct TubeCase {
   Mesh mesh = test::make_tube(6.0, 0.5, 61, 32);
   MeshTopology topology = build_topology(mesh);
   std::vector<WeightJoint> joints = test::joints_along_x(mesh, 0.5, {0.5, 1.5, 2.5, 3.5, 4.5, 5.5});
+  double segment_length = 1.0;
   WeightOptions options = [] {
     WeightOptions o;
-    o.segment_length = 1.0;
     o.gamma = 1.5;
     return o;
   }();
 
   WeightResult run() const {
-    Result<WeightResult> r = compute_weights(mesh, topology, joints, options);
+    Result<WeightResult> r = compute_weights(mesh, topology, joints, segment_length, options);
     EXPECT_TRUE(r.is_ok()) << r.status().to_string();
     return std::move(r).value();
   }
@@ -115,7 +115,7 @@ TEST(Weights, InsideARegionTheWeightIsOneForItsJoint) {
   c.options.gamma = 0.4;  // regions are ~1 long: a Gamma-ball of diameter 0.8 fits inside
   const WeightResult r = c.run();
   GeodesicSearch search(c.topology);
-  const double gamma = c.options.gamma * c.options.segment_length;
+  const double gamma = c.options.gamma * c.segment_length;
   std::int64_t inside = 0;
   for (std::int32_t v = 0; v < c.mesh.num_vertices(); ++v) {
     bool pure = true;
@@ -151,7 +151,7 @@ double max_scaled_jump(const MeshTopology& t, const SkinWeights& w, std::int32_t
 TEST(Weights, WithGammaWeightsChangeSmoothlyAcrossRegionBorders) {
   TubeCase c;
   const WeightResult r = c.run();
-  const double gamma = c.options.gamma * c.options.segment_length;
+  const double gamma = c.options.gamma * c.segment_length;
   const double smooth = max_scaled_jump(c.topology, r.weights, 6, gamma);
   std::printf("max |dw| * Gamma / |uv| = %.3f\n", smooth);
   // Eqn. 3.3 is the region indicator filtered by a cone of radius Gamma, whose slope is at most
@@ -173,8 +173,8 @@ TEST(Weights, IslandRemovalLeavesOneConnectedSeedRegion) {
   joints[0].seed_faces = {test::closest_face(m, joints[0].position), -1};
   joints[1].position = {0.5, 1.5, 0.0};
   joints[1].seed_faces = {test::closest_face(m, joints[1].position), -1};
+  const double segment_length = 3.0;
   WeightOptions o;
-  o.segment_length = 3.0;
   // r_0 is the distance to the farthest vertex of its face (single hit: one face only).
   double r0 = 0.0;
   for (int k = 0; k < 3; ++k) {
@@ -183,7 +183,7 @@ TEST(Weights, IslandRemovalLeavesOneConnectedSeedRegion) {
                           .norm());
   }
   joints[0].alpha = 2.0 / r0;
-  const Result<WeightResult> r = compute_weights(m, t, joints, o);
+  const Result<WeightResult> r = compute_weights(m, t, joints, segment_length, o);
   ASSERT_TRUE(r.is_ok()) << r.status().to_string();
   EXPECT_NEAR(r->seed_radius[0], r0, 1e-15);  // same max over the same three vertices
   std::int64_t upper_in_ball = 0;
@@ -223,9 +223,7 @@ TEST(Weights, ComponentWithoutJointsGoesToTheNearestJoint) {
   const MeshTopology t = build_topology(m);
   ASSERT_EQ(t.num_components, 2);
   const std::vector<WeightJoint> joints = test::joints_along_x(tube, 0.5, {1.0, 3.0, 5.0});
-  WeightOptions o;
-  o.segment_length = 2.0;
-  const Result<WeightResult> r = compute_weights(m, t, joints, o);
+  const Result<WeightResult> r = compute_weights(m, t, joints, 2.0, WeightOptions{});
   ASSERT_TRUE(r.is_ok()) << r.status().to_string();
   for (std::int32_t v = static_cast<std::int32_t>(tube.num_vertices()); v < m.num_vertices(); ++v) {
     const Eigen::Vector3d q = m.positions.row(v);
@@ -330,7 +328,7 @@ TEST(Weights, ProgressIsMonotoneBoundedAndEndsAtOne) {
   }
 }
 
-TEST(Weights, CancelReturnsInvalidArgument) {
+TEST(Weights, CancelReturnsCancelled) {
   TubeCase c;
   std::atomic<bool> cancel{false};
   c.options.cancel = &cancel;
@@ -340,9 +338,10 @@ TEST(Weights, CancelReturnsInvalidArgument) {
   for (double spacing : {0.0, 0.2}) {
     cancel = false;
     c.options.smoothing_spacing = spacing;
-    const Result<WeightResult> r = compute_weights(c.mesh, c.topology, c.joints, c.options);
+    const Result<WeightResult> r =
+        compute_weights(c.mesh, c.topology, c.joints, c.segment_length, c.options);
     ASSERT_FALSE(r.is_ok());
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
     EXPECT_EQ(r.status().message(), "cancelled");
   }
 }
@@ -354,10 +353,10 @@ TEST(Weights, EveryInvalidInputGivesInvalidArgument) {
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<std::pair<std::string, std::function<void(TubeCase&)>>> cases = {
       {"no joints", [](TubeCase& c) { c.joints.clear(); }},
-      {"segment_length 0", [](TubeCase& c) { c.options.segment_length = 0.0; }},
-      {"segment_length < 0", [](TubeCase& c) { c.options.segment_length = -1.0; }},
-      {"segment_length nan", [&](TubeCase& c) { c.options.segment_length = nan; }},
-      {"segment_length inf", [&](TubeCase& c) { c.options.segment_length = inf; }},
+      {"segment_length 0", [](TubeCase& c) { c.segment_length = 0.0; }},
+      {"segment_length < 0", [](TubeCase& c) { c.segment_length = -1.0; }},
+      {"segment_length nan", [&](TubeCase& c) { c.segment_length = nan; }},
+      {"segment_length inf", [&](TubeCase& c) { c.segment_length = inf; }},
       {"gamma < 0", [](TubeCase& c) { c.options.gamma = -0.5; }},
       {"gamma nan", [&](TubeCase& c) { c.options.gamma = nan; }},
       {"gamma inf", [&](TubeCase& c) { c.options.gamma = inf; }},
@@ -379,7 +378,8 @@ TEST(Weights, EveryInvalidInputGivesInvalidArgument) {
   for (const auto& [name, mutate] : cases) {
     TubeCase c;
     mutate(c);
-    const Result<WeightResult> r = compute_weights(c.mesh, c.topology, c.joints, c.options);
+    const Result<WeightResult> r =
+        compute_weights(c.mesh, c.topology, c.joints, c.segment_length, c.options);
     ASSERT_FALSE(r.is_ok()) << name;
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << name;
     EXPECT_FALSE(r.status().message().empty()) << name;
@@ -432,9 +432,7 @@ TEST(Weights, ArmMeshWithItsSkeleton) {
     joints.push_back(j);
   }
   const MeshTopology topology = build_topology(mesh);
-  WeightOptions o;
-  o.segment_length = ls;
-  const Result<WeightResult> r = compute_weights(mesh, topology, joints, o);
+  const Result<WeightResult> r = compute_weights(mesh, topology, joints, ls, WeightOptions{});
   ASSERT_TRUE(r.is_ok()) << r.status().to_string();
   expect_rows_are_partitions_of_unity(mesh, topology, *r);
   for (std::int32_t j = 0; j < 5; ++j) {

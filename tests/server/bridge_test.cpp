@@ -129,6 +129,8 @@ TEST(ErrorConvert, CoreCodesMapOneToOne) {
   EXPECT_EQ(to_error_code(StatusCode::kNotFound), protocol::ErrorCode::kUnknownId);
   EXPECT_EQ(to_error_code(StatusCode::kParseError), protocol::ErrorCode::kParseError);
   EXPECT_EQ(to_error_code(StatusCode::kLimitExceeded), protocol::ErrorCode::kLimitExceeded);
+  // The wire has no code for a cancelled computation: it goes out as invalid_argument.
+  EXPECT_EQ(to_error_code(StatusCode::kCancelled), protocol::ErrorCode::kInvalidArgument);
   EXPECT_EQ(to_error(invalid_argument("x"), "/a").path, "/a");
 }
 

@@ -111,7 +111,6 @@ FrameAndCore frame_and_core(Session& s, double angle) {
   EXPECT_TRUE(deformer.is_ok());
   WeightOptions w;
   w.gamma = s.skeleton_doc()->gamma;
-  w.segment_length = deformer->segment_length();
   w.threads = 1;
   EXPECT_TRUE(deformer->compute_weights(w).is_ok());
   auto core_pose =

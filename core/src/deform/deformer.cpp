@@ -82,8 +82,8 @@ double Deformer::segment_length() const {
 }
 
 Status Deformer::compute_weights(WeightOptions options) {
-  options.segment_length = segment_length();
-  Result<WeightResult> result = tp::compute_weights(*mesh_, *topology_, weight_joints(), options);
+  Result<WeightResult> result =
+      tp::compute_weights(*mesh_, *topology_, weight_joints(), segment_length(), options);
   if (!result) return result.status();
   return set_weights(std::move(result).value());
 }

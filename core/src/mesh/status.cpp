@@ -17,6 +17,8 @@ const char* to_string(StatusCode code) {
       return "unsupported";
     case StatusCode::kLimitExceeded:
       return "limit_exceeded";
+    case StatusCode::kCancelled:
+      return "cancelled";
     case StatusCode::kInternal:
       return "internal";
   }

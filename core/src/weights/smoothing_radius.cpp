@@ -42,16 +42,16 @@ double region_depth(const Mesh& mesh, const std::vector<std::int32_t>& region, s
 
 std::vector<double> smoothing_radii(const Mesh& mesh, const MeshTopology& topology,
                                     const std::vector<WeightJoint>& joints,
-                                    const std::vector<std::int32_t>& region,
+                                    const std::vector<std::int32_t>& region, double segment_length,
                                     const WeightOptions& options) {
   const auto n = static_cast<std::int32_t>(region.size());
-  std::vector<double> joint_radius(joints.size(), options.gamma * options.segment_length);
+  std::vector<double> joint_radius(joints.size(), options.gamma * segment_length);
   if (options.per_joint_radius) {
     GeodesicSearch search(topology);
     for (std::size_t k = 0; k < joints.size(); ++k) {
       const WeightJoint& j = joints[k];
       if (j.smoothing_length > 0.0) {
-        joint_radius[k] = options.gamma * std::min(j.smoothing_length, options.segment_length);
+        joint_radius[k] = options.gamma * std::min(j.smoothing_length, segment_length);
       }
       if (j.limb_end) {
         joint_radius[k] =

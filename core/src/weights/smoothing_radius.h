@@ -31,10 +31,10 @@
 
 namespace tp {
 
-// #V radii (0 where region is -1); region is the final R_i of every vertex.
+// #V radii (0 where region is -1); region is the final R_i of every vertex, segment_length l_s.
 std::vector<double> smoothing_radii(const Mesh& mesh, const MeshTopology& topology,
                                     const std::vector<WeightJoint>& joints,
-                                    const std::vector<std::int32_t>& region,
+                                    const std::vector<std::int32_t>& region, double segment_length,
                                     const WeightOptions& options);
 
 }  // namespace tp

@@ -17,14 +17,15 @@ namespace tp {
 namespace {
 
 Status validate(const Mesh& mesh, const MeshTopology& topology,
-                const std::vector<WeightJoint>& joints, const WeightOptions& options) {
+                const std::vector<WeightJoint>& joints, double segment_length,
+                const WeightOptions& options) {
   const auto nv = static_cast<std::size_t>(mesh.num_vertices());
   if (topology.offsets.size() != nv + 1 || topology.vertex_area.size() != nv ||
       topology.component.size() != nv) {
     return invalid_argument("weights: topology was not built for this mesh (vertex count differs)");
   }
   if (joints.empty()) return invalid_argument("weights: at least one joint is required");
-  if (!(options.segment_length > 0.0) || !std::isfinite(options.segment_length)) {
+  if (!(segment_length > 0.0) || !std::isfinite(segment_length)) {
     return invalid_argument("weights: segment_length must be finite and > 0");
   }
   if (!(options.gamma >= 0.0) || !std::isfinite(options.gamma)) {
@@ -74,14 +75,12 @@ class Stopwatch {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
-Status cancelled() { return invalid_argument("cancelled"); }
-
 }  // namespace
 
 Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topology,
-                                     const std::vector<WeightJoint>& joints,
+                                     const std::vector<WeightJoint>& joints, double segment_length,
                                      const WeightOptions& options) {
-  if (Status s = validate(mesh, topology, joints, options); !s) return s;
+  if (Status s = validate(mesh, topology, joints, segment_length, options); !s) return s;
   Stopwatch clock;
   ProgressReporter progress(options.progress);
   WeightResult result;
@@ -92,17 +91,17 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
   SeedLabels labels = label_seed_potential(mesh, topology, joints, result.seed_radius);
   result.timings.seeds_ms = clock.lap_ms();
   progress.report(0.05);
-  if (is_cancelled(options.cancel)) return cancelled();
+  if (is_cancelled(options.cancel)) return cancelled("cancelled");
 
   result.islands_removed = remove_islands(mesh, topology, joints, labels);
   result.seed_region = std::move(labels.joint);
   result.timings.islands_ms = clock.lap_ms();
   progress.report(0.1);
-  if (is_cancelled(options.cancel)) return cancelled();
+  if (is_cancelled(options.cancel)) return cancelled("cancelled");
 
-  if (!grow_regions(mesh, topology, joints, options.segment_length, result.seed_region,
-                    result.region, options.cancel)) {
-    return cancelled();
+  if (!grow_regions(mesh, topology, joints, segment_length, result.seed_region, result.region,
+                    options.cancel)) {
+    return cancelled("cancelled");
   }
   std::vector<char> owns(joints.size(), 0);
   for (std::int32_t r : result.region) {
@@ -115,11 +114,11 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
   progress.report(0.2);
 
   const std::vector<double> radius =
-      smoothing_radii(mesh, topology, joints, result.region, options);
+      smoothing_radii(mesh, topology, joints, result.region, segment_length, options);
   SmoothedWeights smoothed;
   if (!smooth_weights(topology, result.region, radius, static_cast<std::int32_t>(joints.size()),
                       options, progress, 0.2, 1.0, smoothed)) {
-    return cancelled();
+    return cancelled("cancelled");
   }
   result.weights = std::move(smoothed.weights);
   result.smoothing_centres = smoothed.centres;

@@ -190,6 +190,7 @@ Expected<nlohmann::json> Session::set_skeleton(const protocol::SkeletonDoc& doc)
 Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest& request) {
   std::vector<WeightJoint> joints;
   WeightOptions options;
+  double segment_length = 0.0;
   std::uint64_t generation = 0;
   protocol::SkeletonDoc updated;
   {
@@ -213,7 +214,7 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
       joints[k].alpha = updated.joints[k].alpha;
       joints[k].beta = updated.joints[k].beta;
     }
-    options.segment_length = deformer_->segment_length();
+    segment_length = deformer_->segment_length();
     generation = skeleton_generation_;
   }
   struct Running {
@@ -226,7 +227,7 @@ Expected<nlohmann::json> Session::compute_weights(const protocol::WeightsRequest
     broadcast_text(protocol::progress_message("weights", fraction));
   };
   const auto start = Clock::now();
-  auto result = tp::compute_weights(*mesh_, *topology_, joints, options);
+  auto result = tp::compute_weights(*mesh_, *topology_, joints, segment_length, options);
   const double ms = ms_since(start);
   if (!result.is_ok()) return bridge::to_error(result.status());
   metrics_.observe(Metrics::Histogram::kWeights, ms / 1000.0);

@@ -12,6 +12,7 @@ protocol::ErrorCode to_error_code(StatusCode code) {
     case StatusCode::kInternal:
       return ErrorCode::kInternal;
     case StatusCode::kInvalidArgument:
+    case StatusCode::kCancelled:
       return ErrorCode::kInvalidArgument;
     case StatusCode::kNotFound:
       return ErrorCode::kUnknownId;

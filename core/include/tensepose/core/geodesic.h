@@ -6,7 +6,7 @@
 // the heap, the list of touched vertices) and resets only what the previous search touched,
 // so a search costs O(k log k) for the k vertices it reaches, never O(V). The queue is an
 // indexed 4-ary heap with decrease-key: each reached vertex enters it once and leaves it once
-// (a lazy-deletion binary heap pops ~3 stale entries per vertex and was ~2x slower).
+// (a lazy-deletion binary heap pops ~3 stale entries per vertex and is ~2x slower).
 //
 // Distances are sums of Euclidean edge lengths along mesh edges (MeshTopology's CSR graph), as
 // in the paper; they overestimate the true surface geodesic by a few percent.

@@ -1,9 +1,14 @@
 // Status and Result<T>: how core reports failures caused by user input.
 //
+// Result<T> is core's one name for "a value or the reason there is none" (no Parsed, Expected
+// or Outcome beside it in core; protocol's Parsed<T> and the server's Expected<T> carry their
+// own layer's error type).
+//
 // Core never throws across its public API for bad input (malformed files, unknown joint ids,
 // degenerate skeletons): it returns a Status with a machine-readable code and a human message.
 // Exceptions are reserved for programming errors (violated preconditions in internal code).
-// The codes map one to one onto the wire error codes in protocol/ (the server does the mapping).
+// The codes map onto the wire error codes in protocol/ (server/bridge does the mapping; the wire
+// has no code for kCancelled, which goes out as invalid_argument).
 #pragma once
 
 #include <optional>
@@ -20,6 +25,7 @@ enum class StatusCode {
   kParseError,       // a file or document could not be parsed
   kUnsupported,      // a format or configuration we do not handle
   kLimitExceeded,    // a configured bound (faces, joints, ...) is exceeded
+  kCancelled,        // the caller asked the computation to stop (WeightOptions::cancel)
   kInternal,         // a bug: should never reach a user
 };
 
@@ -49,6 +55,7 @@ inline Status not_found(std::string m) { return {StatusCode::kNotFound, std::mov
 inline Status parse_error(std::string m) { return {StatusCode::kParseError, std::move(m)}; }
 inline Status unsupported(std::string m) { return {StatusCode::kUnsupported, std::move(m)}; }
 inline Status limit_exceeded(std::string m) { return {StatusCode::kLimitExceeded, std::move(m)}; }
+inline Status cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
 // Either a value or a non-ok Status.
 template <typename T>

@@ -7,7 +7,7 @@
 // lengths and orientation exactly (STGM.md property 7) whatever the edit history: a unit has
 // other realisations with nearly the same member lengths (a folded tower at a quarter of its
 // length turned by ~90 degrees, or one turned inside out), and an unpin that releases a
-// stretched or twisted branch can let Newton's method settle into one of them (issue 10).
+// stretched or twisted branch can let Newton's method settle into one of them.
 //
 // Hanging parts are found by leaf pruning of the joint graph: a free joint with at most one
 // unit left is removed with that unit, and follows the joint at the other end. A component

@@ -19,7 +19,7 @@
 // transforms in substeps of bounded rotation and translation, each warm-started from the
 // previous one, so the structure follows the same branch a slow drag would.
 //
-// Why a free branch could fold, and why it no longer can (issue 10). Members only resist
+// Why a free branch could fold if it were solved, and why it is placed. Members only resist
 // changes of length, and a unit has other realisations with nearly the same member lengths:
 // on the creature, with the head pulled far out and then released, the chest-neck unit
 // settled turned by 88 degrees at 26% of its length with every member within 2% (7% for a

@@ -40,8 +40,7 @@ struct WeightJoint {
 };
 
 struct WeightOptions {
-  double gamma = 1.5;           // Gamma = gamma * l_s; 0 disables smoothing
-  double segment_length = 0.0;  // l_s; must be > 0
+  double gamma = 1.5;  // Gamma = gamma * l_s; 0 disables smoothing
   // true: each joint's region is smoothed with its own radius (WeightJoint::smoothing_length,
   // limb_end); false: the paper's single Gamma = gamma * l_s for every joint.
   bool per_joint_radius = true;
@@ -53,8 +52,7 @@ struct WeightOptions {
   double smoothing_spacing = 0.0;
   // Called from the calling thread with a fraction in [0, 1], at most ~100 times.
   std::function<void(double)> progress;
-  // Set to true from another thread to abandon the computation (returns kInvalidArgument
-  // "cancelled").
+  // Set to true from another thread to abandon the computation (returns kCancelled).
   const std::atomic<bool>* cancel = nullptr;
 };
 
@@ -86,8 +84,10 @@ struct WeightResult {
   WeightTimings timings;
 };
 
+// `segment_length` is l_s (> 0), the length the radii, growth and smoothing scale with
+// (Deformer::segment_length gives the skeleton's).
 Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topology,
-                                     const std::vector<WeightJoint>& joints,
+                                     const std::vector<WeightJoint>& joints, double segment_length,
                                      const WeightOptions& options);
 
 }  // namespace tp

@@ -1,5 +1,5 @@
-// Core Status -> wire Error. Core codes map one to one (status.h); the caller adds the path
-// when it knows which field the status is about.
+// Core Status -> wire Error. Core codes map one to one (status.h) but for kCancelled; the
+// caller adds the path when it knows which field the status is about.
 #pragma once
 
 #include <string>
@@ -9,8 +9,9 @@
 
 namespace tp::bridge {
 
-// kInvalidArgument -> invalid_argument, kNotFound -> unknown_id, kParseError -> parse_error,
-// kUnsupported -> unsupported_format, kLimitExceeded -> limit_exceeded, kInternal -> internal.
+// kInvalidArgument and kCancelled -> invalid_argument, kNotFound -> unknown_id,
+// kParseError -> parse_error, kUnsupported -> unsupported_format, kLimitExceeded ->
+// limit_exceeded, kInternal -> internal.
 protocol::ErrorCode to_error_code(StatusCode code);
 protocol::Error to_error(const Status& status, std::string path = "");
 
