@@ -17,3 +17,10 @@ function(tensepose_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
 endfunction()
+
+# -Wconversion (STYLE.md): implicit conversions that may change a value (narrowing, sign) are
+# errors under TENSEPOSE_WERROR. Set on the core targets (tensepose_common, tensepose_core_io,
+# tensepose_core); protocol, server, CLI and test targets do not set it.
+function(tensepose_conversion_warnings target)
+  target_compile_options(${target} PRIVATE -Wconversion)
+endfunction()

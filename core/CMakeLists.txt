@@ -5,7 +5,11 @@
 #                      skeletons, weights or the solver.
 #   tensepose_core     src/stgm/, src/weights/, src/deform/: the paper (Ootsubo et al. 2012),
 #                      from weights to the solved pose, plus skeleton and rig files; links io.
+#   tensepose_common   common/: what core's io and protocol/ share (base64, checked Draco reads,
+#                      the DRC mesh encoder); below both, it includes neither (common/README.md).
+#                      Inside core/ because the top-level layout is fixed (ARCHITECTURE.md).
 # Internal headers are included by their path below src/ ("io/glb_accessors.h").
+add_subdirectory(common)
 file(GLOB TENSEPOSE_CORE_IO_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/io/*.cpp)
 add_library(tensepose_core_io STATIC ${TENSEPOSE_CORE_IO_SOURCES})
@@ -15,8 +19,9 @@ target_include_directories(tensepose_core_io
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tensepose_core_io
   PUBLIC Eigen3::Eigen
-  PRIVATE OpenMeshCore draco::draco)
+  PRIVATE tensepose::common OpenMeshCore draco::draco)
 tensepose_warnings(tensepose_core_io)
+tensepose_conversion_warnings(tensepose_core_io)
 
 file(GLOB TENSEPOSE_CORE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/stgm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/weights/*.cpp
@@ -30,3 +35,4 @@ target_link_libraries(tensepose_core
   PUBLIC tensepose_core_io Eigen3::Eigen
   PRIVATE Threads::Threads)
 tensepose_warnings(tensepose_core)
+tensepose_conversion_warnings(tensepose_core)

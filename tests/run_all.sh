@@ -32,9 +32,12 @@ build() {
 }
 
 layering() {
-  # core and protocol know nothing of each other or of transports (ARCHITECTURE.md).
+  # core and protocol know nothing of each other or of transports (ARCHITECTURE.md); both may
+  # use core/common/ (tensepose/common/), which knows neither (nor JSON, Eigen, OpenMesh or a
+  # transport).
   ! grep -rnE '#include *[<"](httplib\.h|nlohmann/|boost/beast|boost/asio|tensepose/protocol/|tensepose/bridge/)' core &&
-  ! grep -rnE '#include *[<"](httplib\.h|boost/beast|boost/asio|tensepose/core/|tensepose/bridge/)' protocol
+  ! grep -rnE '#include *[<"](httplib\.h|boost/beast|boost/asio|tensepose/core/|tensepose/bridge/)' protocol &&
+  ! grep -rnE '#include *[<"](httplib\.h|nlohmann/|boost/|Eigen/|OpenMesh/|tensepose/(core|protocol|bridge)/)' core/common
 }
 
 stage "layering: core and protocol stay independent" layering

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "draco_geometry.h"
+#include "tensepose/common/draco_values.h"
 #include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
 
@@ -183,7 +184,7 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   if (cloud.value()->num_points() != header->vertex_count || cloud.value()->num_attributes() != 1) {
     return frame_error("Draco payload is not one attribute of vertex count points");
   }
-  auto steps = detail::read_ints(*cloud.value(), *cloud.value()->attribute(0), 3);
+  auto steps = common::read_int32_values(*cloud.value(), *cloud.value()->attribute(0), 3);
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
   DecodedFrame out{header.value(), std::vector<float>(basis.rest.size())};
   std::array<std::int64_t, 3> d{};  // a corrupt payload may sum beyond int32

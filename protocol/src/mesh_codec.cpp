@@ -2,17 +2,17 @@
 #include "tensepose/protocol/mesh_codec.h"
 
 #include <draco/compression/decode.h>
-#include <draco/compression/encode.h>
 #include <draco/core/decoder_buffer.h>
-#include <draco/core/encoder_buffer.h>
 #include <draco/mesh/mesh.h>
 #include <draco/metadata/geometry_metadata.h>
 
-#include <array>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "draco_geometry.h"
+#include "tensepose/common/draco_values.h"
+#include "tensepose/common/drc_mesh.h"
 #include "tensepose/protocol/frame_order.h"
 
 namespace tp::protocol {
@@ -21,42 +21,32 @@ std::vector<std::uint8_t> encode_draco_mesh(std::span<const double> xyz,
                                             std::span<const std::int32_t> faces,
                                             const QuantizationGrid* grid,
                                             std::span<const std::uint32_t> frame_order) {
-  draco::Mesh mesh;
-  const auto count = static_cast<std::uint32_t>(xyz.size() / 3);
-  int id = detail::add_positions(mesh, count);
-  detail::set_positions(*mesh.attribute(id), xyz, grid);
+  std::vector<double> clamped;
+  if (grid != nullptr) {
+    clamped.assign(xyz.begin(), xyz.end());
+    for (std::size_t i = 0; i < clamped.size(); ++i) {
+      clamped[i] = grid->clamp(static_cast<int>(i % 3), clamped[i]);
+    }
+    xyz = clamped;
+  }
+  const std::unique_ptr<draco::Mesh> mesh = common::make_drc_mesh(xyz, faces);
   if (!frame_order.empty()) {
-    const int order_id = detail::add_ints(mesh, count, 1);
-    detail::set_ints(*mesh.attribute(order_id), frame_order);
+    const int order_id = detail::add_ints(*mesh, mesh->num_points(), 1);
+    detail::set_ints(*mesh->attribute(order_id), frame_order);
     auto metadata = std::make_unique<draco::AttributeMetadata>();
     metadata->AddEntryString("name", kFrameOrderAttributeName);
-    mesh.AddAttributeMetadata(order_id, std::move(metadata));
+    mesh->AddAttributeMetadata(order_id, std::move(metadata));
   }
-  const std::size_t num_faces = faces.size() / 3;
-  mesh.SetNumFaces(num_faces);
-  for (std::size_t f = 0; f < num_faces; ++f) {
-    draco::Mesh::Face face;
-    for (std::size_t c = 0; c < 3; ++c) {
-      face[c] = draco::PointIndex(static_cast<std::uint32_t>(faces[3 * f + c]));
-    }
-    mesh.SetFace(draco::FaceIndex(static_cast<std::uint32_t>(f)), face);
-  }
-  draco::Encoder encoder;
-  encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
+  common::DrcQuantization quantization;
   if (grid != nullptr) {
-    const std::array<float, 3> origin = {static_cast<float>(grid->origin[0]),
-                                         static_cast<float>(grid->origin[1]),
-                                         static_cast<float>(grid->origin[2])};
-    encoder.SetAttributeExplicitQuantization(draco::GeometryAttribute::POSITION, grid->bits, 3,
-                                             origin.data(), static_cast<float>(grid->range));
+    quantization.bits = grid->bits;
+    quantization.origin = {static_cast<float>(grid->origin[0]), static_cast<float>(grid->origin[1]),
+                           static_cast<float>(grid->origin[2])};
+    quantization.range = static_cast<float>(grid->range);
   }
-  draco::EncoderBuffer buffer;
-  draco::Status status = encoder.EncodeMeshToBuffer(mesh, &buffer);
-  if (!status.ok()) {
-    throw std::logic_error("Draco mesh encoding failed: " + status.error_msg_string());
-  }
-  return {reinterpret_cast<const std::uint8_t*>(buffer.data()),
-          reinterpret_cast<const std::uint8_t*>(buffer.data()) + buffer.size()};
+  common::DrcEncoded encoded = common::encode_drc(*mesh, grid != nullptr ? &quantization : nullptr);
+  if (encoded.error) throw std::logic_error("Draco mesh encoding failed: " + *encoded.error);
+  return std::move(encoded.bytes);
 }
 
 Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
@@ -67,14 +57,16 @@ Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
   if (!mesh.ok()) {
     return Error{ErrorCode::kParseError, "bad Draco mesh: " + mesh.status().error_msg_string(), ""};
   }
-  auto positions = detail::read_positions(*mesh.value());
-  if (!positions) return Error{ErrorCode::kParseError, "Draco mesh has no 3D positions", ""};
+  std::vector<double> xyz;
+  if (common::read_positions(*mesh.value(), xyz) != common::PositionsRead::kOk) {
+    return Error{ErrorCode::kParseError, "Draco mesh has no 3D positions", ""};
+  }
   DecodedMesh out;
-  out.positions = std::move(*positions);
+  out.positions.assign(xyz.begin(), xyz.end());
   const int order_id =
       mesh.value()->GetAttributeIdByMetadataEntry("name", kFrameOrderAttributeName);
   if (order_id >= 0) {
-    auto order = detail::read_ints(*mesh.value(), *mesh.value()->attribute(order_id), 1);
+    auto order = common::read_int32_values(*mesh.value(), *mesh.value()->attribute(order_id), 1);
     const auto vertices = static_cast<std::uint32_t>(out.positions.size() / 3);
     if (!order ||
         !is_vertex_permutation(

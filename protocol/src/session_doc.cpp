@@ -2,7 +2,7 @@
 #include "tensepose/protocol/session_doc.h"
 
 #include "json_read.h"
-#include "tensepose/protocol/base64.h"
+#include "tensepose/common/base64.h"
 
 namespace tp::protocol {
 
@@ -22,7 +22,8 @@ Parsed<SessionDoc> session_from_json(const json& value) {
     if (string(required_member(mesh, "encoding", "/mesh"), "/mesh/encoding") != "draco") {
       fail("/mesh/encoding", "expected \"draco\"");
     }
-    auto bytes = base64_decode(string(required_member(mesh, "data", "/mesh"), "/mesh/data"));
+    auto bytes =
+        common::base64_decode(string(required_member(mesh, "data", "/mesh"), "/mesh/data"));
     if (!bytes) fail("/mesh/data", "not base64", ErrorCode::kParseError);
     doc.mesh_drc = std::move(*bytes);
     if (const json* s = optional_member(value, "skeleton"); s != nullptr && !s->is_null()) {
@@ -37,7 +38,7 @@ Parsed<SessionDoc> session_from_json(const json& value) {
 json to_json(const SessionDoc& session) {
   return {{"format", kSessionFormat},
           {"version", kSessionVersion},
-          {"mesh", {{"encoding", "draco"}, {"data", base64_encode(session.mesh_drc)}}},
+          {"mesh", {{"encoding", "draco"}, {"data", common::base64_encode(session.mesh_drc)}}},
           {"skeleton", session.skeleton ? to_json(*session.skeleton) : json(nullptr)},
           {"pose", to_json(session.pose)},
           {"weights", session.weights}};

@@ -16,11 +16,11 @@ out=build/fuzz
 mkdir -p "$out/obj"
 san="-fsanitize=address,undefined -fno-sanitize-recover=all"
 common=(-std=c++20 -O1 -g -fno-omit-frame-pointer -DNDEBUG -w
-  -Icore/include -Icore/src -Iprotocol/include -isystem /usr/include/eigen3)
+  -Icore/common/include -Icore/include -Icore/src -Iprotocol/include -isystem /usr/include/eigen3)
 # Only what the loaders and codecs need (the linker tells when this list is short).
-sources=(core/src/mesh/*.cpp core/src/io/*.cpp core/src/deform/{rig_import,shapes,skeleton}.cpp
+sources=(core/common/src/*.cpp core/src/mesh/*.cpp core/src/io/*.cpp core/src/deform/{rig_import,shapes,skeleton}.cpp
   protocol/src/*.cpp)
-newest_header="$(ls -t core/include/tensepose/core/*.h protocol/include/tensepose/protocol/*.h core/src/*/*.h protocol/src/*.h | head -1)"
+newest_header="$(ls -t core/common/include/tensepose/common/*.h core/include/tensepose/core/*.h protocol/include/tensepose/protocol/*.h core/src/*/*.h protocol/src/*.h | head -1)"
 compile() {  # src -> obj, skipped when up to date
   local src="$1" obj="$out/obj/$(echo "$1" | tr / _).o"
   if [ "$obj" -nt "$src" ] && [ "$obj" -nt "$newest_header" ] && [ "$obj" -nt tests/fuzz/build.sh ]; then return 0; fi

@@ -10,7 +10,6 @@
 
 #include "tensepose/core/mesh_io.h"
 #include "tensepose/core/shapes.h"
-#include "tensepose/protocol/base64.h"
 #include "tensepose/protocol/mesh_codec.h"
 #include "tensepose/protocol/session_doc.h"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "tensepose/protocol/base64.h"
+#include "tensepose/common/base64.h"
 #include "tensepose/protocol/pose_doc.h"
 #include "tensepose/protocol/session_doc.h"
 #include "tensepose/protocol/skeleton_doc.h"
@@ -217,15 +217,15 @@ TEST(SessionDoc, NestedErrorsCarryTheFullPath) {
 TEST(Base64, RoundTripsEveryLengthAndRefusesGarbage) {
   std::vector<std::uint8_t> bytes;
   for (int n = 0; n < 10; ++n) {
-    auto decoded = base64_decode(base64_encode(bytes));
+    auto decoded = common::base64_decode(common::base64_encode(bytes));
     ASSERT_TRUE(decoded.has_value());
     EXPECT_EQ(*decoded, bytes);
     bytes.push_back(static_cast<std::uint8_t>(n * 37 + 200));
   }
-  EXPECT_EQ(base64_encode(std::vector<std::uint8_t>{'M', 'a'}), "TWE=");
-  EXPECT_FALSE(base64_decode("TWE").has_value());
-  EXPECT_FALSE(base64_decode("T=WE").has_value());
-  EXPECT_FALSE(base64_decode("TW!=").has_value());
+  EXPECT_EQ(common::base64_encode(std::vector<std::uint8_t>{'M', 'a'}), "TWE=");
+  EXPECT_FALSE(common::base64_decode("TWE").has_value());
+  EXPECT_FALSE(common::base64_decode("T=WE").has_value());
+  EXPECT_FALSE(common::base64_decode("TW!=").has_value());
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // check_glb_accessors: buffers, bufferViews, accessors and primitive indices, see glb_accessors.h.
 #include "io/glb_accessors.h"
 
+#include "tensepose/common/base64.h"
+
 #include <cstring>
 #include <string>
 #include <string_view>
@@ -8,43 +10,6 @@
 
 namespace tp::detail {
 namespace {
-
-// Decodes strict base64 (no whitespace, '=' padding only at the end); nullopt otherwise.
-std::optional<std::vector<std::uint8_t>> decode_base64(std::string_view text) {
-  const auto sextet = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  if (text.size() % 4 != 0) return std::nullopt;
-  std::size_t padding = 0;
-  while (padding < 2 && padding < text.size() && text[text.size() - 1 - padding] == '=') {
-    ++padding;
-  }
-  std::vector<std::uint8_t> out;
-  out.reserve(text.size() / 4 * 3);
-  std::uint32_t bits = 0;
-  for (std::size_t i = 0; i < text.size() - padding; ++i) {
-    const int s = sextet(text[i]);
-    if (s < 0) return std::nullopt;
-    bits = bits << 6 | static_cast<std::uint32_t>(s);
-    if (i % 4 == 3) {
-      out.push_back(static_cast<std::uint8_t>(bits >> 16));
-      out.push_back(static_cast<std::uint8_t>(bits >> 8));
-      out.push_back(static_cast<std::uint8_t>(bits));
-    }
-  }
-  if (padding == 1) {
-    out.push_back(static_cast<std::uint8_t>(bits >> 10));
-    out.push_back(static_cast<std::uint8_t>(bits >> 2));
-  } else if (padding == 2) {
-    out.push_back(static_cast<std::uint8_t>(bits >> 4));
-  }
-  return out;
-}
 
 std::uint64_t component_size(std::int64_t component_type) {
   switch (component_type) {
@@ -138,7 +103,7 @@ class Checker {
       // check_glb_container refused every uri but base64 data: URIs.
       const std::size_t comma = uri->text.find(',');
       std::optional<std::vector<std::uint8_t>> data =
-          decode_base64(std::string_view(uri->text).substr(comma + 1));
+          common::base64_decode(std::string_view(uri->text).substr(comma + 1));
       if (!data) return parse_error(what + " has a data: URI that is not valid base64");
       if (data->size() != *length) {
         return parse_error(what + "'s data: URI holds " + std::to_string(data->size()) +

@@ -1,8 +1,8 @@
 // DRC and glTF/GLB through Draco 1.5.5.
 //
-// DRC is written with MESH_SEQUENTIAL_ENCODING (edgebreaker would reorder the vertices with no
-// mapping back) and without quantization, so positions are stored losslessly as float32 and
-// vertex i of the file is vertex i of the mesh, unreferenced vertices included.
+// DRC is written by core/common's one DRC encoder (drc_mesh.h: sequential connectivity, no
+// quantization), so positions are stored losslessly as float32 and vertex i of the file is
+// vertex i of the mesh, unreferenced vertices included.
 // glTF is read with draco::ReadMeshFromFile, which runs GltfDecoder::DecodeFromFile into one
 // draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied.
 // (gltf_decoder.h itself cannot be included: Debian's libdraco-dev ships it without the
@@ -14,73 +14,46 @@
 // their own order when every vertex is referenced and distinct (see mesh_io.h). GLB is written
 // with GltfEncoder as plain (uncompressed) float32 accessors.
 #include <draco/compression/decode.h>
-#include <draco/compression/encode.h>
 #include <draco/io/gltf_encoder.h>
 #include <draco/io/mesh_io.h>
 #include <draco/mesh/mesh.h>
 #include <stdlib.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "io/glb_container.h"
 #include "io/glb_vertex_order.h"
 #include "io/mesh_io_formats.h"
+#include "tensepose/common/draco_values.h"
+#include "tensepose/common/drc_mesh.h"
 
 namespace tp::detail {
 namespace {
 
-// Point p's coordinates, read straight from the attribute's buffer as three T values, after
-// checking the point-to-value mapping, the value index and the byte range.
-template <typename T>
-bool read_position(const draco::PointAttribute& position, draco::PointIndex p,
-                   std::array<double, 3>& out) {
-  if (!position.is_mapping_identity() && p.value() >= position.indices_map_size()) return false;
-  const draco::AttributeValueIndex value = position.mapped_index(p);
-  const draco::DataBuffer* buffer = position.buffer();
-  if (buffer == nullptr || value.value() >= position.size() || position.byte_offset() < 0 ||
-      position.byte_stride() < static_cast<std::int64_t>(3 * sizeof(T))) {
-    return false;
-  }
-  const auto at = static_cast<std::uint64_t>(position.byte_offset()) +
-                  static_cast<std::uint64_t>(position.byte_stride()) * value.value();
-  if (at + 3 * sizeof(T) > buffer->data_size()) return false;
-  T xyz[3];
-  std::memcpy(xyz, buffer->data() + at, sizeof(xyz));
-  out = {static_cast<double>(xyz[0]), static_cast<double>(xyz[1]), static_cast<double>(xyz[2])};
-  return true;
-}
-
-// Positions are read by read_position, not GeometryAttribute::ConvertValue: that loads the
-// attribute's `normalized` bool, which Draco's DRC decoder copies from a file byte unchecked
-// (UBSan: "load of value 252, which is not a valid value for type 'const bool'",
-// tests/fuzz/regressions/mesh_drc). Float positions do not depend on that flag. Integer ones
-// would (normalized or not changes their value) and the flag cannot be read without that load,
-// so they are refused as unsupported. Draco's quantized positions are not integer positions: its
-// decoder dequantizes them to float32.
+// Positions are read by common::read_positions (every index and byte range checked, never
+// through the `normalized` flag Draco copies from the data unchecked; draco_values.h): float32
+// and float64 positions are read, integer ones refused as unsupported.
 Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
-  const draco::PointAttribute* position =
-      mesh.GetNamedAttribute(draco::GeometryAttribute::POSITION);
-  if (position == nullptr || position->num_components() != 3) {
-    return parse_error(std::string("the ") + what + " data has no 3D vertex positions");
-  }
-  const draco::DataType type = position->data_type();
-  if (type != draco::DT_FLOAT32 && type != draco::DT_FLOAT64) {
-    return unsupported(std::string("the ") + what +
-                       " vertex positions are integers; only float32 and float64 positions are "
-                       "supported");
+  std::vector<double> xyz;
+  switch (common::read_positions(mesh, xyz)) {
+    case common::PositionsRead::kOk:
+      break;
+    case common::PositionsRead::kMissing:
+      return parse_error(std::string("the ") + what + " data has no 3D vertex positions");
+    case common::PositionsRead::kNotFloat:
+      return unsupported(std::string("the ") + what +
+                         " vertex positions are integers; only float32 and float64 positions "
+                         "are supported");
+    case common::PositionsRead::kOutOfRange:
+      return parse_error(std::string("the ") + what + " vertex positions could not be read");
   }
   PolygonSoup soup;
   soup.positions.resize(mesh.num_points());
-  for (draco::PointIndex p(0); p < mesh.num_points(); ++p) {
-    std::array<double, 3>& out = soup.positions[p.value()];
-    if (type == draco::DT_FLOAT32 ? !read_position<float>(*position, p, out)
-                                  : !read_position<double>(*position, p, out)) {
-      return parse_error(std::string("the ") + what + " vertex positions could not be read");
-    }
+  for (std::size_t p = 0; p < soup.positions.size(); ++p) {
+    soup.positions[p] = {xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2]};
   }
   soup.corners.reserve(3 * static_cast<std::size_t>(mesh.num_faces()));
   soup.polygon_offsets.reserve(mesh.num_faces() + 1);
@@ -92,32 +65,8 @@ Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
 }
 
 std::unique_ptr<draco::Mesh> draco_mesh(const Mesh& mesh, const Positions& positions) {
-  auto out = std::make_unique<draco::Mesh>();
-  const auto num_vertices = static_cast<std::uint32_t>(positions.rows());
-  out->set_num_points(num_vertices);
-  draco::GeometryAttribute geometry;
-  geometry.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_FLOAT32, false,
-                sizeof(float) * 3, 0);
-  draco::PointAttribute* position =
-      out->attribute(out->AddAttribute(geometry, /*identity_mapping=*/true, num_vertices));
-  for (std::uint32_t v = 0; v < num_vertices; ++v) {
-    const float p[3] = {static_cast<float>(positions(v, 0)), static_cast<float>(positions(v, 1)),
-                        static_cast<float>(positions(v, 2))};
-    position->SetAttributeValue(draco::AttributeValueIndex(v), p);
-  }
-  out->SetNumFaces(static_cast<std::size_t>(mesh.num_faces()));
-  for (Eigen::Index f = 0; f < mesh.num_faces(); ++f) {
-    out->SetFace(draco::FaceIndex(static_cast<std::uint32_t>(f)),
-                 {draco::PointIndex(static_cast<std::uint32_t>(mesh.faces(f, 0))),
-                  draco::PointIndex(static_cast<std::uint32_t>(mesh.faces(f, 1))),
-                  draco::PointIndex(static_cast<std::uint32_t>(mesh.faces(f, 2)))});
-  }
-  return out;
-}
-
-Bytes to_bytes(const draco::EncoderBuffer& buffer) {
-  const auto* data = reinterpret_cast<const std::uint8_t*>(buffer.data());
-  return Bytes(data, data + buffer.size());
+  return common::make_drc_mesh({positions.data(), static_cast<std::size_t>(positions.size())},
+                               {mesh.faces.data(), static_cast<std::size_t>(mesh.faces.size())});
 }
 
 }  // namespace
@@ -134,16 +83,11 @@ Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes) {
 }
 
 Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions) {
-  const std::unique_ptr<draco::Mesh> out = draco_mesh(mesh, positions);
-  draco::Encoder encoder;
-  encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
-  draco::EncoderBuffer buffer;
-  const draco::Status status = encoder.EncodeMeshToBuffer(*out, &buffer);
-  if (!status.ok()) {
-    return Status(StatusCode::kInternal,
-                  "Draco could not encode the mesh: " + status.error_msg_string());
+  common::DrcEncoded encoded = common::encode_drc(*draco_mesh(mesh, positions), nullptr);
+  if (encoded.error) {
+    return Status(StatusCode::kInternal, "Draco could not encode the mesh: " + *encoded.error);
   }
-  return to_bytes(buffer);
+  return std::move(encoded.bytes);
 }
 
 Result<PolygonSoup> read_gltf_file(const std::string& path) {
@@ -183,7 +127,8 @@ Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions) {
     return Status(StatusCode::kInternal,
                   "Draco could not encode the GLB: " + status.error_msg_string());
   }
-  return to_bytes(buffer);
+  const auto* data = reinterpret_cast<const std::uint8_t*>(buffer.data());
+  return Bytes(data, data + buffer.size());
 }
 
 Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions) {

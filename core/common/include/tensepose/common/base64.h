@@ -1,4 +1,5 @@
-// Base64 (RFC 4648 section 4, with padding), for binary data inside JSON documents.
+// Base64 (RFC 4648 section 4, with padding): binary data inside JSON documents (protocol) and
+// glTF data: URIs (core). Decoding is strict: no whitespace, '=' padding only at the end.
 #pragma once
 
 #include <cstdint>
@@ -8,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
-namespace tp::protocol {
+namespace tp::common {
 
 std::string base64_encode(std::span<const std::uint8_t> bytes);
 // nullopt for characters outside the alphabet, bad padding or a length not a multiple of 4.
 std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text);
 
-}  // namespace tp::protocol
+}  // namespace tp::common

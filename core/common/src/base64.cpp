@@ -1,9 +1,9 @@
 // Base64 with padding (RFC 4648 section 4).
-#include "tensepose/protocol/base64.h"
+#include "tensepose/common/base64.h"
 
 #include <array>
 
-namespace tp::protocol {
+namespace tp::common {
 namespace {
 
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -66,4 +66,4 @@ std::optional<std::vector<std::uint8_t>> base64_decode(std::string_view text) {
   return out;
 }
 
-}  // namespace tp::protocol
+}  // namespace tp::common
