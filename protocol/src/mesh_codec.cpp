@@ -1,8 +1,6 @@
 // Draco meshes in vertex order (sequential connectivity).
 #include "tensepose/protocol/mesh_codec.h"
 
-#include <draco/compression/decode.h>
-#include <draco/core/decoder_buffer.h>
 #include <draco/mesh/mesh.h>
 #include <draco/metadata/geometry_metadata.h>
 
@@ -50,23 +48,18 @@ std::vector<std::uint8_t> encode_draco_mesh(std::span<const double> xyz,
 }
 
 Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
-  draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  draco::Decoder decoder;
-  auto mesh = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!mesh.ok()) {
-    return Error{ErrorCode::kParseError, "bad Draco mesh: " + mesh.status().error_msg_string(), ""};
-  }
+  const common::DrcDecoded decoded = common::decode_drc(bytes);
+  if (!decoded.mesh) return Error{ErrorCode::kParseError, "bad Draco mesh: " + decoded.error, ""};
+  const draco::Mesh& mesh = *decoded.mesh;
   std::vector<double> xyz;
-  if (common::read_positions(*mesh.value(), xyz) != common::PositionsRead::kOk) {
+  if (common::read_positions(mesh, xyz) != common::PositionsRead::kOk) {
     return Error{ErrorCode::kParseError, "Draco mesh has no 3D positions", ""};
   }
   DecodedMesh out;
   out.positions.assign(xyz.begin(), xyz.end());
-  const int order_id =
-      mesh.value()->GetAttributeIdByMetadataEntry("name", kFrameOrderAttributeName);
+  const int order_id = mesh.GetAttributeIdByMetadataEntry("name", kFrameOrderAttributeName);
   if (order_id >= 0) {
-    auto order = common::read_int32_values(*mesh.value(), *mesh.value()->attribute(order_id), 1);
+    auto order = common::read_int32_values(mesh, *mesh.attribute(order_id), 1);
     const auto vertices = static_cast<std::uint32_t>(out.positions.size() / 3);
     if (!order ||
         !is_vertex_permutation(
@@ -76,10 +69,10 @@ Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
     }
     out.frame_order.assign(order->begin(), order->end());
   }
-  out.faces.reserve(mesh.value()->num_faces() * 3);
-  for (draco::FaceIndex f(0); f < mesh.value()->num_faces(); ++f) {
+  out.faces.reserve(mesh.num_faces() * 3);
+  for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f) {
     for (int c = 0; c < 3; ++c) {
-      out.faces.push_back(static_cast<std::int32_t>(mesh.value()->face(f)[c].value()));
+      out.faces.push_back(static_cast<std::int32_t>(mesh.face(f)[c].value()));
     }
   }
   return out;

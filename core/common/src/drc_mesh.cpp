@@ -1,6 +1,7 @@
-// The DRC mesh encoder; see drc_mesh.h.
+// The DRC mesh codec; see drc_mesh.h.
 #include "tensepose/common/drc_mesh.h"
 
+#include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 
 namespace tp::common {
@@ -43,6 +44,15 @@ DrcEncoded encode_drc(const draco::Mesh& mesh, const DrcQuantization* quantizati
   if (!status.ok()) return {{}, status.error_msg_string()};
   const auto* data = reinterpret_cast<const std::uint8_t*>(buffer.data());
   return {std::vector<std::uint8_t>(data, data + buffer.size()), std::nullopt};
+}
+
+DrcDecoded decode_drc(std::span<const std::uint8_t> bytes) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  draco::Decoder decoder;
+  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!decoded.ok()) return {nullptr, decoded.status().error_msg_string()};
+  return {std::move(decoded).value(), {}};
 }
 
 }  // namespace tp::common

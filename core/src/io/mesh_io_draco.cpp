@@ -13,7 +13,6 @@
 // vertices dropped and identical vertices merged; files this module writes are read back in
 // their own order when every vertex is referenced and distinct (see mesh_io.h). GLB is written
 // with GltfEncoder as plain (uncompressed) float32 accessors.
-#include <draco/compression/decode.h>
 #include <draco/io/gltf_encoder.h>
 #include <draco/io/mesh_io.h>
 #include <draco/mesh/mesh.h>
@@ -72,14 +71,9 @@ std::unique_ptr<draco::Mesh> draco_mesh(const Mesh& mesh, const Positions& posit
 }  // namespace
 
 Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes) {
-  draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&buffer);
-  if (!decoded.ok()) {
-    return parse_error("could not decode the Draco data: " + decoded.status().error_msg_string());
-  }
-  return soup_from_draco(*decoded.value(), "Draco");
+  const common::DrcDecoded decoded = common::decode_drc(bytes);
+  if (!decoded.mesh) return parse_error("could not decode the Draco data: " + decoded.error);
+  return soup_from_draco(*decoded.mesh, "Draco");
 }
 
 Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions) {

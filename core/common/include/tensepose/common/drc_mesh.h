@@ -1,5 +1,6 @@
-// The one DRC mesh encoder: what core writes for .drc files and protocol sends and saves as a
-// session's mesh, so that a mesh saved by one is read back by the other in the same order.
+// The one DRC mesh codec: what core writes and reads as .drc files and protocol sends, saves and
+// receives as a session's mesh, so that a mesh saved by one is read back by the other in the
+// same order.
 //
 // Positions are one float32 POSITION attribute with identity mapping (point i is vertex i) and
 // the mesh is encoded with MESH_SEQUENTIAL_ENCODING (edgebreaker would reorder the vertices with
@@ -36,5 +37,12 @@ struct DrcEncoded {
   std::optional<std::string> error;
 };
 DrcEncoded encode_drc(const draco::Mesh& mesh, const DrcQuantization* quantization);
+
+// The Draco mesh in `bytes` (its attributes read with draco_values.h), or Draco's error message.
+struct DrcDecoded {
+  std::unique_ptr<draco::Mesh> mesh;
+  std::string error;
+};
+DrcDecoded decode_drc(std::span<const std::uint8_t> bytes);
 
 }  // namespace tp::common
