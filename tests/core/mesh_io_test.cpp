@@ -221,6 +221,17 @@ TEST(MeshIo, TruncatedTextFilesAreAParseError) {
   EXPECT_EQ(load_text(off, MeshFormat::kOff).status().code(), StatusCode::kParseError);
 }
 
+// The OFF header and elements are read as one token stream (off_check.cpp): the counts are the
+// tokens after the keyword however much blank space comes between, as OpenMesh's >> reads them.
+TEST(MeshIo, OffCountsAfterLongBlankSpaceAreRead) {
+  const std::string tetra = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const Result<LoadedMesh> r =
+      load_text("OFF" + std::string(300, ' ') + "\n\n4 4 0\n" + tetra, MeshFormat::kOff);
+  ASSERT_TRUE(r.is_ok()) << r.status().to_string();
+  EXPECT_EQ(r->mesh.num_vertices(), 4);
+  EXPECT_EQ(r->mesh.num_faces(), 4);
+}
+
 // OpenMesh reads an ASCII OFF token by token; files whose lines say something else than what it
 // would read are refused before it runs, with what is wrong.
 TEST(MeshIo, OffLaidOutUnlikeItsReaderWouldReadItIsRefused) {
