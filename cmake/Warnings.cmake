@@ -18,8 +18,9 @@ function(tensepose_warnings target)
   endif()
 endfunction()
 
-# -Wconversion (STYLE.md: implicit narrowing made visible), on the targets that compile clean with
-# it: protocol, bridge, the server and the command-line tool. Core and the tests do not yet.
+# -Wconversion (STYLE.md): implicit conversions that may change a value (narrowing, sign) are
+# errors under TENSEPOSE_WERROR. Set on every library and program target (common, core io, core,
+# protocol, bridge, the server and the command-line tool); the test targets do not set it.
 function(tensepose_conversion_warnings target)
   target_compile_options(${target} PRIVATE -Wconversion)
 endfunction()

@@ -126,6 +126,7 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
   WeightOptions options;
   std::uint64_t generation = 0;
   Skeleton updated;
+  double segment_length = 0.0;
   {
     std::lock_guard state(state_mutex_);
     if (!deformer_) return conflict("the session has no skeleton");
@@ -151,7 +152,7 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
       joints[k].alpha = updated.joints[k].alpha;
       joints[k].beta = updated.joints[k].beta;
     }
-    options.segment_length = deformer_->segment_length();
+    segment_length = deformer_->segment_length();
     generation = skeleton_generation_;
   }
   struct Running {
@@ -162,7 +163,7 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
   options.progress = progress;
   options.cancel = &cancelled_;
   const auto start = Clock::now();
-  auto result = tp::compute_weights(*mesh_, *topology_, joints, options);
+  auto result = tp::compute_weights(*mesh_, *topology_, joints, segment_length, options);
   protocol::WeightsResponse response;
   response.ms = ms_since(start);
   if (cancelled_) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};

@@ -1,0 +1,138 @@
+// DRC and glTF/GLB through Draco 1.5.5.
+//
+// DRC is written by core/common's one DRC encoder (drc_mesh.h: sequential connectivity, no
+// quantization), so positions are stored losslessly as float32 and vertex i of the file is
+// vertex i of the mesh, unreferenced vertices included.
+// glTF is read with draco::ReadMeshFromFile, which runs GltfDecoder::DecodeFromFile into one
+// draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied.
+// (gltf_decoder.h itself cannot be included: Debian's libdraco-dev ships it without the
+// tiny_gltf.h it needs, so GLB bytes go through a private temporary file, after
+// check_glb_container has refused external references and any out-of-bounds data.) Draco 1.5.5
+// builds that mesh as a triangle soup and then merges corners with identical attribute values, so a
+// glTF file's vertex order is the order of first reference by the index buffers, with unreferenced
+// vertices dropped and identical vertices merged; files this module writes are read back in
+// their own order when every vertex is referenced and distinct (see mesh_io.h). GLB is written
+// with GltfEncoder as plain (uncompressed) float32 accessors.
+#include <draco/io/gltf_encoder.h>
+#include <draco/io/mesh_io.h>
+#include <draco/mesh/mesh.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "io/glb_container.h"
+#include "io/glb_vertex_order.h"
+#include "io/mesh_io_formats.h"
+#include "tensepose/common/draco_values.h"
+#include "tensepose/common/drc_mesh.h"
+
+namespace tp::detail {
+namespace {
+
+// Positions are read by common::read_positions (every index and byte range checked, never
+// through the `normalized` flag Draco copies from the data unchecked; draco_values.h): float32
+// and float64 positions are read, integer ones refused as unsupported.
+Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
+  std::vector<double> xyz;
+  switch (common::read_positions(mesh, xyz)) {
+    case common::PositionsRead::kOk:
+      break;
+    case common::PositionsRead::kMissing:
+      return parse_error(std::string("the ") + what + " data has no 3D vertex positions");
+    case common::PositionsRead::kNotFloat:
+      return unsupported(std::string("the ") + what +
+                         " vertex positions are integers; only float32 and float64 positions "
+                         "are supported");
+    case common::PositionsRead::kOutOfRange:
+      return parse_error(std::string("the ") + what + " vertex positions could not be read");
+  }
+  PolygonSoup soup;
+  soup.positions.resize(mesh.num_points());
+  for (std::size_t p = 0; p < soup.positions.size(); ++p) {
+    soup.positions[p] = {xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2]};
+  }
+  soup.corners.reserve(3 * static_cast<std::size_t>(mesh.num_faces()));
+  soup.polygon_offsets.reserve(mesh.num_faces() + 1);
+  for (draco::FaceIndex f(0); f < mesh.num_faces(); ++f) {
+    const draco::Mesh::Face& face = mesh.face(f);
+    soup.add_polygon({face[0].value(), face[1].value(), face[2].value()});
+  }
+  return soup;
+}
+
+std::unique_ptr<draco::Mesh> draco_mesh(const Mesh& mesh, const Positions& positions) {
+  return common::make_drc_mesh({positions.data(), static_cast<std::size_t>(positions.size())},
+                               {mesh.faces.data(), static_cast<std::size_t>(mesh.faces.size())});
+}
+
+}  // namespace
+
+Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes) {
+  const common::DrcDecoded decoded = common::decode_drc(bytes);
+  if (!decoded.mesh) return parse_error("could not decode the Draco data: " + decoded.error);
+  return soup_from_draco(*decoded.mesh, "Draco");
+}
+
+Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions) {
+  common::DrcEncoded encoded = common::encode_drc(*draco_mesh(mesh, positions), nullptr);
+  if (encoded.error) {
+    return Status(StatusCode::kInternal, "Draco could not encode the mesh: " + *encoded.error);
+  }
+  return std::move(encoded.bytes);
+}
+
+Result<PolygonSoup> read_gltf_file(const std::string& path) {
+  auto decoded = draco::ReadMeshFromFile(path);
+  if (!decoded.ok()) {
+    return parse_error("could not decode the glTF data: " + decoded.status().error_msg_string());
+  }
+  return soup_from_draco(*decoded.value(), "glTF");
+}
+
+Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  if (Status checked = check_glb_container(bytes, max_faces); !checked) return checked;
+  std::string path = (std::filesystem::temp_directory_path() / "tensepose-upload-XXXXXX.glb");
+  const int fd = mkstemps(path.data(), 4);
+  if (fd < 0) return Status(StatusCode::kInternal, "cannot create a temporary file for the GLB");
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = write(fd, bytes.data() + written, bytes.size() - written);
+    if (n <= 0) break;
+    written += static_cast<std::size_t>(n);
+  }
+  close(fd);
+  Result<PolygonSoup> soup = written == bytes.size()
+                                 ? read_gltf_file(path)
+                                 : Status(StatusCode::kInternal, "cannot write the temporary GLB");
+  std::filesystem::remove(path);
+  if (soup) restore_glb_vertex_order(bytes, *soup);
+  return soup;
+}
+
+Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions) {
+  const std::unique_ptr<draco::Mesh> out = draco_mesh(mesh, positions);
+  draco::GltfEncoder encoder;
+  draco::EncoderBuffer buffer;
+  const draco::Status status = encoder.EncodeToBuffer(*out, &buffer);
+  if (!status.ok()) {
+    return Status(StatusCode::kInternal,
+                  "Draco could not encode the GLB: " + status.error_msg_string());
+  }
+  const auto* data = reinterpret_cast<const std::uint8_t*>(buffer.data());
+  return Bytes(data, data + buffer.size());
+}
+
+Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions) {
+  const std::unique_ptr<draco::Mesh> out = draco_mesh(mesh, positions);
+  draco::GltfEncoder encoder;
+  const draco::Status status = encoder.EncodeFile(*out, path);
+  if (!status.ok()) {
+    return not_found("could not write the glTF file '" + path + "': " + status.error_msg_string());
+  }
+  return Status::ok();
+}
+
+}  // namespace tp::detail
