@@ -111,10 +111,8 @@ TEST(DeformerProperties, DualQuaternionBlendKeepsRestAndRigidMotionExact) {
 TEST(DeformerProperties, DualQuaternionBlendKeepsVolumeUnderTwist) {
   // Linear blending collapses a twisted bar towards its axis ("candy wrapper"); dual
   // quaternions keep the cross-section. Compare the mean distance from the x axis of the
-  // vertices in the middle third after a 90 degree twist of one end, where the structure
-  // twists linearly along the axis (StgmSolver.TwistGrowsLinearlyAlongTheBar). At 150 degrees
-  // the structure buckles off its axis (an open STGM defect), which moves the cross-section for
-  // a reason that is not the blend's.
+  // vertices in the middle third after a 150 degree twist of one end, where the structure
+  // twists linearly along the axis and stays on it (StgmTwist in stgm_solver_test.cpp).
   GeneratedShape bar = make_bar();
   auto twisted_radius = [&](BlendMode mode) {
     Posable p = make_posable(bar.mesh, bar.skeleton, 1.5, mode);
@@ -124,7 +122,7 @@ TEST(DeformerProperties, DualQuaternionBlendKeepsVolumeUnderTwist) {
     pose.targets[0] = JointTarget{s.joints[0].rest_position, Eigen::Quaterniond::Identity()};
     pose.targets[last] =
         JointTarget{s.joints[last].rest_position,
-                    Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitX()))};
+                    Eigen::Quaterniond(Eigen::AngleAxisd(5 * kPi / 6, Eigen::Vector3d::UnitX()))};
     EXPECT_TRUE(p.deformer.set_pose(pose).is_ok());
     EXPECT_TRUE(p.deformer.solve().converged);
     const Positions x = deform(p.deformer);

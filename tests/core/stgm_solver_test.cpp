@@ -148,22 +148,38 @@ TEST(StgmSolver, BendingPutsFreeJointsOnASmoothMonotoneCurve) {
   }
 }
 
-TEST(StgmSolver, TwistGrowsLinearlyAlongTheBar) {
+// A twist of the 6-segment bar: the first joint fixed, the last fixed and turned about the axis
+// by the parameter (degrees). 90 degrees is the paper's Fig. 12; at 150 and 180 the bar buckles
+// off its axis unless units resist the turn of one hub against the other (stgm_solver.h).
+class StgmTwist : public ::testing::TestWithParam<double> {};
+
+TEST_P(StgmTwist, GrowsLinearlyAlongTheBarWhichKeepsItsLengthsAndAxis) {
   const int n = 6;
   const Skeleton s = chain(n);
   Rig rig(s);
-  const double total = kPi / 2;
+  const double total = GetParam() * kPi / 180;
   rig.fix(0, s.joints[0].rest_position);
   rig.fix(n, s.joints[n].rest_position,
           Eigen::Quaterniond(Eigen::AngleAxisd(total, Eigen::Vector3d::UnitX())));
   ASSERT_TRUE(rig.solve().converged);
-  for (int j = 1; j < n; ++j) {
-    const double angle = twist_about_x(rig.state.hub_rotation[static_cast<std::size_t>(j)]);
+  for (int j = 1; j <= n; ++j) {
+    const auto h = static_cast<std::size_t>(j);
+    const Eigen::Vector3d p = rig.state.hub_position[h];
+    // STGM.md property 7: every unit keeps its length within 5% (a buckled bar has one unit
+    // at 60% and others stretched by 8-17%).
+    EXPECT_NEAR((p - rig.state.hub_position[h - 1]).norm(), 1.0, 0.05) << "unit " << j;
+    if (j == n) break;
+    // On the axis: 1% of l_s is far below a buckled bar's 0.1-0.7 l_s off the axis and far
+    // above the solver's tolerance.
+    EXPECT_LT(std::hypot(p.y(), p.z()), 0.01) << "joint " << j;
+    const double angle = twist_about_x(rig.state.hub_rotation[h]);
     const double linear = total * j / n;
     // STGM.md property 6: within +-10% of the linear profile (of the total twist).
     EXPECT_NEAR(angle, linear, 0.1 * total) << "joint " << j << ": " << angle * 180 / kPi << " deg";
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Degrees, StgmTwist, ::testing::Values(90.0, 150.0, 180.0));
 
 TEST(StgmSolver, PullingStretchesTheSpanAndKeepsAFreeBranchShape) {
   Skeleton s = chain(4);

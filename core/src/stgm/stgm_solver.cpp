@@ -1,12 +1,14 @@
 // Quasi-static STGM solver: Levenberg-Marquardt over hub rigid transforms and interior nodes
-// (see stgm_solver.h). Members are assembled into one dense system per unit; the linear solve
-// condenses out the interior nodes (stgm_condensation.h); free-hanging branches are placed, not
-// solved (stgm_branches.h); the rigid part of the motion is applied exactly (rigid_motion.h).
+// (see stgm_solver.h). Members and each unit's turn spring (turn_terms.h) are assembled into one
+// dense system per unit; the linear solve condenses out the interior nodes
+// (stgm_condensation.h); free-hanging branches are placed, not solved (stgm_branches.h); the
+// rigid part of the motion is applied exactly (rigid_motion.h).
 #include "tensepose/core/stgm_solver.h"
 
 #include "stgm/member_terms.h"
 #include "stgm/rigid_motion.h"
 #include "stgm/stgm_condensation.h"
+#include "stgm/turn_terms.h"
 #include "tensepose/core/stgm_branches.h"
 #include "tensepose/core/stgm_unit.h"
 
@@ -56,6 +58,7 @@ struct StgmSolver::Impl {
   // Scratch.
   std::vector<Eigen::Vector3d> node_world;
   std::vector<Eigen::Matrix3d> hub_matrix;
+  std::vector<Eigen::Quaterniond> last_rotation;
   Eigen::VectorXd gradient, step, diag;
   StgmState trial;                // scratch of relax(), kept to avoid allocating it on every solve
   std::vector<char> block_fixed;  // fixed hubs, and the hanging parts (not solved)
@@ -116,6 +119,7 @@ struct StgmSolver::Impl {
   }
 
   void update_world(const StgmState& s) {
+    last_rotation = s.hub_rotation;
     for (std::size_t h = 0; h < st->hubs.size(); ++h)
       hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
     for (std::size_t n = 0; n < st->nodes.size(); ++n) {
@@ -147,7 +151,19 @@ struct StgmSolver::Impl {
       e += 0.5 * stiffness(m, l) * r * r;
       rel += r * r;
     }
+    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
+      if (hanging.unit_hanging[u]) continue;
+      e += 0.5 * opt.turn_stiffness * ls * ls * unit_turn(u).squaredNorm();
+    }
     return {e, rel};
+  }
+
+  // w = log(R_b R_a^T) of unit u's hubs, at the state update_world() last saw.
+  Eigen::Vector3d unit_turn(std::size_t u) const {
+    const auto [a, b] = st->unit_hubs[u];
+    return detail::relative_turn(last_rotation[static_cast<std::size_t>(a)],
+                                 last_rotation[static_cast<std::size_t>(b)]);
   }
 
   // A hub end's world position x = c + R o and its Jacobian (member_terms.h), q = R o.
@@ -199,7 +215,20 @@ struct StgmSolver::Impl {
                                force);
       }
     }
+    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
+      if (!hanging.unit_hanging[u]) add_turn_terms(u, opt.turn_stiffness * ls * ls);
+    }
     scatter_gradient_and_diagonal();
+  }
+
+  void add_turn_terms(std::size_t u, double k) {
+    const auto [a, b] = st->unit_hubs[u];
+    auto held = [&](std::int32_t h) {
+      return block_fixed[static_cast<std::size_t>(hub_block[static_cast<std::size_t>(h)])] != 0;
+    };
+    detail::add_turn_terms(condensation.hessian[u], condensation.gradient[u], unit_turn(u), k,
+                           held(a), held(b));
   }
 
   // Global gradient and Hessian diagonal from the unit systems.
@@ -324,7 +353,10 @@ struct StgmSolver::Impl {
           e = et;
           rel = relt;
           lambda = std::max(lambda / 10.0, 1e-14);
-          if (max_step < opt.step_tolerance || decrease <= opt.step_tolerance * std::max(e, 1e-300))
+          // A tiny relative decrease alone is not enough: along a soft direction (a unit's turn
+          // spring, a slack cable) a step of 1e-5 l_s lowers a large energy by less than 1e-9.
+          if (max_step < opt.step_tolerance ||
+              (decrease <= opt.step_tolerance * std::max(e, 1e-300) && max_step < kStallStep))
             converged = true;
         } else {
           lambda *= 10.0;

@@ -5,6 +5,7 @@
 // lengths: struts stiff, cables soft and tension-only (a slack cable keeps a small fraction of
 // its stiffness so the problem stays well posed). The energy
 //     E = 1/2 sum_m k_m (|x_a - x_b| - L_m)^2
+//       + 1/2 k_t l_s^2 sum_u |log(R_b R_a^T)|^2      (turn of unit u's hub b against hub a)
 // is minimised by Newton's method with its full Hessian (geometric stiffness included) and
 // Levenberg damping, raised until the damped system is positive definite and the step lowers E.
 // The system is solved by static condensation (stgm_condensation.h): each unit's 6 interior
@@ -30,6 +31,20 @@
 // minimum is zero energy, the rest shape moved rigidly with the hub it hangs from. So those
 // parts are taken out of the solve and placed exactly (stgm_branches.h): the loaded core is
 // solved, then every hanging branch follows its hub. That holds whatever the edit history.
+//
+// Why a twisted bar would buckle without the turn spring (the second term of E). A unit's
+// members alone resist a turn of one hub against the other about the segment less and less as
+// the turn grows: twisting one unit (length free) raises its energy up to about 100 degrees,
+// after which it falls to a second minimum near 140 degrees; the turning moment peaks near 50
+// degrees. A chain of such softening units with both ends held is unstable once the turn per
+// unit nears that peak: one unit snaps onto the far branch and takes most of the twist while
+// the others unwind, it shortens (to 60% on a 150 degree twist of a 6-segment bar; a 120 degree
+// twist does the same), its hubs tilt and the bar bows off its axis. Substeps do not help: the
+// linear profile is not a minimum there. With the linear turn spring (k_t = turn_stiffness) a
+// unit's moment grows with its turn, every unit takes the same share, and 150 and 180 degree
+// twists are linear and on the axis (tests/core/stgm_solver_test.cpp). The spring costs
+// nothing for rigid motions (both hubs turn alike) and at rest, so rest and rigid invariance
+// stay exact.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,11 +58,15 @@
 namespace tp {
 
 struct StgmSolverOptions {
-  // Struts 10x stiffer than cables and slack cables at 5%: with these, a 90 degree twist of a
-  // 6-segment bar distributes linearly (15, 30, 45, 60, 75 degrees; tests/core).
+  // Struts 10x stiffer than cables and slack cables at 5%: with these and turn_stiffness, a 90,
+  // 150 or 180 degree twist of a 6-segment bar distributes linearly (tests/core).
   double strut_stiffness = 10.0;  // relative to cables
   double cable_stiffness = 1.0;
-  double slack_fraction = 0.05;       // stiffness kept by a cable shorter than its rest length
+  double slack_fraction = 0.05;  // stiffness kept by a cable shorter than its rest length
+  // k_t: a unit's resistance to the turn of one hub against the other, times l_s^2, per radian
+  // squared ("Why a twisted bar would buckle" above). Below 0.07 a 180 degree twist of a 6-segment
+  // bar still snaps; 0.15 leaves a factor 2 and bends a bar as out of plane as without it.
+  double turn_stiffness = 0.15;
   double max_substep_degrees = 15.0;  // rotation of any fixed hub per substep
   double max_substep_length = 0.5;    // translation of any fixed hub per substep, times l_s
   int max_iterations = 200;           // Levenberg-Marquardt iterations per substep (bound)
