@@ -352,14 +352,16 @@ struct StgmSolver::Impl {
           const double decrease = e - et;
           e = et;
           rel = relt;
-          lambda = std::max(lambda / 10.0, 1e-14);
+          // Back towards pure Newton fast (a warm drag step starts indefinite, needs ~1e-3 of
+          // the mean diagonal once, then none): dividing by only 10 would keep 3 more steps damped.
+          lambda = std::max(lambda / 1000.0, 1e-14);
           // A tiny relative decrease alone is not enough: along a soft direction (a unit's turn
           // spring, a slack cable) a step of 1e-5 l_s lowers a large energy by less than 1e-9.
           if (max_step < opt.step_tolerance ||
               (decrease <= opt.step_tolerance * std::max(e, 1e-300) && max_step < kStallStep))
             converged = true;
         } else {
-          lambda *= 10.0;
+          lambda *= 100.0;  // from 1e-9 to the ~1e-3 a warm step needs in 3 retries, not 6
           if (lambda > 1e12) {
             // Even a vanishing gradient step no longer lowers the energy. That is equilibrium
             // to machine precision only if the step still wanted is negligible; otherwise the
