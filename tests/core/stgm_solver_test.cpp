@@ -203,5 +203,36 @@ TEST(StgmSolver, PullingStretchesTheSpanAndKeepsAFreeBranchShape) {
   EXPECT_NEAR(length(5, 6), std::hypot(1.0, 0.3), 0.05 * std::hypot(1.0, 0.3));
 }
 
+TEST(StgmSolver, AHangingLoopIsPlacedRigidlyWithTheJointItHangsFrom) {
+  // A bar fixed at both ends with a triangle of segments (a loop) hanging from joint 2. The loop
+  // is pulled far out by one of its joints and released: it carries no load, so it must return
+  // to its rest shape moved rigidly with joint 2, exactly (solved, it only approaches a shape).
+  Skeleton s = chain(4);
+  s.joints.push_back({"l5", {2.0, 1.0, 0.0}});
+  s.joints.push_back({"l6", {1.5, 2.0, 0.0}});
+  s.joints.push_back({"l7", {2.5, 2.0, 0.3}});
+  s.segments.push_back({2, 5});
+  s.segments.push_back({5, 6});
+  s.segments.push_back({6, 7});
+  s.segments.push_back({7, 5});
+  Rig rig(s);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(kPi / 3, Eigen::Vector3d::UnitX()));
+  rig.fix(0, s.joints[0].rest_position - Eigen::Vector3d(0.3, 0, 0));
+  rig.fix(4, s.joints[4].rest_position + Eigen::Vector3d(0.3, 0, 0), q);
+  rig.fix(6, {-1.0, 4.0, 2.0});
+  ASSERT_TRUE(rig.solve().converged);
+  rig.pose.targets[6].reset();
+  ASSERT_TRUE(rig.solve().converged);
+  const Eigen::Quaterniond r = rig.state.hub_rotation[2];
+  const Eigen::Vector3d t = rig.state.hub_position[2] - r * s.joints[2].rest_position;
+  for (std::size_t j : {5u, 6u, 7u}) {
+    // Placed, not solved: exact up to rounding.
+    EXPECT_LT((rig.state.hub_position[j] - (r * s.joints[j].rest_position + t)).norm(), 1e-12)
+        << "joint " << j;
+    EXPECT_LT(rig.state.hub_rotation[j].angularDistance(r), 1e-12) << "joint " << j;
+  }
+  for (const auto& p : rig.state.interior) EXPECT_TRUE(p.allFinite());
+}
+
 }  // namespace
 }  // namespace tp

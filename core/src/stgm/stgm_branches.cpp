@@ -29,6 +29,105 @@ RigidMap best_fit_rigid(const std::vector<Eigen::Vector3d>& from,
   return map;
 }
 
+namespace {
+
+// The parts left after leaf pruning that still hang by one joint: for a hub a of the remaining
+// structure, a component of (remaining structure minus hub a) that holds no fixed hub, with its
+// units to a. Such a part (it contains a loop, or pruning would have removed it) touches the
+// rest only at a, so like a hanging tree it carries no load and moves rigidly with a. The
+// largest such part around each hub is taken, so its hubs follow a hub that is itself solved.
+// Components without any fixed hub are left to pruning and the solve. Cost: one search of the
+// structure per hub, O(joints x segments) per solve (microseconds at 25 joints).
+void hang_loops(const StgmStructure& structure,
+                const std::vector<std::vector<std::int32_t>>& units_at,
+                const std::vector<char>& hub_fixed, HangingBranches& b) {
+  const std::size_t hubs = structure.hubs.size();
+  auto other_end = [&](std::int32_t u, std::size_t h) {
+    const auto& ends = structure.unit_hubs[static_cast<std::size_t>(u)];
+    return static_cast<std::size_t>(ends[0] == static_cast<std::int32_t>(h) ? ends[1] : ends[0]);
+  };
+  // Components of the remaining structure, and whether each holds a fixed hub.
+  std::vector<int> component(hubs, -1);
+  std::vector<char> component_fixed;
+  std::vector<std::size_t> stack;
+  for (std::size_t start = 0; start < hubs; ++start) {
+    if (b.hub_hanging[start] || component[start] >= 0) continue;
+    const int c = static_cast<int>(component_fixed.size());
+    component_fixed.push_back(0);
+    component[start] = c;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const std::size_t h = stack.back();
+      stack.pop_back();
+      if (hub_fixed[h]) component_fixed[static_cast<std::size_t>(c)] = 1;
+      for (std::int32_t u : units_at[h]) {
+        if (b.unit_hanging[static_cast<std::size_t>(u)]) continue;
+        const std::size_t o = other_end(u, h);
+        if (component[o] < 0) {
+          component[o] = c;
+          stack.push_back(o);
+        }
+      }
+    }
+  }
+  // For every hub, the largest unloaded part hanging from it that each other hub lies in.
+  std::vector<std::int32_t> hangs_from(hubs, -1);
+  std::vector<std::size_t> part_size(hubs, 0);
+  std::vector<int> seen(hubs, -1);
+  std::vector<std::size_t> part;
+  for (std::size_t a = 0; a < hubs; ++a) {
+    if (b.hub_hanging[a] || !component_fixed[static_cast<std::size_t>(component[a])]) continue;
+    seen[a] = static_cast<int>(a);
+    for (std::int32_t first : units_at[a]) {
+      if (b.unit_hanging[static_cast<std::size_t>(first)]) continue;
+      const std::size_t start = other_end(first, a);
+      if (seen[start] == static_cast<int>(a)) continue;
+      part.assign(1, start);
+      seen[start] = static_cast<int>(a);
+      bool loaded = false;
+      for (std::size_t next = 0; next < part.size(); ++next) {
+        const std::size_t h = part[next];
+        loaded = loaded || hub_fixed[h];
+        for (std::int32_t u : units_at[h]) {
+          if (b.unit_hanging[static_cast<std::size_t>(u)]) continue;
+          const std::size_t o = other_end(u, h);
+          if (seen[o] != static_cast<int>(a)) {
+            seen[o] = static_cast<int>(a);
+            part.push_back(o);
+          }
+        }
+      }
+      if (loaded) continue;
+      for (std::size_t h : part) {
+        if (part.size() > part_size[h]) {
+          part_size[h] = part.size();
+          hangs_from[h] = static_cast<std::int32_t>(a);
+        }
+      }
+    }
+  }
+  // The hubs that hang now come first in the placement order: pruned hubs may follow them.
+  std::vector<std::int32_t> order;
+  for (std::size_t h = 0; h < hubs; ++h) {
+    if (hangs_from[h] < 0) continue;
+    b.hub_hanging[h] = 1;
+    b.follows[h] = hangs_from[h];
+    order.push_back(static_cast<std::int32_t>(h));
+  }
+  for (std::size_t u = 0; u < structure.unit_hubs.size(); ++u) {
+    if (b.unit_hanging[u]) continue;
+    for (std::int32_t h : structure.unit_hubs[u]) {
+      if (hangs_from[static_cast<std::size_t>(h)] < 0) continue;
+      b.unit_hanging[u] = 1;
+      b.unit_follows[u] = h;
+    }
+  }
+  order.insert(order.end(), b.order.begin(), b.order.end());
+  b.order = std::move(order);
+}
+
+}  // namespace
+
 HangingBranches find_hanging_branches(const StgmStructure& structure,
                                       const std::vector<char>& hub_fixed) {
   const std::size_t hubs = structure.hubs.size();
@@ -69,6 +168,7 @@ HangingBranches find_hanging_branches(const StgmStructure& structure,
     }
   }
   b.order.assign(removed.rbegin(), removed.rend());
+  hang_loops(structure, units_at, hub_fixed, b);
   return b;
 }
 

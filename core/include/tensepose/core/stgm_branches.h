@@ -13,8 +13,10 @@
 // unit left is removed with that unit, and follows the joint at the other end. A component
 // with no fixed joint at all prunes down to one root joint, and is placed by the rigid motion
 // of its rest shape that best fits its current hubs (Kabsch), so unpinning everything leaves it
-// where it was, undeformed. A loop of segments that hangs by one joint is not pruned: it stays
-// in the solve.
+// where it was, undeformed. A part with a loop of segments that hangs by one joint a (a
+// component of the structure without a that holds no fixed joint) is not pruned, but it carries
+// no load either: it is found by a search around every joint and placed rigidly with a. A
+// component with a loop and no fixed joint at all keeps its loop in the solve.
 #pragma once
 
 #include <Eigen/Core>
