@@ -43,6 +43,7 @@ add_library(tensepose_transport STATIC
   src/creation_rate.cpp
   src/health_routes.cpp
   src/http_routes.cpp
+  src/session_routes.cpp
   src/server_options.cpp
   src/ws_listener.cpp
   src/ws_session.cpp)
