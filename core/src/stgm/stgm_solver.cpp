@@ -1,15 +1,12 @@
 // Quasi-static STGM solver: Levenberg-Marquardt over hub rigid transforms and interior nodes
-// (see stgm_solver.h). Members and each unit's turn spring (turn_terms.h) are assembled into one
-// dense system per unit; the linear solve condenses out the interior nodes
+// (see stgm_solver.h). The Newton system of members and turn springs is assembled unit by unit
+// in newton_system.cpp; the linear solve condenses out the interior nodes
 // (stgm_condensation.h); free-hanging branches are placed, not solved (stgm_branches.h); the
 // rigid part of the motion is applied exactly (rigid_motion.h).
 #include "tensepose/core/stgm_solver.h"
 
-#include "stgm/member_terms.h"
 #include "stgm/rigid_motion.h"
-#include "stgm/stgm_condensation.h"
-#include "stgm/turn_terms.h"
-#include "tensepose/core/stgm_branches.h"
+#include "stgm/solver_impl.h"
 #include "tensepose/core/stgm_unit.h"
 
 #include <algorithm>
@@ -20,446 +17,248 @@
 namespace tp {
 namespace {
 
-using detail::add_member_terms;
-using detail::hub_end_jacobian;
-using detail::MemberForce;
-using detail::MemberJacobian;
-using detail::MemberPlaces;
-
 // A stalled relaxation counts as converged when the Newton step still wanted is below this
 // fraction of the segment length (1e-6 l_s: far under the 14-bit frame quantization).
 constexpr double kStallStep = 1e-6;
 
 }  // namespace
 
-struct StgmSolver::Impl {
-  std::shared_ptr<const StgmStructure> st;
-  StgmSolverOptions opt;
+void StgmSolver::Impl::add_block(int size, int hub) {
+  block_offset.push_back(n_vars);
+  block_size.push_back(size);
+  block_hub.push_back(hub);
+  n_vars += size;
+}
 
-  // Unknown blocks: 6 per hub that owns loop ends (position, rotation), 3 per interior node.
-  std::vector<int> hub_block;       // per hub, -1 when the hub has no ends (isolated joint)
-  std::vector<int> interior_block;  // per interior node
-  std::vector<int> block_offset, block_size, block_hub;
-  std::vector<int> node_block;  // per node
-  int n_vars = 0;
-
-  // An active member and where its nodes sit in its unit's local system (stgm_condensation.h):
-  // offset of the node's block and its width (6 for a hub end, 3 for an interior node).
-  struct MemberSlots {
-    std::int32_t member;
-    int unit;
-    int la, lb;  // local offsets
-  };
-  std::vector<MemberSlots> active;
-  StgmCondensation condensation;
-  Eigen::VectorXd hub_step;
-  std::vector<StgmCondensation::InteriorStep> interior_step;
-
-  // Scratch.
-  std::vector<Eigen::Vector3d> node_world;
-  std::vector<Eigen::Matrix3d> hub_matrix;
-  std::vector<Eigen::Quaterniond> last_rotation;
-  Eigen::VectorXd gradient, step, diag;
-  StgmState trial;                // scratch of relax(), kept to avoid allocating it on every solve
-  std::vector<char> block_fixed;  // fixed hubs, and the hanging parts (not solved)
-  HangingBranches hanging;
-
-  Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o)
-      : st(std::move(s)), opt(o), condensation(*st) {
-    build_blocks();
-    build_pattern();
+void StgmSolver::Impl::build_blocks() {
+  hub_block.assign(st->hubs.size(), -1);
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+    if (st->hubs[h].ends.empty()) continue;
+    hub_block[h] = static_cast<int>(block_size.size());
+    add_block(6, static_cast<int>(h));
   }
-
-  void add_block(int size, int hub) {
-    block_offset.push_back(n_vars);
-    block_size.push_back(size);
-    block_hub.push_back(hub);
-    n_vars += size;
+  interior_block.assign(static_cast<std::size_t>(st->num_interior), -1);
+  for (int i = 0; i < st->num_interior; ++i) {
+    interior_block[static_cast<std::size_t>(i)] = static_cast<int>(block_size.size());
+    add_block(3, -1);
   }
+  node_block.resize(st->nodes.size());
+  for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+    const StgmNode& node = st->nodes[n];
+    node_block[n] = node.interior >= 0 ? interior_block[static_cast<std::size_t>(node.interior)]
+                                       : hub_block[static_cast<std::size_t>(node.hub)];
+  }
+}
 
-  void build_blocks() {
-    hub_block.assign(st->hubs.size(), -1);
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if (st->hubs[h].ends.empty()) continue;
-      hub_block[h] = static_cast<int>(block_size.size());
-      add_block(6, static_cast<int>(h));
-    }
-    interior_block.assign(static_cast<std::size_t>(st->num_interior), -1);
-    for (int i = 0; i < st->num_interior; ++i) {
-      interior_block[static_cast<std::size_t>(i)] = static_cast<int>(block_size.size());
-      add_block(3, -1);
-    }
-    node_block.resize(st->nodes.size());
-    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
-      const StgmNode& node = st->nodes[n];
-      node_block[n] = node.interior >= 0 ? interior_block[static_cast<std::size_t>(node.interior)]
-                                         : hub_block[static_cast<std::size_t>(node.hub)];
+// Local offset of a node in its unit's system: hub a, hub b (6 each), interior nodes (3 each).
+int StgmSolver::Impl::local_offset(std::int32_t node) {
+  const int local = node % stgm_unit::kNodes;
+  return local < 3 ? 0 : local < 6 ? 6 : 12 + 3 * (local - 6);
+}
+
+void StgmSolver::Impl::build_pattern() {
+  for (std::size_t m = 0; m < st->members.size(); ++m) {
+    const StgmMember& member = st->members[m];
+    if (!member.active) continue;
+    active.push_back({static_cast<std::int32_t>(m),
+                      static_cast<int>(m / stgm_unit::members().size()), local_offset(member.a),
+                      local_offset(member.b)});
+  }
+  gradient.resize(n_vars);
+  diag.resize(n_vars);
+  step.resize(n_vars);
+  node_world.resize(st->nodes.size());
+  hub_matrix.resize(st->hubs.size());
+}
+
+void StgmSolver::Impl::update_world(const StgmState& s) {
+  last_rotation = s.hub_rotation;
+  for (std::size_t h = 0; h < st->hubs.size(); ++h)
+    hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
+  for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+    const StgmNode& node = st->nodes[n];
+    if (node.interior >= 0) {
+      node_world[n] = s.interior[static_cast<std::size_t>(node.interior)];
+    } else {
+      const auto h = static_cast<std::size_t>(node.hub);
+      node_world[n] = s.hub_position[h] + hub_matrix[h] * (node.rest - st->hubs[h].rest_center);
     }
   }
+}
 
-  // Local offset of a node in its unit's system: hub a, hub b (6 each), interior nodes (3 each).
-  static int local_offset(std::int32_t node) {
-    const int local = node % stgm_unit::kNodes;
-    return local < 3 ? 0 : local < 6 ? 6 : 12 + 3 * (local - 6);
+double StgmSolver::Impl::stiffness(const StgmMember& m, double length) const {
+  if (m.kind == MemberKind::kStrut) return opt.strut_stiffness;
+  return length < m.rest_length ? opt.cable_stiffness * opt.slack_fraction : opt.cable_stiffness;
+}
+
+// Energy 1/2 sum k (l - L)^2 and the sum of squared relative length errors, at node_world.
+std::pair<double, double> StgmSolver::Impl::energy() const {
+  double e = 0.0, rel = 0.0;
+  for (const MemberSlots& ms : active) {
+    if (hanging.unit_hanging[static_cast<std::size_t>(ms.unit)]) continue;
+    const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
+    const double l =
+        (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)])
+            .norm();
+    const double r = l - m.rest_length;
+    e += 0.5 * stiffness(m, l) * r * r;
+    rel += r * r;
   }
+  const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+  for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
+    if (hanging.unit_hanging[u]) continue;
+    e += 0.5 * opt.turn_stiffness * ls * ls * unit_turn(u).squaredNorm();
+  }
+  return {e, rel};
+}
 
-  void build_pattern() {
-    for (std::size_t m = 0; m < st->members.size(); ++m) {
-      const StgmMember& member = st->members[m];
-      if (!member.active) continue;
-      active.push_back({static_cast<std::int32_t>(m),
-                        static_cast<int>(m / stgm_unit::members().size()), local_offset(member.a),
-                        local_offset(member.b)});
+// Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
+int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
+  const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+  const double n_active = std::max<double>(1.0, static_cast<double>(active.size()));
+  update_world(s);
+  auto [e, rel] = energy();
+  double lambda = 1e-9;
+  converged = false;
+  int it = 0;
+  for (; it < opt.max_iterations; ++it) {
+    if (std::sqrt(rel / n_active) / ls < opt.tolerance) {
+      converged = true;
+      break;
     }
-    gradient.resize(n_vars);
-    diag.resize(n_vars);
-    step.resize(n_vars);
-    node_world.resize(st->nodes.size());
-    hub_matrix.resize(st->hubs.size());
-  }
-
-  void update_world(const StgmState& s) {
-    last_rotation = s.hub_rotation;
-    for (std::size_t h = 0; h < st->hubs.size(); ++h)
-      hub_matrix[h] = s.hub_rotation[h].toRotationMatrix();
-    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
-      const StgmNode& node = st->nodes[n];
-      if (node.interior >= 0) {
-        node_world[n] = s.interior[static_cast<std::size_t>(node.interior)];
-      } else {
-        const auto h = static_cast<std::size_t>(node.hub);
-        node_world[n] = s.hub_position[h] + hub_matrix[h] * (node.rest - st->hubs[h].rest_center);
+    assemble(s);
+    double mean_diag = 0.0;
+    for (int v = 0; v < n_vars; ++v) mean_diag += diag[v];
+    mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
+    bool accepted = false, stalled = false;
+    double max_step = 0.0;
+    while (!accepted) {
+      // Only a positive definite system gives a descent step; otherwise damp more.
+      const bool definite = condensation.solve(lambda * mean_diag, hub_step, interior_step);
+      double et = e, relt = rel;
+      if (definite) {
+        gather_step();
+        apply_step(s, trial);
+        update_world(trial);
+        std::tie(et, relt) = energy();
       }
-    }
-  }
-
-  double stiffness(const StgmMember& m, double length) const {
-    if (m.kind == MemberKind::kStrut) return opt.strut_stiffness;
-    return length < m.rest_length ? opt.cable_stiffness * opt.slack_fraction : opt.cable_stiffness;
-  }
-
-  // Energy 1/2 sum k (l - L)^2 and the sum of squared relative length errors, at node_world.
-  std::pair<double, double> energy() const {
-    double e = 0.0, rel = 0.0;
-    for (const MemberSlots& ms : active) {
-      if (hanging.unit_hanging[static_cast<std::size_t>(ms.unit)]) continue;
-      const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
-      const double l =
-          (node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)])
-              .norm();
-      const double r = l - m.rest_length;
-      e += 0.5 * stiffness(m, l) * r * r;
-      rel += r * r;
-    }
-    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
-    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
-      if (hanging.unit_hanging[u]) continue;
-      e += 0.5 * opt.turn_stiffness * ls * ls * unit_turn(u).squaredNorm();
-    }
-    return {e, rel};
-  }
-
-  // w = log(R_b R_a^T) of unit u's hubs, at the state update_world() last saw.
-  Eigen::Vector3d unit_turn(std::size_t u) const {
-    const auto [a, b] = st->unit_hubs[u];
-    return detail::relative_turn(last_rotation[static_cast<std::size_t>(a)],
-                                 last_rotation[static_cast<std::size_t>(b)]);
-  }
-
-  // A hub end's world position x = c + R o and its Jacobian (member_terms.h), q = R o.
-  MemberJacobian<6> hub_jacobian(std::int32_t node, const StgmState& s, Eigen::Vector3d& q) const {
-    const StgmNode& nd = st->nodes[static_cast<std::size_t>(node)];
-    q = node_world[static_cast<std::size_t>(node)] -
-        s.hub_position[static_cast<std::size_t>(nd.hub)];
-    return hub_end_jacobian(q);
-  }
-
-  // Newton system of E = 1/2 sum k (l - L)^2, unit by unit (stgm_condensation.h), with the
-  // full second-order terms (geometric stiffness k (l - L) d2l, and the exponential map's
-  // curvature at hub ends). It may be indefinite away from equilibrium (compressed struts);
-  // the Levenberg damping in relax() is raised until it is positive definite. Also fills the
-  // global gradient and diagonal (per variable) that the stopping tests use.
-  void assemble(const StgmState& s) {
-    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
-      condensation.hessian[u].setZero();
-      condensation.gradient[u].setZero();
-    }
-    Eigen::Vector3d qa = Eigen::Vector3d::Zero(), qb = Eigen::Vector3d::Zero();
-    const MemberJacobian<3> I = Eigen::Matrix3d::Identity();
-    for (const MemberSlots& ms : active) {
-      const auto u = static_cast<std::size_t>(ms.unit);
-      if (hanging.unit_hanging[u]) continue;
-      const StgmMember& m = st->members[static_cast<std::size_t>(ms.member)];
-      const Eigen::Vector3d d =
-          node_world[static_cast<std::size_t>(m.a)] - node_world[static_cast<std::size_t>(m.b)];
-      const double l = d.norm();
-      if (l < 1e-300) continue;
-      const Eigen::Vector3d n = d / l;
-      const double k = stiffness(m, l), tension = k * (l - m.rest_length);
-      const auto ba = static_cast<std::size_t>(node_block[static_cast<std::size_t>(m.a)]);
-      const auto bb = static_cast<std::size_t>(node_block[static_cast<std::size_t>(m.b)]);
-      const bool fa = block_fixed[ba] != 0, fb = block_fixed[bb] != 0;
-      const bool ha = ms.la < 12, hb = ms.lb < 12;  // hub ends
-      auto& K = condensation.hessian[u];
-      auto& g = condensation.gradient[u];
-      const MemberPlaces at{ms.la, ms.lb, fa, fb};
-      const MemberForce force{n, k, tension, l};
-      if (ha && !hb) {
-        add_member_terms<6, 3>(K, g, at, hub_jacobian(m.a, s, qa), I, qa, qb, force);
-      } else if (!ha && hb) {
-        add_member_terms<3, 6>(K, g, at, I, hub_jacobian(m.b, s, qb), qa, qb, force);
-      } else if (!ha && !hb) {
-        add_member_terms<3, 3>(K, g, at, I, I, qa, qb, force);
-      } else {
-        add_member_terms<6, 6>(K, g, at, hub_jacobian(m.a, s, qa), hub_jacobian(m.b, s, qb), qa, qb,
-                               force);
-      }
-    }
-    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
-    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
-      if (!hanging.unit_hanging[u]) add_turn_terms(u, opt.turn_stiffness * ls * ls);
-    }
-    scatter_gradient_and_diagonal();
-  }
-
-  void add_turn_terms(std::size_t u, double k) {
-    const auto [a, b] = st->unit_hubs[u];
-    auto held = [&](std::int32_t h) {
-      return block_fixed[static_cast<std::size_t>(hub_block[static_cast<std::size_t>(h)])] != 0;
-    };
-    detail::add_turn_terms(condensation.hessian[u], condensation.gradient[u], unit_turn(u), k,
-                           held(a), held(b));
-  }
-
-  // Global gradient and Hessian diagonal from the unit systems.
-  void scatter_gradient_and_diagonal() {
-    gradient.setZero();
-    diag.setZero();
-    for (std::size_t u = 0; u < condensation.hessian.size(); ++u) {
-      if (hanging.unit_hanging[u]) continue;
-      const auto& K = condensation.hessian[u];
-      const auto& g = condensation.gradient[u];
-      auto add = [&](int block, int local, int width) {
-        const int off = block_offset[static_cast<std::size_t>(block)];
-        for (int v = 0; v < width; ++v) {
-          gradient[off + v] += g[local + v];
-          diag[off + v] += K(local + v, local + v);
+      if (definite && et <= e) {
+        accepted = true;
+        max_step = 0.0;
+        for (std::size_t b = 0; b < block_size.size(); ++b) {
+          const int off = block_offset[b];
+          max_step = std::max(max_step, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
+          if (block_size[b] == 6)
+            max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
         }
-      };
-      add(hub_block[static_cast<std::size_t>(st->unit_hubs[u][0])], 0, 6);
-      add(hub_block[static_cast<std::size_t>(st->unit_hubs[u][1])], 6, 6);
-      for (int k = 0; k < 6; ++k) {
-        const StgmNode& node = st->nodes[u * stgm_unit::kNodes + 6 + static_cast<std::size_t>(k)];
-        add(interior_block[static_cast<std::size_t>(node.interior)], 12 + 3 * k, 3);
+        s = trial;
+        const double decrease = e - et;
+        e = et;
+        rel = relt;
+        // Back towards pure Newton fast (a warm drag step starts indefinite, needs ~1e-3 of
+        // the mean diagonal once, then none): dividing by only 10 would keep 3 more steps damped.
+        lambda = std::max(lambda / 1000.0, 1e-14);
+        // A tiny relative decrease alone is not enough: along a soft direction (a unit's turn
+        // spring, a slack cable) a step of 1e-5 l_s lowers a large energy by less than 1e-9.
+        if (max_step < opt.step_tolerance ||
+            (decrease <= opt.step_tolerance * std::max(e, 1e-300) && max_step < kStallStep))
+          converged = true;
+      } else {
+        lambda *= 100.0;  // from 1e-9 to the ~1e-3 a warm step needs in 3 retries, not 6
+        if (lambda > 1e12) {
+          // Even a vanishing gradient step no longer lowers the energy. That is equilibrium
+          // to machine precision only if the step still wanted is negligible; otherwise the
+          // solve has stalled and says so.
+          update_world(s);
+          converged = jacobi_step(ls) < kStallStep;
+          stalled = true;
+          break;
+        }
       }
     }
-  }
-
-  // The condensed solution in the global block layout of `step`.
-  void gather_step() {
-    step.setZero();
-    for (std::size_t h = 0; h < hub_block.size(); ++h) {
-      if (hub_block[h] >= 0)
-        step.segment<6>(block_offset[static_cast<std::size_t>(hub_block[h])]) =
-            hub_step.segment<6>(6 * static_cast<Eigen::Index>(h));
-    }
-    for (std::size_t u = 0; u < interior_step.size(); ++u) {
-      for (int k = 0; k < 6; ++k) {
-        const StgmNode& node = st->nodes[u * stgm_unit::kNodes + 6 + static_cast<std::size_t>(k)];
-        const auto b =
-            static_cast<std::size_t>(interior_block[static_cast<std::size_t>(node.interior)]);
-        step.segment<3>(block_offset[b]) = interior_step[u].segment<3>(3 * k);
-      }
+    if (converged || stalled) {
+      ++it;
+      break;
     }
   }
+  return it;
+}
 
-  void apply_step(const StgmState& from, StgmState& to) const {
-    to = from;
-    for (std::size_t h = 0; h < hub_block.size(); ++h) {
-      const int b = hub_block[h];
-      if (b < 0 || block_fixed[static_cast<std::size_t>(b)]) continue;
-      const int off = block_offset[static_cast<std::size_t>(b)];
-      to.hub_position[h] += step.segment<3>(off);
-      const Eigen::Vector3d w = step.segment<3>(off + 3);
-      const double angle = w.norm();
-      if (angle > 0) {
-        to.hub_rotation[h] =
-            (Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle)) * from.hub_rotation[h])
+// Moves the fixed hubs from their current to their target transforms: the best-fit rigid
+// part of that motion is applied to the whole structure (exact: rigid motions cost no
+// energy), the non-rigid remainder in substeps of bounded rotation and translation, each
+// relaxed by Levenberg-Marquardt from the previous one.
+StgmSolveReport StgmSolver::Impl::solve(StgmState& state, const Pose& pose) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StgmSolveReport report;
+  const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
+  std::vector<char> hub_fixed(st->hubs.size(), 0);
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) hub_fixed[h] = pose.targets[h] ? 1 : 0;
+  hanging = find_hanging_branches(*st, hub_fixed);
+  block_fixed.assign(block_size.size(), 0);
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+    if ((hub_fixed[h] || hanging.hub_hanging[h]) && hub_block[h] >= 0)
+      block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
+  }
+  for (std::size_t h = 0; h < st->hubs.size(); ++h)
+    condensation.hub_held[h] = hub_fixed[h] || hanging.hub_hanging[h] || hub_block[h] < 0;
+  condensation.unit_skipped = hanging.unit_hanging;
+  for (std::size_t n = 0; n < st->nodes.size(); ++n) {
+    const StgmNode& node = st->nodes[n];
+    if (node.interior >= 0 && hanging.unit_hanging[n / static_cast<std::size_t>(stgm_unit::kNodes)])
+      block_fixed[static_cast<std::size_t>(node_block[n])] = 1;
+  }
+
+  // The rigid part is used only when it explains the motion of the fixed hubs (what is left
+  // fits in one substep): when the hubs move against each other (a twist, a stretch), a
+  // best-fit rigid motion would throw the free joints onto another branch of equilibria.
+  detail::RigidMotion rigid = detail::fit_rigid_motion(*st, state, pose, ls);
+  if (detail::count_substeps(*st, state, pose, rigid, ls, opt) > 1) rigid = detail::RigidMotion{};
+  const StgmState start = state;
+  // Remainder per fixed hub: target relative to the rigidly moved current transform.
+  std::vector<Eigen::Vector3d> rest_offset(st->hubs.size(), Eigen::Vector3d::Zero());
+  std::vector<Eigen::Quaterniond> rest_turn(st->hubs.size(), Eigen::Quaterniond::Identity());
+  const int substeps = detail::count_substeps(*st, start, pose, rigid, ls, opt);
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+    if (!pose.targets[h]) continue;
+    const JointTarget& t = *pose.targets[h];
+    rest_offset[h] = t.position - rigid.apply(1.0, start.hub_position[h]);
+    rest_turn[h] = (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
+  }
+  for (int k = 1; k <= substeps; ++k) {
+    const double f = static_cast<double>(k) / substeps;
+    // Predictor: the free unknowns follow the rigid part exactly.
+    const Eigen::Quaterniond turn = rigid.turn(f);
+    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+      if (pose.targets[h]) {
+        state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset[h];
+        state.hub_rotation[h] =
+            (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h])
+                .normalized();
+      } else {
+        state.hub_position[h] =
+            rigid.apply(f, rigid.undo((k - 1.0) / substeps, state.hub_position[h]));
+        state.hub_rotation[h] =
+            (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h])
                 .normalized();
       }
     }
-    for (std::size_t i = 0; i < interior_block.size(); ++i) {
-      const auto b = static_cast<std::size_t>(interior_block[i]);
-      to.interior[i] += step.segment<3>(block_offset[b]);
+    for (Eigen::Vector3d& x : state.interior) {
+      x = rigid.apply(f, rigid.undo((k - 1.0) / substeps, x));
     }
+    bool converged = false;
+    report.iterations += relax(state, converged);
+    report.converged = report.converged && converged;
   }
-
-  // The Newton step estimated per variable as gradient / undamped diagonal (`diag`), largest
-  // over the free blocks: positions in segment lengths, rotations in radians.
-  double jacobi_step(double ls) const {
-    double largest = 0.0;
-    for (std::size_t b = 0; b < block_size.size(); ++b) {
-      if (block_fixed[b]) continue;
-      for (int i = 0; i < block_size[b]; ++i) {
-        const int v = block_offset[b] + i;
-        const double step_v = std::abs(gradient[v]) / std::max(diag[v], 1e-300);
-        largest = std::max(largest, i < 3 ? step_v / ls : step_v);
-      }
-    }
-    return largest;
-  }
-
-  // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
-  int relax(StgmState& s, bool& converged) {
-    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
-    const double n_active = std::max<double>(1.0, static_cast<double>(active.size()));
-    update_world(s);
-    auto [e, rel] = energy();
-    double lambda = 1e-9;
-    converged = false;
-    int it = 0;
-    for (; it < opt.max_iterations; ++it) {
-      if (std::sqrt(rel / n_active) / ls < opt.tolerance) {
-        converged = true;
-        break;
-      }
-      assemble(s);
-      double mean_diag = 0.0;
-      for (int v = 0; v < n_vars; ++v) mean_diag += diag[v];
-      mean_diag = std::max(mean_diag / std::max(1, n_vars), 1e-300);
-      bool accepted = false, stalled = false;
-      double max_step = 0.0;
-      while (!accepted) {
-        // Only a positive definite system gives a descent step; otherwise damp more.
-        const bool definite = condensation.solve(lambda * mean_diag, hub_step, interior_step);
-        double et = e, relt = rel;
-        if (definite) {
-          gather_step();
-          apply_step(s, trial);
-          update_world(trial);
-          std::tie(et, relt) = energy();
-        }
-        if (definite && et <= e) {
-          accepted = true;
-          max_step = 0.0;
-          for (std::size_t b = 0; b < block_size.size(); ++b) {
-            const int off = block_offset[b];
-            max_step = std::max(max_step, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
-            if (block_size[b] == 6)
-              max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
-          }
-          s = trial;
-          const double decrease = e - et;
-          e = et;
-          rel = relt;
-          // Back towards pure Newton fast (a warm drag step starts indefinite, needs ~1e-3 of
-          // the mean diagonal once, then none): dividing by only 10 would keep 3 more steps damped.
-          lambda = std::max(lambda / 1000.0, 1e-14);
-          // A tiny relative decrease alone is not enough: along a soft direction (a unit's turn
-          // spring, a slack cable) a step of 1e-5 l_s lowers a large energy by less than 1e-9.
-          if (max_step < opt.step_tolerance ||
-              (decrease <= opt.step_tolerance * std::max(e, 1e-300) && max_step < kStallStep))
-            converged = true;
-        } else {
-          lambda *= 100.0;  // from 1e-9 to the ~1e-3 a warm step needs in 3 retries, not 6
-          if (lambda > 1e12) {
-            // Even a vanishing gradient step no longer lowers the energy. That is equilibrium
-            // to machine precision only if the step still wanted is negligible; otherwise the
-            // solve has stalled and says so.
-            update_world(s);
-            converged = jacobi_step(ls) < kStallStep;
-            stalled = true;
-            break;
-          }
-        }
-      }
-      if (converged || stalled) {
-        ++it;
-        break;
-      }
-    }
-    return it;
-  }
-
-  // Moves the fixed hubs from their current to their target transforms: the best-fit rigid
-  // part of that motion is applied to the whole structure (exact: rigid motions cost no
-  // energy), the non-rigid remainder in substeps of bounded rotation and translation, each
-  // relaxed by Levenberg-Marquardt from the previous one.
-  StgmSolveReport solve(StgmState& state, const Pose& pose) {
-    const auto t0 = std::chrono::steady_clock::now();
-    StgmSolveReport report;
-    const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
-    std::vector<char> hub_fixed(st->hubs.size(), 0);
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) hub_fixed[h] = pose.targets[h] ? 1 : 0;
-    hanging = find_hanging_branches(*st, hub_fixed);
-    block_fixed.assign(block_size.size(), 0);
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if ((hub_fixed[h] || hanging.hub_hanging[h]) && hub_block[h] >= 0)
-        block_fixed[static_cast<std::size_t>(hub_block[h])] = 1;
-    }
-    for (std::size_t h = 0; h < st->hubs.size(); ++h)
-      condensation.hub_held[h] = hub_fixed[h] || hanging.hub_hanging[h] || hub_block[h] < 0;
-    condensation.unit_skipped = hanging.unit_hanging;
-    for (std::size_t n = 0; n < st->nodes.size(); ++n) {
-      const StgmNode& node = st->nodes[n];
-      if (node.interior >= 0 &&
-          hanging.unit_hanging[n / static_cast<std::size_t>(stgm_unit::kNodes)])
-        block_fixed[static_cast<std::size_t>(node_block[n])] = 1;
-    }
-
-    // The rigid part is used only when it explains the motion of the fixed hubs (what is left
-    // fits in one substep): when the hubs move against each other (a twist, a stretch), a
-    // best-fit rigid motion would throw the free joints onto another branch of equilibria.
-    detail::RigidMotion rigid = detail::fit_rigid_motion(*st, state, pose, ls);
-    if (detail::count_substeps(*st, state, pose, rigid, ls, opt) > 1) rigid = detail::RigidMotion{};
-    const StgmState start = state;
-    // Remainder per fixed hub: target relative to the rigidly moved current transform.
-    std::vector<Eigen::Vector3d> rest_offset(st->hubs.size(), Eigen::Vector3d::Zero());
-    std::vector<Eigen::Quaterniond> rest_turn(st->hubs.size(), Eigen::Quaterniond::Identity());
-    const int substeps = detail::count_substeps(*st, start, pose, rigid, ls, opt);
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if (!pose.targets[h]) continue;
-      const JointTarget& t = *pose.targets[h];
-      rest_offset[h] = t.position - rigid.apply(1.0, start.hub_position[h]);
-      rest_turn[h] =
-          (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
-    }
-    for (int k = 1; k <= substeps; ++k) {
-      const double f = static_cast<double>(k) / substeps;
-      // Predictor: the free unknowns follow the rigid part exactly.
-      const Eigen::Quaterniond turn = rigid.turn(f);
-      for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-        if (pose.targets[h]) {
-          state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset[h];
-          state.hub_rotation[h] =
-              (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h])
-                  .normalized();
-        } else {
-          state.hub_position[h] =
-              rigid.apply(f, rigid.undo((k - 1.0) / substeps, state.hub_position[h]));
-          state.hub_rotation[h] =
-              (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h])
-                  .normalized();
-        }
-      }
-      for (Eigen::Vector3d& x : state.interior) {
-        x = rigid.apply(f, rigid.undo((k - 1.0) / substeps, x));
-      }
-      bool converged = false;
-      report.iterations += relax(state, converged);
-      report.converged = report.converged && converged;
-    }
-    report.substeps = substeps;
-    place_hanging_branches(*st, hanging, state);
-    update_world(state);
-    const double rel = energy().second;
-    report.residual =
-        std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;
-    report.solve_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    return report;
-  }
-};
+  report.substeps = substeps;
+  place_hanging_branches(*st, hanging, state);
+  update_world(state);
+  const double rel = energy().second;
+  report.residual = std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;
+  report.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return report;
+}
 
 StgmSolver::StgmSolver(std::shared_ptr<const StgmStructure> structure, StgmSolverOptions options)
     : impl_(std::make_unique<Impl>(std::move(structure), options)) {}
