@@ -57,6 +57,8 @@ void write_frame_header(const FrameHeader& h, std::span<std::uint8_t, kFrameHead
   put32(&out[16], h.vertex_count);
   put32(&out[20], h.payload_bytes);
   put64(&out[24], std::bit_cast<std::uint64_t>(h.step));
+  put32(&out[32], h.joint_count);
+  put32(&out[36], h.joint_bytes);
 }
 
 Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
@@ -72,15 +74,43 @@ Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
   h.vertex_count = get32(&frame[16]);
   h.payload_bytes = get32(&frame[20]);
   h.step = std::bit_cast<double>(get64(&frame[24]));
+  h.joint_count = get32(&frame[32]);
+  h.joint_bytes = get32(&frame[36]);
   if (h.version != kProtocolVersion) {
     return frame_error("frame protocol version " + std::to_string(h.version));
   }
   if (h.codec != kCodecDracoDisplacements) return frame_error("unknown frame codec");
   if (!std::isfinite(h.step) || !(h.step > 0.0)) return frame_error("frame step is not positive");
-  if (frame.size() != kFrameHeaderBytes + h.payload_bytes) {
-    return frame_error("frame length does not match its payload length");
+  if (std::uint64_t{h.joint_bytes} != std::uint64_t{kFrameJointBytes} * h.joint_count) {
+    return frame_error("frame joint bytes do not match its joint count");
+  }
+  if (frame.size() != kFrameHeaderBytes + std::size_t{h.joint_bytes} + h.payload_bytes) {
+    return frame_error("frame length does not match its joint section and payload lengths");
   }
   return h;
+}
+
+Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
+                                                   const FrameHeader& header) {
+  std::vector<FrameJoint> joints(header.joint_count);
+  const std::uint8_t* p = frame.data() + kFrameHeaderBytes;
+  for (std::size_t j = 0; j < joints.size(); ++j, p += kFrameJointBytes) {
+    std::array<double, 7> values{};
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      values[i] = std::bit_cast<double>(get64(p + 8 * i));
+      if (!std::isfinite(values[i])) {
+        return frame_error("frame joint " + std::to_string(j) + " is not finite");
+      }
+    }
+    const std::uint32_t flags = get32(p + 56);
+    if ((flags & ~kFrameJointFixed) != 0) {
+      return frame_error("frame joint " + std::to_string(j) + " has unknown flags");
+    }
+    joints[j] = {{values[0], values[1], values[2]},
+                 {values[3], values[4], values[5], values[6]},
+                 (flags & kFrameJointFixed) != 0};
+  }
+  return joints;
 }
 
 Parsed<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc) {
@@ -129,7 +159,8 @@ const QuantizationGrid& FrameEncoder::grid() const { return impl_->grid; }
 std::uint32_t FrameEncoder::vertex_count() const { return impl_->vertex_count; }
 
 std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_t edit_seq,
-                                               std::span<const double> xyz) {
+                                               std::span<const double> xyz,
+                                               std::span<const FrameJoint> joints) {
   Impl& m = *impl_;
   const double step = m.grid.step();
   std::array<double, 3> lo{}, hi{};
@@ -161,10 +192,23 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
   header.vertex_count = m.vertex_count;
   header.payload_bytes = static_cast<std::uint32_t>(m.buffer.size());
   header.step = step;
-  std::vector<std::uint8_t> out(kFrameHeaderBytes + m.buffer.size());
+  header.joint_count = static_cast<std::uint32_t>(joints.size());
+  header.joint_bytes = static_cast<std::uint32_t>(kFrameJointBytes * joints.size());
+  std::vector<std::uint8_t> out(kFrameHeaderBytes + header.joint_bytes + m.buffer.size());
   write_frame_header(header,
                      std::span<std::uint8_t, kFrameHeaderBytes>(out.data(), kFrameHeaderBytes));
-  std::memcpy(out.data() + kFrameHeaderBytes, m.buffer.data(), m.buffer.size());
+  std::uint8_t* p = out.data() + kFrameHeaderBytes;
+  for (const FrameJoint& joint : joints) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      put64(p + 8 * a, std::bit_cast<std::uint64_t>(joint.position[a]));
+    }
+    for (std::size_t a = 0; a < 4; ++a) {
+      put64(p + 24 + 8 * a, std::bit_cast<std::uint64_t>(joint.rotation[a]));
+    }
+    put32(p + 56, joint.fixed ? kFrameJointFixed : 0);
+    p += kFrameJointBytes;
+  }
+  std::memcpy(p, m.buffer.data(), m.buffer.size());
   return out;
 }
 
@@ -175,9 +219,12 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
       basis.rest.size() != 3 * std::size_t{header->vertex_count}) {
     return frame_error("frame vertex count differs from the session's");
   }
+  auto joints = read_frame_joints(frame, header.value());
+  if (!joints) return joints.error();
   draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes),
-              header->payload_bytes);
+  buffer.Init(
+      reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes + header->joint_bytes),
+      header->payload_bytes);
   draco::Decoder decoder;
   auto cloud = decoder.DecodePointCloudFromBuffer(&buffer);
   if (!cloud.ok()) return frame_error("bad Draco payload: " + cloud.status().error_msg_string());
@@ -186,7 +233,8 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   }
   auto steps = common::read_int32_values(*cloud.value(), *cloud.value()->attribute(0), 3);
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
-  DecodedFrame out{header.value(), std::vector<float>(basis.rest.size())};
+  DecodedFrame out{header.value(), std::move(joints.value()),
+                   std::vector<float>(basis.rest.size())};
   std::array<std::int64_t, 3> d{};  // a corrupt payload may sum beyond int32
   for (std::size_t k = 0; k < basis.order.size(); ++k) {
     const std::size_t v = basis.order[k];

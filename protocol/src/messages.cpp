@@ -104,13 +104,6 @@ json to_json(const WelcomeMessage& m) {
           {"quantization", to_json(m.grid)}};
 }
 
-json to_json(const JointsMessage& m) {
-  return {{"type", "joints"},
-          {"frame", m.frame},
-          {"edit_seq", m.edit_seq},
-          {"joints", to_json(m.joints)}};
-}
-
 json progress_message(const std::string& task, double fraction) {
   return {{"type", "progress"}, {"task", task}, {"fraction", fraction}};
 }

@@ -72,12 +72,77 @@ TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   h.vertex_count = 1442;
   h.payload_bytes = 2210;
   h.step = 0.5;  // IEEE 754 double 0x3FE0000000000000
+  h.joint_count = 3;
+  h.joint_bytes = 180;
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   write_frame_header(h, bytes);
   const std::array<std::uint8_t, kFrameHeaderBytes> expected = {
-      'T',  'P',  'F', 'R', 2,    0,    2, 0, 14, 0, 0, 0, 41, 0, 0,    0,
-      0xa2, 0x05, 0,   0,   0xa2, 0x08, 0, 0, 0,  0, 0, 0, 0,  0, 0xe0, 0x3f};
+      'T', 'P', 'F', 'R', 3, 0, 2, 0,    14,   0, 0, 0, 41,  0, 0, 0, 0xa2, 0x05, 0, 0,
+      0xa2, 0x08, 0, 0,   0, 0, 0, 0,    0,    0, 0xe0, 0x3f, 3, 0, 0, 0, 180,  0,    0, 0};
   EXPECT_EQ(bytes, expected);
+}
+
+// Joint states with every bit of their float64 values meaningful, one of them fixed.
+std::vector<FrameJoint> sample_joints() {
+  return {{{0.1, -2.5e-7, 3.0}, {0.0, 0.0, 0.0, 1.0}, true},
+          {{1.0 / 3.0, 2.0 / 3.0, -7.25}, {0.5, -0.5, 0.5, 0.5}, false},
+          {{-1e-300, 1e300, 0.0}, {0.0, 0.7071067811865476, 0.0, 0.7071067811865476}, false}};
+}
+
+TEST(FrameCodec, JointStatesRoundTripBitForBitInSkeletonOrder) {
+  const TestMesh mesh = shuffled_grid(12, 9, 0, 8);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  FrameEncoder encoder(grid, served.basis);
+  const auto joints = sample_joints();
+  auto bytes = encoder.encode(5, 6, mesh.xyz, joints);
+  auto decoded = decode_frame(bytes, served.basis);
+  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
+  EXPECT_EQ(decoded->header.joint_count, 3u);
+  EXPECT_EQ(decoded->header.joint_bytes, 3 * kFrameJointBytes);
+  ASSERT_EQ(decoded->joints.size(), joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    EXPECT_EQ(decoded->joints[j].position, joints[j].position) << j;  // float64: exact
+    EXPECT_EQ(decoded->joints[j].rotation, joints[j].rotation) << j;
+    EXPECT_EQ(decoded->joints[j].fixed, joints[j].fixed) << j;
+  }
+  // The joint section changes nothing of the positions: same as a frame without joints.
+  auto bare = decode_frame(encoder.encode(5, 6, mesh.xyz), served.basis);
+  ASSERT_TRUE(bare.is_ok());
+  EXPECT_TRUE(bare->joints.empty());
+  EXPECT_EQ(decoded->positions, bare->positions);
+}
+
+TEST(FrameCodec, InconsistentOrTruncatedJointSectionsAreRefused) {
+  const TestMesh mesh = shuffled_grid(12, 9, 0, 9);
+  Served served = serve(mesh, QuantizationGrid::around(kBox));
+  FrameEncoder encoder(QuantizationGrid::around(kBox), served.basis);
+  const auto bytes = encoder.encode(1, 1, mesh.xyz, sample_joints());
+  ASSERT_TRUE(decode_frame(bytes, served.basis).is_ok());
+  auto refused = [&](std::vector<std::uint8_t> frame, const std::string& why) {
+    auto decoded = decode_frame(frame, served.basis);
+    ASSERT_FALSE(decoded.is_ok()) << why;
+    EXPECT_NE(decoded.error().message.find(why), std::string::npos) << decoded.error().message;
+  };
+  auto count_mismatch = bytes;
+  count_mismatch[32] = 2;  // 2 joints claimed, 180 joint bytes present
+  refused(count_mismatch, "joint bytes do not match its joint count");
+  auto longer_claim = bytes;
+  longer_claim[32] = 4;  // 4 joints and 240 bytes claimed: the frame is 60 bytes short
+  longer_claim[36] = 240;
+  refused(longer_claim, "frame length does not match");
+  auto truncated = bytes;
+  truncated.resize(kFrameHeaderBytes + 100);  // inside the second joint record
+  refused(truncated, "frame length does not match");
+  auto nan = bytes;
+  const std::size_t second_joint_y = kFrameHeaderBytes + kFrameJointBytes + 8;
+  nan[second_joint_y + 6] = 0xf8;  // 0x7ff8000000000000: a quiet NaN
+  nan[second_joint_y + 7] = 0x7f;
+  for (std::size_t i = 0; i < 6; ++i) nan[second_joint_y + i] = 0;
+  refused(nan, "frame joint 1 is not finite");
+  auto flags = bytes;
+  flags[kFrameHeaderBytes + 56] = 2;
+  refused(flags, "frame joint 0 has unknown flags");
 }
 
 TEST(FrameCodec, DecodedPositionsAreInVertexOrderWithinTheQuantizationBound) {
@@ -169,7 +234,7 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   bad_magic[0] = 'X';
   EXPECT_FALSE(decode_frame(bad_magic, served.basis).is_ok());
   auto old_version = bytes;
-  old_version[4] = 1;
+  old_version[4] = 2;
   EXPECT_FALSE(decode_frame(old_version, served.basis).is_ok());
   auto bad_step = bytes;
   bad_step[31] = 0xff;  // NaN

@@ -115,11 +115,13 @@ void FrameScheduler::run_frame_job() {
     std::lock_guard lock(mutex_);
     frame->number = ++frame_number_;
   }
-  frame->bytes = encoder_.encode(frame->number, frame->edit_seq, flat(*scratch_));
+  std::vector<protocol::FrameJoint> joints;
+  joints.reserve(solved.joints.size());
+  for (const auto& joint : solved.joints) {
+    joints.push_back({joint.position, joint.rotation, joint.fixed});
+  }
+  frame->bytes = encoder_.encode(frame->number, frame->edit_seq, flat(*scratch_), joints);
   frame->joints = solved.joints;
-  frame->joints_message =
-      protocol::to_json(protocol::JointsMessage{frame->number, frame->edit_seq, frame->joints})
-          .dump();
   const double encode_ms = ms_since(start);
   bool again = false;
   {

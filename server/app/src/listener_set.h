@@ -20,9 +20,8 @@ struct Frame {
   std::uint32_t number = 0;
   std::uint32_t edit_seq = 0;
   std::uint64_t edit_counter = 0;   // edits applied before this frame (server-internal order)
-  std::vector<std::uint8_t> bytes;  // header + Draco payload
-  std::string joints_message;       // the "joints" text message sent right before it
-  std::vector<protocol::JointStateDoc> joints;
+  std::vector<std::uint8_t> bytes;  // header + joint states + Draco payload
+  std::vector<protocol::JointStateDoc> joints;  // the same joint states, with ids, for GET /pose
 };
 using FramePtr = std::shared_ptr<const Frame>;
 

@@ -222,22 +222,17 @@ void WsConnection::write_next() {
   auto done = [self = shared_from_this()](beast::error_code ec, std::size_t) {
     self->on_written(ec);
   };
-  if (frame_in_flight_) {  // its joints message went out: now the frame itself
+  if (texts_.empty() && pending_frame_) {
+    frame_in_flight_ = std::move(pending_frame_);
+    pending_frame_.reset();
     ws_.binary(true);
     writing_ = true;
     ws_.async_write(net::buffer(frame_in_flight_->bytes), done);
     return;
   }
-  if (!texts_.empty()) {
-    text_in_flight_ = std::move(texts_.front());
-    texts_.pop_front();
-  } else if (pending_frame_) {
-    frame_in_flight_ = std::move(pending_frame_);
-    pending_frame_.reset();
-    text_in_flight_ = std::make_shared<const std::string>(frame_in_flight_->joints_message);
-  } else {
-    return;
-  }
+  if (texts_.empty()) return;
+  text_in_flight_ = std::move(texts_.front());
+  texts_.pop_front();
   ws_.text(true);
   writing_ = true;
   ws_.async_write(net::buffer(*text_in_flight_), done);

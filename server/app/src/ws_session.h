@@ -76,7 +76,7 @@ class WsConnection : public SessionListener, public std::enable_shared_from_this
   std::deque<std::shared_ptr<const std::string>> texts_;
   FramePtr pending_frame_;
   std::shared_ptr<const std::string> text_in_flight_;
-  FramePtr frame_in_flight_;  // its joints text is written, its binary follows
+  FramePtr frame_in_flight_;  // the binary frame being written
   bool writing_ = false;
 
   std::uint64_t sent_ = 0, dropped_ = 0;

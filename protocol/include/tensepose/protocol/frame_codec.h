@@ -1,9 +1,14 @@
-// Binary frames (README section 6): a 32-byte little-endian header followed by a Draco point
-// cloud of each vertex's displacement from its rest position, in grid steps, in the session's
-// frame order.
+// Binary frames (README section 6): a 40-byte little-endian header, the joint states of the
+// frame, then a Draco point cloud of each vertex's displacement from its rest position, in grid
+// steps, in the session's frame order.
 //
 // Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices |
-//         u32 payload | f64 step.
+//         u32 payload | f64 step | u32 joints | u32 joint bytes.
+// Joint section: `joints` records of 60 bytes in the skeleton's joint order: f64 position xyz,
+// f64 rotation quaternion xyzw, u32 flags (bit 0: fixed). float64 because these are the solver's
+// joint states exactly as GET /pose and the pose documents carry them (JSON doubles): a page that
+// sends a joint back as it read it from a frame pins it where the solver put it, not 1e-7 off.
+// At 15 joints the section is 900 bytes; joint bytes = 60 * joints lets a reader check the count.
 // Payload (codec 2): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
 // no prediction scheme, of one 3 x int32 GENERIC attribute. Point k stands for vertex order[k]
 // (frame_order.h) whose displacement is d_k = round((p - rest) / step) per axis, where rest is
@@ -23,11 +28,14 @@
 
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/quantization.h"
+#include "tensepose/protocol/types.h"
 #include "tensepose/protocol/version.h"
 
 namespace tp::protocol {
 
-inline constexpr std::size_t kFrameHeaderBytes = 32;
+inline constexpr std::size_t kFrameHeaderBytes = 40;
+inline constexpr std::size_t kFrameJointBytes = 60;
+inline constexpr std::uint32_t kFrameJointFixed = 1;  // the only flag a joint record may carry
 inline constexpr std::array<std::uint8_t, 4> kFrameMagic = {'T', 'P', 'F', 'R'};
 inline constexpr std::uint16_t kCodecDracoDisplacements = 2;
 
@@ -39,11 +47,20 @@ struct FrameHeader {
   std::uint32_t vertex_count = 0;
   std::uint32_t payload_bytes = 0;
   double step = 0.0;  // the grid step displacements count in, > 0
+  std::uint32_t joint_count = 0;
+  std::uint32_t joint_bytes = 0;  // kFrameJointBytes * joint_count
+};
+
+// One joint's solved state in a frame; the id is the skeleton's joint at the same index.
+struct FrameJoint {
+  Vec3 position{};
+  Quat rotation = kIdentityRotation;
+  bool fixed = false;
 };
 
 void write_frame_header(const FrameHeader& header, std::span<std::uint8_t, kFrameHeaderBytes> out);
-// Checks the magic, version, codec, a finite positive step and that `frame` is exactly header +
-// payload long.
+// Checks the magic, version, codec, a finite positive step, joint bytes = 60 * joints and that
+// `frame` is exactly header + joint section + payload long.
 Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame);
 
 // What encoder and decoder share for a session, fixed at load: the rest positions exactly as GET
@@ -68,9 +85,10 @@ class FrameEncoder {
   FrameEncoder& operator=(FrameEncoder&&) noexcept;
 
   // xyz: 3 * vertex_count coordinates (x0 y0 z0 x1 ...) in vertex order. Coordinates outside the
-  // grid are clamped.
+  // grid are clamped. joints: the solved joint states in the skeleton's order (empty without one).
   std::vector<std::uint8_t> encode(std::uint32_t frame, std::uint32_t edit_seq,
-                                   std::span<const double> xyz);
+                                   std::span<const double> xyz,
+                                   std::span<const FrameJoint> joints = {});
 
   const QuantizationGrid& grid() const;
   std::uint32_t vertex_count() const;
@@ -82,11 +100,17 @@ class FrameEncoder {
 
 struct DecodedFrame {
   FrameHeader header;
-  std::vector<float> positions;  // 3 * vertex_count, in vertex order
+  std::vector<FrameJoint> joints;  // header.joint_count, in the skeleton's order
+  std::vector<float> positions;    // 3 * vertex_count, in vertex order
 };
 
-// Full check: header, vertex count equal to the basis', Draco point cloud with one 3 x int32
-// attribute and exactly vertex_count points.
+// The joint section of a frame whose header read_frame_header accepted: finite positions and
+// rotations, no flag but kFrameJointFixed.
+Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
+                                                   const FrameHeader& header);
+
+// Full check: header, joint section, vertex count equal to the basis', Draco point cloud with one
+// 3 x int32 attribute and exactly vertex_count points.
 Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis);
 
 }  // namespace tp::protocol

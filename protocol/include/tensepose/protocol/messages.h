@@ -61,13 +61,6 @@ struct WelcomeMessage {
 };
 nlohmann::json to_json(const WelcomeMessage& message);
 
-struct JointsMessage {
-  std::uint32_t frame = 0;
-  std::uint32_t edit_seq = 0;
-  std::vector<JointStateDoc> joints;
-};
-nlohmann::json to_json(const JointsMessage& message);
-
 nlohmann::json progress_message(const std::string& task, double fraction);
 nlohmann::json error_message(const Error& error, std::optional<std::uint32_t> seq);
 nlohmann::json skeleton_message(const nlohmann::json& skeleton_doc);
