@@ -100,11 +100,12 @@ export async function api(base, method, p, { token, body, contentType, raw } = {
 }
 
 // The WebSocket protocol version this tool speaks (hello), and the frame header it reads.
-export const PROTOCOL = 2;
-export const FRAME_HEADER_BYTES = 32;
+export const PROTOCOL = 3;
+export const FRAME_HEADER_BYTES = 40;
+export const FRAME_JOINT_BYTES = 60;
 
-// Frame header (protocol/README.md section 6: version 2, codec 2 = Draco displacements, 32 bytes)
-// or null when it is not a valid frame.
+// Frame header (protocol/README.md section 6: version 3, codec 2 = Draco displacements, 40 bytes,
+// then `joints` joint records of 60 bytes) or null when it is not a valid frame.
 export function parseFrame(buf) {
   if (buf.byteLength < FRAME_HEADER_BYTES) return null;
   const dv = new DataView(buf);
@@ -112,10 +113,12 @@ export function parseFrame(buf) {
   const h = {
     version: dv.getUint16(4, true), codec: dv.getUint16(6, true), frame: dv.getUint32(8, true),
     editSeq: dv.getUint32(12, true), vertices: dv.getUint32(16, true),
-    payload: dv.getUint32(20, true), step: dv.getFloat64(24, true), bytes: buf.byteLength,
+    payload: dv.getUint32(20, true), step: dv.getFloat64(24, true),
+    joints: dv.getUint32(32, true), jointBytes: dv.getUint32(36, true), bytes: buf.byteLength,
   };
   if (h.version !== PROTOCOL || h.codec !== 2 || !(h.step > 0)
-    || FRAME_HEADER_BYTES + h.payload !== buf.byteLength) return null;
+    || h.jointBytes !== FRAME_JOINT_BYTES * h.joints
+    || FRAME_HEADER_BYTES + h.jointBytes + h.payload !== buf.byteLength) return null;
   return h;
 }
 

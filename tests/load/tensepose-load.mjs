@@ -115,6 +115,7 @@ class Client {
     const sk = await api(base, 'GET', `/sessions/${this.id}/skeleton`, { token: this.token });
     const joints = sk.joints;
     if (joints.length < 3) throw new Error('the skeleton needs >= 3 joints');
+    this.jointCount = joints.length;
     this.fixed = [joints[0], joints[1]];
     this.moving = joints[joints.length - 1];
     // Smooth random curve: per axis a sum of two sinusoids, 0.1..0.6 Hz.
@@ -149,6 +150,7 @@ class Client {
         const h = parseFrame(ev.data);
         if (!h) return this.error('bad frame');
         if (h.vertices !== this.vertices) return this.error(`frame with ${h.vertices} vertices, expected ${this.vertices}`);
+        if (h.joints !== this.jointCount) return this.error(`frame with ${h.joints} joint states, expected ${this.jointCount}`);
         if (!this.running) {
           ++this.initialFrames;
           if (welcomed) { clearTimeout(timer); resolve(); }

@@ -7,7 +7,8 @@
 //
 // MESH.drc: GET /mesh of the session; EXPECTED.f64: 3 * V little-endian doubles; the decoder
 // directory is that of DRACO_DECODER_JS. Exit 0 when every coordinate is within BOUND; prints
-// one JSON line {"vertices", "worst", "bound", "bytes_per_vertex"} either way.
+// one JSON line {"vertices", "worst", "bound", "bytes_per_vertex"} either way (payload bytes: the
+// 40-byte header and the 60-byte joint records are not counted).
 'use strict';
 const fs = require('fs');
 const path = require('path');
@@ -52,6 +53,6 @@ function arrayBuffer(file) {
   }
   const vertices = frame.vertexCount;
   console.log(JSON.stringify({ vertices, worst, bound,
-    bytes_per_vertex: (frameBytes.byteLength - 32) / vertices }));
+    bytes_per_vertex: (frameBytes.byteLength - 40 - 60 * frame.joints.length) / vertices }));
   process.exit(worst <= bound ? 0 : 1);
 })().catch((error) => fail(String(error.stack ?? error)));

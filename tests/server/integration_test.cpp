@@ -49,7 +49,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
 
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":2})");
+  ws.send_text(R"({"type":"hello","protocol":3})");
   auto welcome =
       ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
   ASSERT_TRUE(welcome);
@@ -58,23 +58,27 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
 
   auto ids = joint_ids(api, s);
   ws.send_text(json{{"type", "pose"}, {"seq", 7}, {"pose", pose_for(ids, 1.0)}}.dump());
-  // The joints message comes right before its frame.
-  std::optional<json> joints;
+  // The frame carries the joint states in the skeleton's order; no text message rides beside it.
+  bool joints_text = false;
   auto frame = ws.read_until([&](const WsMessage& m) {
     if (!m.binary) {
-      json j = m.json();
-      if (j["type"] == "joints") joints = j;
+      joints_text = joints_text || m.json()["type"] == "joints";
       return false;
     }
     auto f = protocol::decode_frame(m.bytes(), basis.value());
     return f.is_ok() && f->header.edit_seq == 7;
   });
   ASSERT_TRUE(frame);
-  ASSERT_TRUE(joints.has_value());
-  EXPECT_EQ((*joints)["edit_seq"], 7);
+  EXPECT_FALSE(joints_text);
   auto decoded = protocol::decode_frame(frame->bytes(), basis.value());
   ASSERT_TRUE(decoded.is_ok());
-  EXPECT_EQ((*joints)["frame"], decoded->header.frame);
+  ASSERT_EQ(decoded->joints.size(), ids.size());
+  for (std::size_t j = 0; j < ids.size(); ++j) {
+    // pose_for pins the first and the last joint; the others follow them.
+    EXPECT_EQ(decoded->joints[j].fixed, j == 0 || j + 1 == ids.size()) << ids[j];
+  }
+  const double half = std::sin(0.5);  // pose_for(1.0) turns the last joint by 1 rad about z
+  EXPECT_NEAR(decoded->joints.back().rotation[2], half, 1e-9) << "the pinned rotation, as sent";
   EXPECT_EQ(decoded->header.vertex_count, vertices);
 
   // HTTP edit: the frame comes back as the body, and is pushed on the WebSocket too.
@@ -127,7 +131,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
   WsClient last;
   ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
-  last.send_text(R"({"type":"hello","protocol":2})");
+  last.send_text(R"({"type":"hello","protocol":3})");
   ASSERT_TRUE(last.read_until(
       [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
@@ -315,6 +319,20 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   WsClient no_token;
   EXPECT_EQ(no_token.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream"), 401);
 
+  // A protocol 2 client (frames without joint states, a joints text message beside each) is
+  // refused with the documented error and a protocol-error close, before any frame reaches it.
+  WsClient old_client;
+  ASSERT_EQ(old_client.connect(server.ws_port(), stream_target(s)), 101);
+  old_client.send_text(R"({"type":"hello","protocol":2})");
+  auto refusal = old_client.read();
+  ASSERT_TRUE(refusal);
+  ASSERT_FALSE(refusal->binary);
+  EXPECT_EQ(refusal->json()["error"]["code"], "protocol_version");
+  EXPECT_EQ(refusal->json()["error"]["path"], "/protocol");
+  EXPECT_FALSE(old_client.read(std::chrono::seconds(2))) << "nothing after the refusal";
+  EXPECT_TRUE(old_client.closed());
+  EXPECT_EQ(old_client.close_code(), 1002);  // websocket protocol_error
+
   // WebSocket messages.
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
@@ -322,7 +340,7 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
   ASSERT_TRUE(early);
   EXPECT_EQ(early->json()["error"]["code"], "conflict");
-  ws.send_text(R"({"type":"hello","protocol":2})");
+  ws.send_text(R"({"type":"hello","protocol":3})");
   ws.send_text("not json");
   ws.send_binary("\x01\x02");
   ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");
@@ -353,7 +371,7 @@ TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
   WsClient wa, wb;
   ASSERT_EQ(wa.connect(server.ws_port(), stream_target(a)), 101);
   ASSERT_EQ(wb.connect(server.ws_port(), stream_target(b)), 101);
-  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":2})");
+  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":3})");
   auto ids = joint_ids(api, a);
   wa.send_text(json{{"type", "pose"}, {"seq", 100}, {"pose", pose_for(ids, 0.9)}}.dump());
   wb.send_text(json{{"type", "pose"}, {"seq", 200}, {"pose", pose_for(ids, -0.9)}}.dump());
@@ -386,7 +404,7 @@ TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
   auto ids = joint_ids(api, s);
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":2})");
+  ws.send_text(R"({"type":"hello","protocol":3})");
   const int edits = 200;
   for (int i = 1; i <= edits; ++i) {
     json pose = {{"joints",
@@ -473,7 +491,7 @@ TEST(ServerIntegration, AStreamTicketOpensOneStreamOfItsSessionOnce) {
   {
     WsClient ws;
     ASSERT_EQ(ws.connect(server.ws_port(), target), 101);
-    ws.send_text(R"({"type":"hello","protocol":2})");
+    ws.send_text(R"({"type":"hello","protocol":3})");
     auto welcome = ws.read_until([](const WsMessage& m) { return !m.binary; });
     ASSERT_TRUE(welcome);
     EXPECT_EQ(welcome->json()["type"], "welcome");

@@ -49,7 +49,7 @@ state.signals.frameDecoded.add((frame) => meshView.applyFrame(frame));
 const worker = new Worker(new URL('./net/frameWorker.js', import.meta.url), { type: 'module' });
 let session = null;
 const pipeline = new FramePipeline(worker, {
-  onFrame: (result, joints) => session.showFrame(result, joints),
+  onFrame: (result) => session.showFrame(result),
   onError: (message) => session.frameFailed(message),
 });
 session = new Session(state, api, pipeline);

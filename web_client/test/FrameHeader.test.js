@@ -1,8 +1,9 @@
-// Frame header parsing: every field read little-endian at its offset, and every header a decoder
-// must not trust refused with a reason.
+// Frame header and joint section parsing: every field read little-endian at its offset, and every
+// header or joint record a decoder must not trust refused with a reason.
 import test from 'node:test';
 import assert from 'node:assert/strict';
-import { parseFrameHeader, FrameError, FRAME_HEADER_BYTES } from '../js/net/FrameHeader.js';
+import { parseFrameHeader, parseFrameJoints, FrameError, FRAME_HEADER_BYTES }
+  from '../js/net/FrameHeader.js';
 import { frameBytes } from '../testkit/helpers.js';
 
 const payload = new Uint8Array([1, 2, 3, 4, 5]);
@@ -15,7 +16,7 @@ test('HeaderFieldsAreReadLittleEndianAtTheirOffsets', () => {
   assert.equal(bytes[8], 0x04); // low byte first
   const header = parseFrameHeader(buffer);
   assert.deepEqual(header, {
-    version: 2, codec: 2, frame: 0x01020304, editSeq: 77, vertexCount: 100000,
+    version: 3, codec: 2, frame: 0x01020304, editSeq: 77, vertexCount: 100000, jointCount: 0,
     payloadOffset: FRAME_HEADER_BYTES, payloadLength: payload.byteLength, step: 0.125,
   });
 });
@@ -33,15 +34,15 @@ test('StepThatIsNotPositiveIsRefused', () => {
   }
 });
 
-test('HeaderIsThirtyTwoBytes', () => {
-  assert.equal(FRAME_HEADER_BYTES, 32);
+test('HeaderIsFortyBytes', () => {
+  assert.equal(FRAME_HEADER_BYTES, 40);
   const header = parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 0,
     payload: new Uint8Array() }));
   assert.equal(header.payloadLength, 0);
 });
 
 test('ShortBufferIsRefused', () => {
-  assert.throws(() => parseFrameHeader(new ArrayBuffer(31)), FrameError);
+  assert.throws(() => parseFrameHeader(new ArrayBuffer(39)), FrameError);
 });
 
 test('NonBinaryFrameIsRefused', () => {
@@ -56,7 +57,7 @@ test('WrongMagicIsRefused', () => {
 
 test('UnknownVersionOrCodecIsRefused', () => {
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
-    payload, version: 1 })), /version 1/);
+    payload, version: 2 })), /version 2/);
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
     payload, codec: 1 })), /codec 1/);
 });
@@ -64,5 +65,40 @@ test('UnknownVersionOrCodecIsRefused', () => {
 test('PayloadLengthMustMatchTheBytesAfterTheHeader', () => {
   const buffer = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload });
   const truncated = buffer.slice(0, buffer.byteLength - 1);
-  assert.throws(() => parseFrameHeader(truncated), /payload length 5/);
+  assert.throws(() => parseFrameHeader(truncated), /0 \+ 5 do not match/);
+});
+
+const joints = [
+  { position: [0.1, -2.5e-7, 3], rotation: [0, 0, 0, 1], fixed: true },
+  { position: [1 / 3, 2 / 3, -7.25], rotation: [0.5, -0.5, 0.5, 0.5], fixed: false },
+];
+
+test('JointStatesAreReadAsFloat64InSkeletonOrderWithThePayloadAfterThem', () => {
+  const buffer = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload, joints });
+  const header = parseFrameHeader(buffer);
+  assert.equal(header.jointCount, 2);
+  assert.equal(header.payloadOffset, FRAME_HEADER_BYTES + 120);
+  assert.deepEqual(parseFrameJoints(buffer, header), joints); // float64: bit for bit
+  assert.deepEqual([...new Uint8Array(buffer, header.payloadOffset)], [...payload]);
+});
+
+test('JointCountThatDisagreesWithTheJointBytesIsRefused', () => {
+  const buffer = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload, joints });
+  new DataView(buffer).setUint32(32, 3, true);
+  assert.throws(() => parseFrameHeader(buffer), /120 joint bytes for 3 joints/);
+});
+
+test('TruncatedJointSectionIsRefused', () => {
+  const buffer = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload: new Uint8Array(),
+    joints });
+  assert.throws(() => parseFrameHeader(buffer.slice(0, buffer.byteLength - 1)), /do not match/);
+});
+
+test('JointThatIsNotFiniteOrHasUnknownFlagsIsRefused', () => {
+  const nan = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload,
+    joints: [joints[0], { ...joints[1], position: [0, NaN, 0] }] });
+  assert.throws(() => parseFrameJoints(nan, parseFrameHeader(nan)), /joint 1 is not finite/);
+  const flags = frameBytes({ frame: 1, editSeq: 0, vertexCount: 1, payload,
+    joints: [{ ...joints[0], flags: 2 }] });
+  assert.throws(() => parseFrameJoints(flags, parseFrameHeader(flags)), /joint 0 has unknown flags/);
 });

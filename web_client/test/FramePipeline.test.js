@@ -1,5 +1,5 @@
 // The main thread's frame slot: one frame in the worker, the newest one waiting, older ones
-// dropped; results older than the shown frame dropped; joints paired by frame number.
+// dropped; results older than the shown frame dropped; each result carries its joint states.
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { FramePipeline } from '../js/net/FramePipeline.js';
@@ -21,7 +21,7 @@ function harness() {
   const shown = [];
   const errors = [];
   const pipeline = new FramePipeline(worker, {
-    onFrame: (frame, joints) => shown.push({ frame: frame.frame, joints }),
+    onFrame: (frame) => shown.push({ frame: frame.frame, result: frame }),
     onError: (message) => errors.push(message),
   });
   return { worker, pipeline, shown, errors };
@@ -77,16 +77,13 @@ test('ANewConnectionMayNumberFramesFromOneAgain', () => {
   assert.deepEqual(shown.map((s) => s.frame), [9, 1]);
 });
 
-test('JointsArePairedWithTheirFrameAndOlderOnesForgotten', () => {
+test('EachFrameIsShownWithItsOwnJointStates', () => {
   const { worker, pipeline, shown } = harness();
-  pipeline.pushJoints({ frame: 1, joints: ['one'] });
-  pipeline.pushJoints({ frame: 2, joints: ['two'] });
   pipeline.pushFrame(new ArrayBuffer(1));
-  worker.reply(result(2));
-  assert.deepEqual(shown[0].joints.joints, ['two']);
+  worker.reply({ ...result(2), joints: ['two'] });
   pipeline.pushFrame(new ArrayBuffer(1));
-  worker.reply(result(3));
-  assert.equal(shown[1].joints, null, 'frame 1 joints were dropped with frame 2');
+  worker.reply({ ...result(3), joints: ['three'] });
+  assert.deepEqual(shown.map((s) => s.result.joints), [['two'], ['three']]);
 });
 
 test('FrameErrorIsReportedAndTheNextFrameStillGoes', () => {

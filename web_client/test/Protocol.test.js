@@ -99,7 +99,7 @@ test('PoseDocumentIsAPartialUpdateUnlessReplace', () => {
 });
 
 test('HelloAndPoseMessagesHaveTheWireShape', () => {
-  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 2 });
+  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 3 });
   assert.deepEqual(JSON.parse(poseMessage(7, { joints: [] })),
     { type: 'pose', seq: 7, pose: { joints: [] } });
 });
@@ -107,7 +107,7 @@ test('HelloAndPoseMessagesHaveTheWireShape', () => {
 const quantization = { bits: 14, origin: [-6, -6, -6], range: 18, step: 0.0011, max_error: 0.00055 };
 
 test('WelcomeIsParsedWithItsQuantizationGrid', () => {
-  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 2, session: 'abc',
+  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 3, session: 'abc',
     vertices: 1442, faces: 2880, codec: 1, frame: 13, edit_seq: 40, skeleton: true, weights: true,
     quantization }));
   assert.equal(welcome.editSeq, 40);
@@ -117,15 +117,6 @@ test('WelcomeIsParsedWithItsQuantizationGrid', () => {
 test('WelcomeOfAnotherProtocolVersionIsRefused', () => {
   assert.throws(() => parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 1 })),
     (error) => error.path === '/protocol');
-});
-
-test('JointsMessageIsCheckedDownToTheQuaternion', () => {
-  const message = { type: 'joints', frame: 14, edit_seq: 41, joints: [
-    { id: 'hip', position: [0.25, 0, 0], rotation: [0, 0, 0, 1], fixed: true }] };
-  assert.equal(parseServerMessage(JSON.stringify(message)).joints[0].fixed, true);
-  message.joints[0].rotation = [0, 0, 1];
-  assert.throws(() => parseServerMessage(JSON.stringify(message)),
-    (error) => error.path === '/joints/0/rotation');
 });
 
 test('ErrorProgressStatsAndSkeletonMessagesAreParsed', () => {

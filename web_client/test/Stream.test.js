@@ -22,7 +22,7 @@ class FakeSocket {
   drop(code = 1006, reason = '') { this.onclose({ code, reason }); }
 }
 
-const welcome = (editSeq = 0) => ({ type: 'welcome', protocol: 2, session: 's', vertices: 3,
+const welcome = (editSeq = 0) => ({ type: 'welcome', protocol: 3, session: 's', vertices: 3,
   faces: 1, codec: 1, frame: 1, edit_seq: editSeq, skeleton: true, weights: false,
   quantization: { bits: 14, origin: [0, 0, 0], range: 1, step: 1e-4, max_error: 5e-5 } });
 
@@ -50,7 +50,7 @@ test('HelloIsTheFirstMessageAndTheStreamOpensOnWelcome', () => {
   assert.equal(socket().binaryType, 'arraybuffer');
   assert.equal(stream.state, StreamState.CONNECTING);
   socket().accept();
-  assert.deepEqual(socket().sent, [{ type: 'hello', protocol: 2 }]);
+  assert.deepEqual(socket().sent, [{ type: 'hello', protocol: 3 }]);
   assert.equal(stream.sendPose({ joints: [] }), null, 'no edits before the welcome');
   socket().say(welcome());
   assert.equal(stream.state, StreamState.OPEN);
@@ -155,8 +155,8 @@ test('InvalidServerMessageIsReportedAndIgnored', () => {
   const { stream, socket, log } = harness();
   stream.open();
   socket().accept();
-  socket().onmessage({ data: '{"type":"joints","frame":"x"}' });
+  socket().onmessage({ data: '{"type":"progress","task":"weights","fraction":"x"}' });
   assert.equal(log.invalid.length, 1);
-  assert.equal(log.invalid[0].path, '/frame');
+  assert.equal(log.invalid[0].path, '/fraction');
   assert.equal(log.messages.length, 0);
 });

@@ -3,7 +3,7 @@
 // frames around payloads.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { FRAME_HEADER_BYTES, FRAME_MAGIC } from '../js/net/FrameHeader.js';
+import { FRAME_HEADER_BYTES, FRAME_JOINT_BYTES, FRAME_MAGIC } from '../js/net/FrameHeader.js';
 
 const root = fileURLToPath(new URL('..', import.meta.url));
 export const dracoDir = `${root}node_modules/three/examples/jsm/libs/draco/`;
@@ -24,10 +24,13 @@ export function dracoWasm() {
   return readFileSync(`${dracoDir}draco_decoder.wasm`);
 }
 
-// A frame (protocol/README.md section 6) around `payload`; step defaults to the fixtures' grid.
-export function frameBytes({ frame, editSeq, vertexCount, payload, version = 2, codec = 2,
-  step = fixtureInfo().grid.step }) {
-  const bytes = new Uint8Array(FRAME_HEADER_BYTES + payload.byteLength);
+// A frame (protocol/README.md section 6) around `payload` with the joint states `joints`
+// ([{position, rotation, fixed}], or flags in place of fixed); step defaults to the fixtures'
+// grid.
+export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], version = 3,
+  codec = 2, step = fixtureInfo().grid.step }) {
+  const jointBytes = FRAME_JOINT_BYTES * joints.length;
+  const bytes = new Uint8Array(FRAME_HEADER_BYTES + jointBytes + payload.byteLength);
   const view = new DataView(bytes.buffer);
   for (let i = 0; i < 4; i++) view.setUint8(i, FRAME_MAGIC.charCodeAt(i));
   view.setUint16(4, version, true);
@@ -37,6 +40,13 @@ export function frameBytes({ frame, editSeq, vertexCount, payload, version = 2, 
   view.setUint32(16, vertexCount, true);
   view.setUint32(20, payload.byteLength, true);
   view.setFloat64(24, step, true);
-  bytes.set(payload, FRAME_HEADER_BYTES);
+  view.setUint32(32, joints.length, true);
+  view.setUint32(36, jointBytes, true);
+  joints.forEach((joint, j) => {
+    const at = FRAME_HEADER_BYTES + j * FRAME_JOINT_BYTES;
+    [...joint.position, ...joint.rotation].forEach((v, i) => view.setFloat64(at + 8 * i, v, true));
+    view.setUint32(at + 56, joint.flags ?? (joint.fixed ? 1 : 0), true);
+  });
+  bytes.set(payload, FRAME_HEADER_BYTES + jointBytes);
   return bytes.buffer;
 }

@@ -188,9 +188,6 @@ export class Session {
         this.#sendTimes.clear();
         this.#statsFrames = 0; // stats count from the opening of each connection
         break;
-      case 'joints':
-        this.#pipeline.pushJoints(message);
-        break;
       case 'progress':
         this.#state.setProgress({ label: `Computing ${message.task}`, fraction: message.fraction });
         break;
@@ -212,11 +209,19 @@ export class Session {
     }
   }
 
+  // A frame's joint states follow the skeleton's joint order; a frame of another skeleton (one
+  // computed before this page's skeleton change reached the server) names none of this one's.
+  #showJoints(joints) {
+    const skeleton = this.#state.skeleton.joints;
+    if (joints.length === 0 || joints.length !== skeleton.length) return;
+    this.#state.setJointStates(joints.map((joint, i) => ({ id: skeleton[i].id, ...joint })));
+  }
+
   // Called by the pipeline for every frame that is newer than the one shown.
-  showFrame(result, joints) {
+  showFrame(result) {
     this.#state.signals.frameDecoded.dispatch(result);
     this.#pipeline.recycle(result);
-    if (joints) this.#state.setJointStates(joints.joints);
+    this.#showJoints(result.joints);
     const now = performance.now();
     this.#shownTimes.push(now);
     while (this.#shownTimes[0] < now - FPS_WINDOW_MS) this.#shownTimes.shift();

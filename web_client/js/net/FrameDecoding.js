@@ -12,10 +12,11 @@
 //               {type:'recycle', positions, normals} arrays the main thread is done with
 // Messages out: {type:'ready'} | {type:'failed', message}
 //               {type:'mesh', id, positions, normals, indices, bounds} | {type:'meshError', id, message}
-//               {type:'frame', frame, editSeq, vertexCount, positions, normals, bounds, decodeMs}
+//               {type:'frame', frame, editSeq, vertexCount, joints, positions, normals, bounds,
+//                decodeMs}  joints: the frame's joint states in the skeleton's order
 //               {type:'frameError', message}
 
-import { parseFrameHeader } from './FrameHeader.js';
+import { parseFrameHeader, parseFrameJoints } from './FrameHeader.js';
 import { DracoGeometryDecoder } from './DracoGeometry.js';
 import { computeVertexNormals, computeBounds } from './VertexNormals.js';
 
@@ -137,6 +138,7 @@ export class FrameDecodingCore {
       if (header.vertexCount !== this.#vertexCount) {
         throw new Error(`frame of ${header.vertexCount} vertices for a mesh of ${this.#vertexCount}`);
       }
+      const joints = parseFrameJoints(buffer, header);
       const payload = new Uint8Array(buffer, header.payloadOffset, header.payloadLength);
       const length = header.vertexCount * 3;
       const index = this.#spare.findIndex((set) => set.positions.length === length);
@@ -148,7 +150,8 @@ export class FrameDecodingCore {
         reuse?.normals ?? new Float32Array(length));
       this.#post({
         type: 'frame', frame: header.frame, editSeq: header.editSeq,
-        vertexCount: header.vertexCount, positions, normals, bounds: computeBounds(positions),
+        vertexCount: header.vertexCount, joints, positions, normals,
+        bounds: computeBounds(positions),
         decodeMs: performance.now() - started,
       }, [positions.buffer, normals.buffer]);
     } catch (error) {

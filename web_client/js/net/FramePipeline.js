@@ -1,7 +1,7 @@
 // FramePipeline: the main thread's side of frame decoding. Keeps at most one frame in the worker
 // and one waiting (a newer arrival replaces the waiting one: stale frames are dropped, never
-// queued), drops results older than what is shown, pairs each frame with the `joints` message
-// the server sent right before it, and recycles the typed arrays once the view has copied them.
+// queued), drops results older than what is shown, and recycles the typed arrays once the view
+// has copied them. Each frame carries its own joint states (decoded by the worker).
 
 export class FramePipeline {
   #worker;
@@ -14,11 +14,10 @@ export class FramePipeline {
   #inFlight = false;
   #pending = null;
   #lastShown = 0;
-  #joints = new Map();
   counters = { received: 0, dropped: 0, shown: 0, errors: 0 };
 
-  // worker: {postMessage(message, transfer), onmessage}; onFrame(result, jointsMessage|null) gets
-  // {frame, editSeq, vertexCount, positions, normals, bounds, decodeMs} and must call
+  // worker: {postMessage(message, transfer), onmessage}; onFrame(result) gets
+  // {frame, editSeq, vertexCount, joints, positions, normals, bounds, decodeMs} and must call
   // recycle(result) when done with its arrays; onError(message) for a frame that failed.
   constructor(worker, { onFrame, onError }) {
     this.#worker = worker;
@@ -57,11 +56,6 @@ export class FramePipeline {
   // A new connection (or a restarted server) may number frames from 1 again.
   resetSequence() {
     this.#lastShown = 0;
-    this.#joints.clear();
-  }
-
-  pushJoints(message) {
-    this.#joints.set(message.frame, message);
   }
 
   pushFrame(buffer) {
@@ -118,7 +112,7 @@ export class FramePipeline {
         }
         this.#lastShown = message.frame;
         this.counters.shown += 1;
-        this.#onFrame(message, this.#takeJoints(message.frame));
+        this.#onFrame(message);
         break;
       case 'frameError':
         this.#next();
@@ -126,11 +120,5 @@ export class FramePipeline {
         this.#onError(message.message);
         break;
     }
-  }
-
-  #takeJoints(frame) {
-    const joints = this.#joints.get(frame) ?? null;
-    for (const key of this.#joints.keys()) if (key <= frame) this.#joints.delete(key);
-    return joints;
   }
 }

@@ -3,7 +3,7 @@
 // Nothing here touches the network or three.js, so node tests the whole module. A bad server
 // message is refused with the JSON pointer of the bad field, like the server does for ours.
 
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 export const API_BASE = '/api/v1';
 
 // Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its
@@ -392,13 +392,6 @@ export function parseServerMessage(text) {
         hasSkeleton: boolean(message.skeleton, '/skeleton'),
         hasWeights: boolean(message.weights, '/weights'),
         quantization: quantization(message.quantization, '/quantization'),
-      };
-    case 'joints':
-      return {
-        type: 'joints',
-        frame: integer(message.frame, '/frame'),
-        editSeq: integer(message.edit_seq, '/edit_seq'),
-        joints: parseJointStates(message.joints, '/joints'),
       };
     case 'skeleton':
       return { type: 'skeleton', skeleton: parseSkeleton(message.skeleton, '/skeleton') };
