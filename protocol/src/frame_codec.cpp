@@ -91,7 +91,7 @@ Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
 }
 
 Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
-                                                   const FrameHeader& header) {
+                                                  const FrameHeader& header) {
   std::vector<FrameJoint> joints(header.joint_count);
   const std::uint8_t* p = frame.data() + kFrameHeaderBytes;
   for (std::size_t j = 0; j < joints.size(); ++j, p += kFrameJointBytes) {
@@ -222,9 +222,8 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   auto joints = read_frame_joints(frame, header.value());
   if (!joints) return joints.error();
   draco::DecoderBuffer buffer;
-  buffer.Init(
-      reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes + header->joint_bytes),
-      header->payload_bytes);
+  buffer.Init(reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes + header->joint_bytes),
+              header->payload_bytes);
   draco::Decoder decoder;
   auto cloud = decoder.DecodePointCloudFromBuffer(&buffer);
   if (!cloud.ok()) return frame_error("bad Draco payload: " + cloud.status().error_msg_string());

@@ -177,20 +177,21 @@ class WebSocket:
 
 
 def frame_header(data):
-    if len(data) < 32:
+    if len(data) < 40:
         raise Failure(f"binary frame of {len(data)} bytes, shorter than its header")
-    magic, version, codec, frame, edit_seq, vertices, length, step = struct.unpack(
-        "<4sHHIIIId", data[:32])
+    magic, version, codec, frame, edit_seq, vertices, length, step, joints, joint_bytes = \
+        struct.unpack("<4sHHIIIIdII", data[:40])
     return {"magic": magic, "version": version, "codec": codec, "frame": frame,
             "edit_seq": edit_seq, "vertices": vertices, "length": length, "step": step,
-            "total": len(data)}
+            "joints": joints, "joint_bytes": joint_bytes, "total": len(data)}
 
 
 def check_frame(h, vertices, what):
-    expect(h["magic"] == b"TPFR" and h["version"] == 2 and h["codec"] == 2 and h["step"] > 0,
-           f"{what}: TPFR header, protocol 2, codec 2, a positive step")
-    expect(h["vertices"] == vertices and h["total"] == 32 + h["length"],
-           f"{what}: {vertices} vertices, length 32 + {h['length']}")
+    expect(h["magic"] == b"TPFR" and h["version"] == 3 and h["codec"] == 2 and h["step"] > 0,
+           f"{what}: TPFR header, protocol 3, codec 2, a positive step")
+    expect(h["vertices"] == vertices and h["joint_bytes"] == 60 * h["joints"] and
+           h["total"] == 40 + h["joint_bytes"] + h["length"],
+           f"{what}: {vertices} vertices, length 40 + 60 * {h['joints']} + {h['length']}")
 
 
 def main():
@@ -206,7 +207,7 @@ def main():
 
     # HTTP: health, the UI and its three.js module, through the proxy.
     headers, health = api.json("GET", "/api/v1/health")
-    expect(health.get("status") == "ok" and health.get("protocol") == 2,
+    expect(health.get("status") == "ok" and health.get("protocol") == 3,
            f"GET /api/v1/health via nginx: {health}")
     expect(headers.get("content-type", "").startswith("application/json"), "  ... as application/json")
     code, headers, body = api.request("GET", "/")
@@ -231,15 +232,15 @@ def main():
     expect(bad.status == 404 and b'"not_found"' in bad.body,
            f"WebSocket with a wrong token via nginx: {bad.status_line}, not_found, no upgrade")
 
-    # The WebSocket through nginx: hello -> welcome -> current joints + frame.
+    # The WebSocket through nginx: hello -> welcome -> current frame (with its joints).
     ws = WebSocket(stream, t)
     expect(ws.status == 101 and ws.accept_ok, f"WebSocket upgrade via nginx: {ws.status_line}")
     try:
-        ws.send_json({"type": "hello", "protocol": 2})
+        ws.send_json({"type": "hello", "protocol": 3})
         _, welcome, _ = ws.wait_for("welcome", lambda k, m: k == "text" and m.get("type") in
                                     ("welcome", "error"), t)
         expect(welcome.get("type") == "welcome" and welcome.get("session") == sid and
-               welcome.get("protocol") == 2 and welcome.get("vertices") == vertices,
+               welcome.get("protocol") == 3 and welcome.get("vertices") == vertices,
                f"welcome for session {sid[:8]}..., {vertices} vertices")
         _, first, _ = ws.wait_for("first binary frame", lambda k, m: k == "binary", t)
         h0 = frame_header(first)

@@ -77,8 +77,8 @@ TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   write_frame_header(h, bytes);
   const std::array<std::uint8_t, kFrameHeaderBytes> expected = {
-      'T', 'P', 'F', 'R', 3, 0, 2, 0,    14,   0, 0, 0, 41,  0, 0, 0, 0xa2, 0x05, 0, 0,
-      0xa2, 0x08, 0, 0,   0, 0, 0, 0,    0,    0, 0xe0, 0x3f, 3, 0, 0, 0, 180,  0,    0, 0};
+      'T',  'P',  'F', 'R', 3, 0, 2, 0, 14, 0, 0,    0,    41, 0, 0, 0, 0xa2, 0x05, 0, 0,
+      0xa2, 0x08, 0,   0,   0, 0, 0, 0, 0,  0, 0xe0, 0x3f, 3,  0, 0, 0, 180,  0,    0, 0};
   EXPECT_EQ(bytes, expected);
 }
 

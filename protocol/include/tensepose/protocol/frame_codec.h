@@ -107,7 +107,7 @@ struct DecodedFrame {
 // The joint section of a frame whose header read_frame_header accepted: finite positions and
 // rotations, no flag but kFrameJointFixed.
 Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
-                                                   const FrameHeader& header);
+                                                  const FrameHeader& header);
 
 // Full check: header, joint section, vertex count equal to the basis', Draco point cloud with one
 // 3 x int32 attribute and exactly vertex_count points.
