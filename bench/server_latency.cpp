@@ -138,7 +138,7 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
       if (!client.got_binary()) continue;
       const auto* data = static_cast<const std::uint8_t*>(buffer.data().data());
       auto header = protocol::read_frame_header({data, buffer.size()});
-      if (header && header->edit_seq >= seq) return buffer.size();
+      if (header && header->edit_seq >= seq) return header->payload_bytes;
     }
   };
 
@@ -153,10 +153,10 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
                              std::to_string(std::cos(angle / 2)) + "]}]}}";
     const auto start = Clock::now();
     client.write(net::buffer(edit));
-    const std::size_t frame_bytes = read_frame_for(static_cast<std::uint32_t>(i));
+    const std::size_t payload_bytes = read_frame_for(static_cast<std::uint32_t>(i));
     if (i > 10) {
       latencies.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-      bytes += frame_bytes - protocol::kFrameHeaderBytes;
+      bytes += payload_bytes;
     }
   }
   const server::SessionStats after = session->stats();
