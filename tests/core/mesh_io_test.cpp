@@ -1,5 +1,6 @@
 // Tests of mesh loading and saving: round trips per format with the vertex order kept, every
-// refusal with its StatusCode, every repair with its count, and the shared real meshes.
+// refusal with its StatusCode, every repair with its count (the shared real meshes in
+// mesh_io_shared_meshes_test.cpp, fuzzing regressions in mesh_io_regressions_test.cpp).
 #include "tensepose/core/mesh_io.h"
 
 #include <gtest/gtest.h>
@@ -413,74 +414,6 @@ TEST(MeshIo, GltfTextIsUnsupportedInMemory) {
   EXPECT_EQ(save_mesh_bytes(mesh, mesh.positions, MeshFormat::kGltf).status().code(),
             StatusCode::kUnsupported);
 }
-
-struct SharedMesh {
-  const char* file;
-  std::int64_t vertices;
-  std::int64_t faces;
-  std::int32_t components;
-  std::int64_t boundary_edges;
-  std::int64_t unreferenced;
-};
-
-// Counts from /work/shared/meshes/MANIFEST.md.
-constexpr SharedMesh kSharedMeshes[] = {
-    {"fox.ply", 313, 622, 1, 0, 0},         {"decimated-knight.off", 502, 1000, 1, 0, 0},
-    {"cow.off", 2762, 5520, 1, 0, 0},       {"spot.obj", 2930, 5856, 1, 0, 0},
-    {"fertility.off", 4494, 9000, 1, 0, 0}, {"cylinder.off", 4802, 9600, 1, 0, 0},
-    {"cactus.off", 5261, 10518, 1, 0, 0},   {"bar.off", 6084, 12106, 1, 60, 0},
-    {"arm.obj", 8311, 16618, 1, 0, 0},      {"hand_surface.obj", 7234, 9556, 1, 0, 2454},
-    {"horse.ply", 48485, 96966, 1, 0, 0},
-};
-
-TEST(MeshIo, LoadsEverySharedMeshWithTheExpectedCounts) {
-  const std::filesystem::path dir = TENSEPOSE_SHARED_MESHES;
-  if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "no shared meshes at " << dir;
-  for (const SharedMesh& expected : kSharedMeshes) {
-    const Result<LoadedMesh> r = load_mesh_file((dir / expected.file).string());
-    ASSERT_TRUE(r) << expected.file << ": " << r.status().to_string();
-    const LoadReport& report = r->report;
-    EXPECT_EQ(report.input_vertices, expected.vertices) << expected.file;
-    EXPECT_EQ(r->mesh.num_vertices(), expected.vertices) << expected.file;
-    EXPECT_EQ(r->mesh.num_faces(), expected.faces) << expected.file;
-    EXPECT_EQ(report.components, expected.components) << expected.file;
-    EXPECT_EQ(report.boundary_edges, expected.boundary_edges) << expected.file;
-    EXPECT_EQ(report.unreferenced_vertices, expected.unreferenced) << expected.file;
-    EXPECT_EQ(report.nonmanifold_vertices_split, 0) << expected.file;
-  }
-}
-
-TEST(MeshIo, FertilityIsOneClosedComponentOfGenusFour) {
-  const std::filesystem::path path =
-      std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "fertility.off";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared mesh " << path;
-  const Result<LoadedMesh> r = load_mesh_file(path.string());
-  ASSERT_TRUE(r) << r.status().to_string();
-  const MeshTopology topo = build_topology(r->mesh);
-  const auto edges = static_cast<std::int64_t>(topo.neighbors.size() / 2);
-  const std::int64_t euler = r->mesh.num_vertices() - edges + r->mesh.num_faces();
-  EXPECT_EQ(euler, 2 - 2 * 4);
-}
-
-TEST(MeshIo, OgreLoadsRepairedWithItsNonManifoldVerticesSplit) {
-  const std::filesystem::path path = std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "ogre.obj";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared mesh " << path;
-  const Result<LoadedMesh> r = load_mesh_file(path.string());
-  ASSERT_TRUE(r) << r.status().to_string();
-  const LoadReport& report = r->report;
-  EXPECT_EQ(report.input_vertices, 62194);
-  EXPECT_EQ(report.input_faces, 124008);
-  EXPECT_EQ(report.nonmanifold_vertices_split, 3);
-  EXPECT_EQ(r->mesh.num_vertices(), 62194 + 3);
-  // The manifest's counts (44 components, 236 boundary edges) are of the raw file. Removing its
-  // 4 zero-area or repeated-corner faces opens 3 boundary edges each, and splitting the
-  // non-manifold vertices detaches one piece that touched the rest only there.
-  EXPECT_EQ(report.degenerate_faces_removed, 4);
-  EXPECT_EQ(r->mesh.num_faces(), 124008 - 4);
-  EXPECT_EQ(report.boundary_edges, 236 + 3 * 4);
-  EXPECT_EQ(report.components, 44 + 1);
-}
-
 TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
   const std::filesystem::path path =
       std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "hand_surface.obj";
@@ -499,84 +432,6 @@ TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
     EXPECT_LE((loaded->mesh.positions - mesh.positions).cwiseAbs().maxCoeff(), 1e-6 * scale)
         << mesh_format_name(format);
   }
-}
-
-}  // namespace
-}  // namespace tp
-
-namespace tp {
-namespace {
-
-// Regression: OpenMesh's OFF reader spent minutes on 4 KiB of garbage or on a header whose counts
-// the file cannot hold; both are refused before it runs.
-TEST(MeshIo, OffWithoutKeywordOrWithImpossibleCountsIsAParseError) {
-  const Result<LoadedMesh> no_keyword =
-      load_text("3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff);
-  EXPECT_EQ(no_keyword.status().code(), StatusCode::kParseError);
-  const Result<LoadedMesh> huge = load_text("OFF\n900000000 1 0\n0 0 0\n", MeshFormat::kOff);
-  EXPECT_EQ(huge.status().code(), StatusCode::kParseError) << huge.status().to_string();
-  EXPECT_NE(huge.status().message().find("more than"), std::string::npos);
-  const Result<LoadedMesh> variant = load_text(
-      "COFF\n3 1 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n", MeshFormat::kOff);
-  EXPECT_TRUE(variant.is_ok()) << "COFF is an OFF variant: " << variant.status().to_string();
-}
-
-}  // namespace
-}  // namespace tp
-
-namespace tp {
-namespace {
-
-// Inputs the fuzzers found (tests/fuzz/regressions): OpenMesh aborted on an OBJ face without
-// vertices, crashed on a malformed PLY format line, and spun allocating on a garbled OFF face
-// count, on OFF counts next to the keyword (it read the next line's numbers as counts and a
-// "-9.18" as a corner count of four billion), on a PLY without end_header and on one with
-// "end_header" inside a property name; Draco's glTF decoder read the heap past its position
-// array for a GLB whose indices name missing vertices; OpenMesh's PLY header reader crashed on
-// a property before any element, its OFF reader spun on an n-dimensional "STnOFF" and on
-// binary OFF counts and on an OFF whose keyword was not on the first line, and its ASCII PLY
-// reader allocated gigabytes for a record with a stray value. Each is now refused (a
-// parse error, or unsupported for nOFF and binary OFF) before the library runs, the GLB one naming
-// the index.
-TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
-  const std::filesystem::path root = TENSEPOSE_FUZZ_REGRESSIONS;
-  int checked = 0;
-  for (const char* dir : {"mesh_obj", "mesh_off", "mesh_ply", "mesh_glb"}) {
-    if (!std::filesystem::exists(root / dir)) continue;
-    for (const auto& entry : std::filesystem::directory_iterator(root / dir)) {
-      std::ifstream file(entry.path(), std::ios::binary);
-      const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-      const Result<LoadedMesh> r =
-          load_mesh_bytes(bytes, *mesh_format_from_name(std::string(dir).substr(5)));
-      EXPECT_TRUE(r.status().code() == StatusCode::kParseError ||
-                  r.status().code() == StatusCode::kUnsupported)
-          << entry.path() << ": " << r.status().to_string();
-      ++checked;
-    }
-  }
-  EXPECT_GE(checked, 12);
-  const std::filesystem::path glb = root / "mesh_glb" / "crash-1482eed12805.glb";
-  std::ifstream file(glb, std::ios::binary);
-  const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kGlb);
-  EXPECT_NE(r.status().message().find("GLB mesh 0 primitive 0 has index"), std::string::npos)
-      << r.status().to_string();
-}
-
-// The DRC finding: Draco's decoder filled the integer position attribute's `normalized` bool
-// from a file byte (252), and reading the values through Draco's converter loaded it (undefined
-// behaviour, reported by UBSan). Positions are now read straight from the attribute's buffer;
-// integer positions, whose meaning depends on that flag, are refused as unsupported.
-TEST(MeshIo, DrcWithIntegerPositionsIsUnsupportedWithoutReadingTheNormalizedFlag) {
-  const std::filesystem::path drc =
-      std::filesystem::path(TENSEPOSE_FUZZ_REGRESSIONS) / "mesh_drc" / "ubsan-ee10e3b675b2.drc";
-  std::ifstream file(drc, std::ios::binary);
-  const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  ASSERT_FALSE(bytes.empty()) << drc;
-  const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kDrc);
-  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
-  EXPECT_NE(r.status().message().find("only float32 and float64 positions"), std::string::npos)
-      << r.status().to_string();
 }
 
 }  // namespace
