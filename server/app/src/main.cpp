@@ -19,11 +19,62 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <thread>
 
+namespace {
+
+using namespace tp::server;
+
+// The process-wide gauges of /metrics: sessions, connections, memory, descriptors, queues.
+void add_process_gauges(Metrics& metrics, Service& service, WsServer& ws) {
+  metrics.set_gauges([&service] { return static_cast<double>(service.session_count()); },
+                     [&ws] { return static_cast<double>(ws.connections()); });
+  metrics.add_gauge("tensepose_resident_memory_bytes", "resident set size of the process",
+                    [] { return static_cast<double>(resident_memory_bytes()); });
+  metrics.add_gauge("tensepose_open_fds", "open file descriptors of the process",
+                    [] { return static_cast<double>(open_file_descriptors()); });
+  metrics.add_gauge("tensepose_restore_pending_sessions", "stored sessions not loaded yet",
+                    [&service] { return static_cast<double>(service.restore_pending()); });
+  metrics.add_gauge("tensepose_memory_budget_used_bytes",
+                    "estimated bytes of the sessions in memory (--memory-budget-mb)",
+                    [&service] { return static_cast<double>(service.budget_used()); });
+  metrics.add_gauge("tensepose_log_dropped_lines",
+                    "log lines dropped since start because the log queue was full",
+                    [] { return static_cast<double>(log_dropped_lines()); });
+  metrics.add_gauge("tensepose_worker_queue_depth", "frame jobs waiting for a worker",
+                    [&service] { return static_cast<double>(service.worker_queue_depth()); });
+  metrics.add_gauge("tensepose_worker_job_exceptions",
+                    "worker jobs that ended with an exception since start",
+                    [&service] { return static_cast<double>(service.worker_failures()); });
+  metrics.add_gauge("tensepose_ws_refused_connections",
+                    "WebSocket connections closed at accept (--max-ws-connections) since start",
+                    [&ws] { return static_cast<double>(ws.refused_connections()); });
+}
+
+// SIGTERM/SIGINT: not ready at once, --drain-grace seconds of service, then stop accepting,
+// close WebSockets (1001), finish frame jobs and save poses; past --drain-timeout, exit(1).
+void drain(const ServerOptions& options, ServerState& state, std::atomic<bool>& stopping,
+           httplib::Server& http, std::thread& http_thread, WsServer& ws, Service& service) {
+  state.draining = true;
+  std::thread([timeout = options.drain_timeout_s] {
+    std::this_thread::sleep_for(std::chrono::seconds(timeout));
+    log_event("error", "drain_timeout", {{"seconds", timeout}});
+    flush_log(std::chrono::seconds(1));
+    ::_exit(1);
+  }).detach();
+  std::this_thread::sleep_for(std::chrono::seconds(options.drain_grace_s));
+  stopping = true;
+  http.stop();
+  http_thread.join();
+  ws.stop();
+  service.shutdown();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace tp::server;
   std::string message;
   int exit_code = 0;
   auto options = parse_server_options(argc, argv, message, exit_code);
@@ -50,28 +101,7 @@ int main(int argc, char** argv) {
     ServerState state;
     state.ws_listening = [&ws] { return ws.listening(); };
     state.ws_accepting = [&ws] { return ws.accepting(); };
-    metrics.set_gauges([&service] { return static_cast<double>(service.session_count()); },
-                       [&ws] { return static_cast<double>(ws.connections()); });
-    metrics.add_gauge("tensepose_resident_memory_bytes", "resident set size of the process",
-                      [] { return static_cast<double>(resident_memory_bytes()); });
-    metrics.add_gauge("tensepose_open_fds", "open file descriptors of the process",
-                      [] { return static_cast<double>(open_file_descriptors()); });
-    metrics.add_gauge("tensepose_restore_pending_sessions", "stored sessions not loaded yet",
-                      [&service] { return static_cast<double>(service.restore_pending()); });
-    metrics.add_gauge("tensepose_memory_budget_used_bytes",
-                      "estimated bytes of the sessions in memory (--memory-budget-mb)",
-                      [&service] { return static_cast<double>(service.budget_used()); });
-    metrics.add_gauge("tensepose_log_dropped_lines",
-                      "log lines dropped since start because the log queue was full",
-                      [] { return static_cast<double>(log_dropped_lines()); });
-    metrics.add_gauge("tensepose_worker_queue_depth", "frame jobs waiting for a worker",
-                      [&service] { return static_cast<double>(service.worker_queue_depth()); });
-    metrics.add_gauge("tensepose_worker_job_exceptions",
-                      "worker jobs that ended with an exception since start",
-                      [&service] { return static_cast<double>(service.worker_failures()); });
-    metrics.add_gauge("tensepose_ws_refused_connections",
-                      "WebSocket connections closed at accept (--max-ws-connections) since start",
-                      [&ws] { return static_cast<double>(ws.refused_connections()); });
+    add_process_gauges(metrics, service, ws);
     httplib::Server http;
     configure_http(http, service, metrics, *options, state);
     if (!http.bind_to_port(options->host.c_str(), options->port)) {
@@ -107,19 +137,7 @@ int main(int argc, char** argv) {
       log_event("info", "log_reopened");
     }
     log_event("info", "shutdown", {{"signal", received}});
-    state.draining = true;
-    std::thread([timeout = options->drain_timeout_s] {
-      std::this_thread::sleep_for(std::chrono::seconds(timeout));
-      log_event("error", "drain_timeout", {{"seconds", timeout}});
-      flush_log(std::chrono::seconds(1));
-      ::_exit(1);
-    }).detach();
-    std::this_thread::sleep_for(std::chrono::seconds(options->drain_grace_s));
-    stopping = true;
-    http.stop();
-    http_thread.join();
-    ws.stop();
-    service.shutdown();
+    drain(*options, state, stopping, http, http_thread, ws, service);
     log_event("info", "stopped");
   } catch (const std::exception& e) {
     log_event("error", "fatal", {{"what", e.what()}});
