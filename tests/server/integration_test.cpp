@@ -6,8 +6,6 @@
 
 #include <array>
 #include <cmath>
-#include <set>
-#include <sstream>
 
 #include "http_api.h"
 #include "server_process.h"

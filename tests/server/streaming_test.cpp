@@ -4,16 +4,12 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
-#include <array>
 #include <cmath>
 #include <set>
-#include <sstream>
 
 #include "http_api.h"
 #include "server_process.h"
-#include "tensepose/protocol/error.h"
 #include "tensepose/protocol/frame_codec.h"
-#include "tensepose/protocol/mesh_codec.h"
 #include "ws_client.h"
 
 namespace tp::test {

@@ -2,7 +2,8 @@
 // bucket per client address: `per_minute` creations at once, then one every 60/per_minute
 // seconds. Creation needs no token, so without it one client could take every slot of
 // --max-sessions and the memory budget. The client is the TCP peer: behind a reverse proxy
-// every client is the proxy (limit there too, e.g. nginx limit_req; docker/).
+// every client is the proxy, which then needs its own limit (nginx limit_req, not set in
+// docker/).
 #pragma once
 
 #include <chrono>

@@ -14,7 +14,6 @@
 namespace tp::server {
 
 using nlohmann::json;
-using protocol::Error;
 using protocol::ErrorCode;
 
 int http_status(ErrorCode code) {

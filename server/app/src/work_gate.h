@@ -1,7 +1,7 @@
 // WorkGate: the bound on heavy HTTP work (mesh decoding, skeleton builds, weights, document
 // loads, exports, waiting for a pose's frame). At most `slots` requests do heavy work at once
 // and at most `queue` wait for a slot; a request beyond that is refused at once, before any of
-// its work starts (503 server_busy with Retry-After, http_routes.cpp). The work runs on the
+// its work starts (503 server_busy with Retry-After, http_context.h). The work runs on the
 // request's own HTTP thread, so the slots and the queue hold at most slots + queue HTTP
 // threads: server_options.cpp keeps that below --http-threads, which leaves a thread free of
 // heavy work for /health, /ready, /metrics and the light calls.

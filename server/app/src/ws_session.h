@@ -1,8 +1,9 @@
 // One WebSocket connection (Beast): authenticates the upgrade request, reads hello and pose
 // messages, and writes with its own queue: text messages in order, at most one pending binary
-// frame (a newer frame replaces an unsent one: latest frame wins), each frame preceded by its
-// "joints" message. All state lives on the connection's strand; SessionListener calls from
-// worker threads only post to it. Memory per client: one frame plus a bounded text queue.
+// frame (a newer frame replaces an unsent one: latest frame wins; a frame carries its own joint
+// states, protocol/README.md section 6). All state lives on the connection's strand;
+// SessionListener calls from worker threads only post to it. Memory per client: one frame plus a
+// bounded text queue.
 #pragma once
 
 #include <atomic>
