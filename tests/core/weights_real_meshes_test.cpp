@@ -114,20 +114,14 @@ Quality quality(const Deformer& d) {
   return q;
 }
 
-// The issue's bar is min_near = 0.95 with every joint dominant somewhere. The creature and the
-// fox, whose legs meet the spine inside a thick body, reach 0.92 and 0.90: the seed ball of a
-// body joint (radius r_i ~ the body's half thickness) covers the root of each leg, so the top
-// of the leg goes to the body joint; they are held at 0.9 and the README says so.
-void expect_every_joint_owns_a_region_near_its_vertices(const Deformer& d, double min_near = 0.95,
-                                                        bool every_joint_dominant = true) {
+// The issue's bar: at least 95% near, with every joint dominant somewhere.
+void expect_every_joint_owns_a_region_near_its_vertices(const Deformer& d) {
   const Quality q = quality(d);
   std::printf("[ quality  ] %d joints, %d own a region, %d dominate a vertex, %.1f%% near\n",
               q.joints, q.owning, q.dominant, 100.0 * q.near);
   EXPECT_EQ(q.owning, q.joints) << "joints without a region: " << q.missing;
-  if (every_joint_dominant) {
-    EXPECT_EQ(q.dominant, q.joints) << "joints dominant for some vertex";
-  }
-  EXPECT_GE(q.near, min_near) << "vertices whose dominant joint is within 1.5x their nearest joint";
+  EXPECT_EQ(q.dominant, q.joints) << "joints dominant for some vertex";
+  EXPECT_GE(q.near, 0.95) << "vertices whose dominant joint is within 1.5x their nearest joint";
   EXPECT_TRUE(d.weights()->regionless_joints.empty());
   // An end joint's nearest surface follows it: weight >= 0.9 at the referenced vertex nearest
   // to every joint with one segment (issue 9; the depth cap of smoothing_radius.h makes it 1).
@@ -246,7 +240,7 @@ TEST(WeightsRealMeshes, ArmWithItsTgfSkeleton) { check_tgf("arm.obj", "arm.tgf")
 TEST(WeightsRealMeshes, CreatureSample) {
   GeneratedShape c = make_creature();
   Bound b = bind(c.mesh, c.skeleton);
-  expect_every_joint_owns_a_region_near_its_vertices(b.deformer, 0.9);
+  expect_every_joint_owns_a_region_near_its_vertices(b.deformer);
 }
 
 // The fox (z up, head towards -y): spine, neck, head, tail and four legs of three joints.
@@ -280,14 +274,14 @@ Joints spot_joints() {
 }
 
 void check_animal(const std::string& file, const Joints& joints,
-                  const std::vector<std::string>& feet, double min_near) {
+                  const std::vector<std::string>& feet) {
   std::optional<Mesh> mesh = shared_mesh(file);
   if (!mesh) GTEST_SKIP() << "shared meshes not found at " << TENSEPOSE_SHARED_MESHES;
   for (std::size_t k = 0; k < joints.names.size(); ++k) {
     ASSERT_TRUE(inside(*mesh, joints.positions[k])) << joints.names[k] << " is outside " << file;
   }
   Bound b = bind(std::move(*mesh), skeleton_of(joints));
-  expect_every_joint_owns_a_region_near_its_vertices(b.deformer, min_near, min_near >= 0.95);
+  expect_every_joint_owns_a_region_near_its_vertices(b.deformer);
 
   const Skeleton& s = b.deformer.skeleton();
   const double diagonal = bounding_box(*b.mesh).diagonal();
@@ -322,11 +316,11 @@ void check_animal(const std::string& file, const Joints& joints,
 }
 
 TEST(WeightsRealMeshes, FoxFeetFollowTheirJoints) {
-  check_animal("fox.ply", fox_joints(), {"fl_foot", "hr_foot"}, 0.9);
+  check_animal("fox.ply", fox_joints(), {"fl_foot", "hr_foot"});
 }
 
 TEST(WeightsRealMeshes, SpotFeetFollowTheirJoints) {
-  check_animal("spot.obj", spot_joints(), {"fr_foot", "hl_foot"}, 0.95);
+  check_animal("spot.obj", spot_joints(), {"fr_foot", "hl_foot"});
 }
 
 }  // namespace

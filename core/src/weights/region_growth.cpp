@@ -30,10 +30,15 @@ bool grow_regions(const Mesh& mesh, const MeshTopology& topology,
   region.assign(n, -1);
   std::vector<double> key(n, std::numeric_limits<double>::infinity());
   std::vector<Front> heap;
+  // Seed vertices keep their seed region and start at their distance from the joint.
   for (std::int32_t v = 0; v < n; ++v) {
-    if (seed_region[v] < 0) continue;
-    key[v] = 0.0;
-    heap.push_back({0.0, v, seed_region[v]});
+    const std::int32_t s = seed_region[v];
+    if (s < 0) continue;
+    region[v] = s;
+    key[v] = (Eigen::Vector3d(mesh.positions.row(v)) - joints[static_cast<std::size_t>(s)].position)
+                 .norm() *
+             inverse_power[static_cast<std::size_t>(s)];
+    heap.push_back({key[v], v, s});
   }
   std::make_heap(heap.begin(), heap.end());
   std::int64_t settled = 0;
@@ -41,13 +46,13 @@ bool grow_regions(const Mesh& mesh, const MeshTopology& topology,
     std::pop_heap(heap.begin(), heap.end());
     const Front f = heap.back();
     heap.pop_back();
-    if (region[f.v] >= 0) continue;  // settled earlier with a smaller key
+    if (f.key > key[f.v]) continue;  // reached again later with a smaller key
     region[f.v] = f.joint;
     if ((++settled & 0xffff) == 0 && is_cancelled(cancel)) return false;
     for (std::int32_t k = topology.offsets[f.v]; k < topology.offsets[f.v + 1]; ++k) {
       const std::int32_t u = topology.neighbors[k];
       const double nk = f.key + topology.edge_length[k] * inverse_power[f.joint];
-      if (region[u] >= 0 || nk >= key[u]) continue;
+      if (seed_region[u] >= 0 || nk >= key[u]) continue;
       key[u] = nk;
       heap.push_back({nk, u, f.joint});
       std::push_heap(heap.begin(), heap.end());

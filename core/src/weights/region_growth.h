@@ -7,6 +7,13 @@
 // key. A region grows only through its own vertices (t_i is measured inside R_i), so every
 // region stays edge-connected, as the paper's "topologically-continuous" regions are.
 //
+// t_i is measured from the joint: a seed vertex keeps its seed region and starts at key
+// |q - p_i| / g_i, so t_i at a grown vertex is the distance from p_i to a seed vertex plus the
+// edge-graph path beyond it. Measured from the seed region's border (t_i = 0 on every seed
+// vertex), a joint with a large seed ball starts its growth r_i from the joint while a thin
+// limb's joint starts at its small r_i, and the border between them lands down the limb by about
+// half the difference: the creature's leg roots would go to the chest and the pelvis (issue 9).
+//
 // Referenced vertices on a component that holds no seed region go, one by one, to the joint
 // nearest by Euclidean distance. Unreferenced vertices (component -1) get region -1.
 #pragma once

@@ -11,6 +11,10 @@
 namespace tp {
 namespace {
 
+// A vertex farther than kSeedReach times its nearest joint's distance from p_i is not a seed of
+// joint i (seed_regions.h says why).
+constexpr double kSeedReach = 1.5;
+
 Eigen::Vector3d vertex(const Mesh& mesh, std::int32_t v) { return mesh.positions.row(v); }
 
 std::vector<std::int32_t> face_vertices(const Mesh& mesh, std::int32_t f) {
@@ -58,11 +62,18 @@ SeedLabels label_seed_potential(const Mesh& mesh, const MeshTopology& topology,
                                 const std::vector<double>& radii) {
   const std::int32_t n = static_cast<std::int32_t>(mesh.num_vertices());
   SeedLabels labels{std::vector<std::int32_t>(n, -1), std::vector<double>(n, 0.0)};
+  std::vector<double> distance(joints.size());
   for (std::int32_t v = 0; v < n; ++v) {
     if (topology.component[v] < 0) continue;
     const Eigen::Vector3d q = vertex(mesh, v);
+    double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < joints.size(); ++i) {
-      const double e = 1.0 - (q - joints[i].position).norm() / (joints[i].alpha * radii[i]);
+      distance[i] = (q - joints[i].position).norm();
+      nearest = std::min(nearest, distance[i]);
+    }
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      if (distance[i] > kSeedReach * nearest) continue;
+      const double e = 1.0 - distance[i] / (joints[i].alpha * radii[i]);
       if (e > labels.potential[v]) {
         labels.potential[v] = e;
         labels.joint[v] = static_cast<std::int32_t>(i);

@@ -4,7 +4,12 @@
 //    of the edge-graph shortest path between them (one face only when the second is -1 or the
 //    two faces lie on different components).
 //  - label_seed_potential: E_i(q) = 1 - |q - p_i| / (alpha_i r_i); a referenced vertex with some
-//    E_i > 0 joins the seed region of the joint with the largest E_i (lowest index on ties).
+//    E_i > 0 joins the seed region of the joint with the largest E_i (lowest index on ties) among
+//    the joints at most 1.5x as far from it as its nearest joint. E_i divides the distance by
+//    r_i, the thickness at the joint, so without that bound a joint in a thick body (r_i ~ the
+//    body's half thickness) outranks the joint of a thin limb at the limb's root, where the limb's
+//    joint is two or more times nearer: the creature's chest and pelvis would take the top of each
+//    leg, the fox's chest and hips the top of its legs (issue 9). Vertices left out go to growth.
 //  - remove_islands: each joint's seed region is split into edge-connected pieces; the piece
 //    with the largest X = sum of vertex_area * E_i is kept, the others ("islands") are dropped.
 //    A joint left with no seed vertex claims the vertex of its seed faces nearest to p_i, from
