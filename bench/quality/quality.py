@@ -9,8 +9,8 @@ bones with those same transforms, with linear and preserve-volume skinning. Prin
 volume change, folded faces, edge-length distortion (RMS of log length ratio), the smallest
 cross-section along the chain under twist relative to rest, and the time to compute weights.
 
-usage: quality.py --tensepose build/release/bin/tensepose [--blender blender] [--meshes DIR]
-                  [--only CASE] [--smoothing per-joint|global]
+usage: quality.py --tensepose build/release/bin/tensepose [--blender blender | --no-blender]
+                  [--meshes DIR] [--only CASE] [--smoothing per-joint|global]
 """
 import argparse
 import json
@@ -237,34 +237,11 @@ def matrix_of(joint):
             R[2][0], R[2][1], R[2][2], t[2], 0, 0, 0, 1]
 
 
-def run_case(args, tmp, name, mesh, joints, segments, chain):
-    skeleton = os.path.join(tmp, "skeleton.json")
-    json.dump({"joints": [{"id": n, "position": p} for n, p in joints],
-               "segments": [list(s) for s in segments]}, open(skeleton, "w"))
-    rest_obj = os.path.join(tmp, "rest.obj")
-    free = os.path.join(tmp, "free.json")
-    json.dump({"joints": []}, open(free, "w"))
-    stats = json.loads(subprocess.run(
-        [args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", free, "-o", rest_obj, "--stats",
-         "--smoothing", args.smoothing],
-        check=True, capture_output=True, text=True).stdout)
-    rest, faces = read_obj(rest_obj)
-    used = sorted({v for f in faces for v in f})
-    edge_faces = edges(faces)
+def run_blender(args, tmp, rest, faces, joints, segments, chain, frames, results):
+    """Blender's bone heat weights posed with Tensepose's solved frames; adds its rows to
+    results and returns its output (weights_ms, unweighted_vertices)."""
     names = [n for n, _ in joints]
     pos = dict(joints)
-    results, frames = {}, {}
-    for pose_name, targets in poses(joints, chain).items():
-        doc = os.path.join(tmp, "pose.json")
-        json.dump({"joints": [{"id": j, "position": p, "rotation": q} for j, (p, q) in targets.items()]},
-                  open(doc, "w"))
-        for blend in ("linear", "dq"):
-            out, jfile = os.path.join(tmp, "out.obj"), os.path.join(tmp, "joints.json")
-            subprocess.run([args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", doc, "-o", out,
-                            "--blend", blend, "--joints-out", jfile, "--smoothing", args.smoothing],
-                           check=True, capture_output=True)
-            results[(pose_name, "tensepose " + blend)] = read_obj(out)[0]
-            frames[pose_name] = {j["name"]: j for j in json.load(open(jfile))["joints"]}
     # Blender: one bone per segment, from the joint nearer the chain root (tree order).
     bones, parent_of = [], {}
     order, seen = [chain[0]], {chain[0]}
@@ -291,10 +268,44 @@ def run_case(args, tmp, name, mesh, joints, segments, chain):
     for p, r in blender["poses"].items():
         results[(p, "blender linear")] = r["linear"]
         results[(p, "blender dq")] = r["dq"]
+    return blender
+
+
+def run_case(args, tmp, name, mesh, joints, segments, chain):
+    skeleton = os.path.join(tmp, "skeleton.json")
+    json.dump({"joints": [{"id": n, "position": p} for n, p in joints],
+               "segments": [list(s) for s in segments]}, open(skeleton, "w"))
+    rest_obj = os.path.join(tmp, "rest.obj")
+    free = os.path.join(tmp, "free.json")
+    json.dump({"joints": []}, open(free, "w"))
+    stats = json.loads(subprocess.run(
+        [args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", free, "-o", rest_obj, "--stats",
+         "--smoothing", args.smoothing],
+        check=True, capture_output=True, text=True).stdout)
+    rest, faces = read_obj(rest_obj)
+    used = sorted({v for f in faces for v in f})
+    edge_faces = edges(faces)
+    pos = dict(joints)
+    results, frames = {}, {}
+    for pose_name, targets in poses(joints, chain).items():
+        doc = os.path.join(tmp, "pose.json")
+        json.dump({"joints": [{"id": j, "position": p, "rotation": q} for j, (p, q) in targets.items()]},
+                  open(doc, "w"))
+        for blend in ("linear", "dq"):
+            out, jfile = os.path.join(tmp, "out.obj"), os.path.join(tmp, "joints.json")
+            subprocess.run([args.tensepose, "deform", mesh, "--skeleton", skeleton, "--pose", doc, "-o", out,
+                            "--blend", blend, "--joints-out", jfile, "--smoothing", args.smoothing],
+                           check=True, capture_output=True)
+            results[(pose_name, "tensepose " + blend)] = read_obj(out)[0]
+            frames[pose_name] = {j["name"]: j for j in json.load(open(jfile))["joints"]}
+    methods = ["tensepose linear", "tensepose dq"]
+    blender = {"weights_ms": 0, "unweighted_vertices": 0}
+    if not args.no_blender:
+        blender = run_blender(args, tmp, rest, faces, joints, segments, chain, frames, results)
+        methods += ["blender linear", "blender dq"]
     closed = all(len(fs) == 2 for fs in edge_faces.values())
     v0 = volume(rest, faces)
     rows = []
-    methods = ["tensepose linear", "tensepose dq", "blender linear", "blender dq"]
     for pose_name in frames:
         for method in methods:
             moved = results[(pose_name, method)]
@@ -322,6 +333,8 @@ def main():
     parser.add_argument("--blender", default="blender")
     parser.add_argument("--meshes", default=os.path.join(here, "..", "..", "..", "shared", "meshes"))
     parser.add_argument("--only", help="run only the cases whose name starts with this")
+    parser.add_argument("--no-blender", action="store_true",
+                        help="Tensepose's rows only (Blender's depend only on the solved joint frames)")
     parser.add_argument("--smoothing", default="per-joint", choices=["per-joint", "global"],
                         help="Tensepose's smoothing radius (global: the paper's single Gamma)")
     args = parser.parse_args()
