@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -21,14 +22,16 @@
 
 namespace tp::test {
 
-inline Mesh make_tube(double length, double radius, int rings, int sides) {
+// Open tube along x whose ring at x has radius radius_at(x).
+inline Mesh make_tube(double length, const std::function<double(double)>& radius_at, int rings,
+                      int sides) {
   Mesh m;
   m.positions.resize(static_cast<Eigen::Index>(rings) * sides, 3);
   for (int i = 0; i < rings; ++i) {
     for (int j = 0; j < sides; ++j) {
       const double a = 2.0 * std::numbers::pi * j / sides;
-      m.positions.row(i * sides + j) << length * i / (rings - 1), radius * std::cos(a),
-          radius * std::sin(a);
+      const double x = length * i / (rings - 1), radius = radius_at(x);
+      m.positions.row(i * sides + j) << x, radius * std::cos(a), radius * std::sin(a);
     }
   }
   m.faces.resize(2 * static_cast<Eigen::Index>(rings - 1) * sides, 3);
@@ -42,6 +45,11 @@ inline Mesh make_tube(double length, double radius, int rings, int sides) {
     }
   }
   return m;
+}
+
+inline Mesh make_tube(double length, double radius, int rings, int sides) {
+  return make_tube(
+      length, [radius](double) { return radius; }, rings, sides);
 }
 
 // Grid of step `step` over [0, nx*step] x [0, ny*step]; faces with x > join_x and

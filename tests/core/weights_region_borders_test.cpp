@@ -1,14 +1,16 @@
 // Where region borders fall between a joint with a large seed ball and one with a small one
 // (paper 3.3.1, Eqns. 3.1-3.2; seed_regions.h, region_growth.h), on a generated tube:
 //
-//  - seed reach: no vertex is a seed of a joint more than 1.5x as far from it as its nearest
-//    joint, even when that joint's seed ball (alpha_i r_i) reaches past the other joint;
+//  - seed reach: no vertex is a seed of a joint more than 1.5 max(1, alpha_i) times as far from
+//    it as its nearest joint, even when that joint's seed ball (alpha_i r_i) reaches past the
+//    other joint; a user who raises alpha_i still extends the reach;
 //  - growth from the joint: a large seed ball gives its joint no head start, so the border
 //    between two regions lies near the midpoint of the joints, not midway between the seed
 //    regions' borders.
 //
 // A large seed ball stands for the joint of a thick body next to a thin limb (issue 9: the
-// creature's chest and pelvis would take the top of each leg); here it is made with alpha.
+// creature's chest and pelvis would take the top of each leg): a fat tube beside a thin one, or
+// a ball made large with alpha.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -50,22 +52,63 @@ struct TwoJointTube {
   }
 };
 
-TEST(WeightsRegionBorders, NoSeedVertexIsMoreThanOneAndAHalfTimesFartherThanItsNearestJoint) {
-  // Joint 0's seed ball (radius 3) reaches 1.5 past joint 1.
-  const TwoJointTube tube(6.0, 1.0, 2.5, 3.0);
-  const WeightResult& r = tube.result;
-  std::int64_t reached_past = 0;
-  for (std::int32_t v = 0; v < tube.mesh.num_vertices(); ++v) {
-    const double d0 = tube.distance(v, 0), d1 = tube.distance(v, 1);
-    if (d0 < 3.0 && d0 > 1.5 * d1) ++reached_past;
-    if (r.seed_region[v] == 0) {
-      EXPECT_LE(d0, 1.5 * d1) << "vertex " << v;
-    }
-    if (r.seed_region[v] == 1) {
-      EXPECT_LE(d1, 1.5 * d0) << "vertex " << v;
-    }
+// One tube, fat (radius 2) for x < 3 with its joint at x = 1.5 (r_0 about 2, its seed ball
+// reaching x = 3.5), thin (radius 0.5) beyond with its joint at x = 4: the thick body and the thin
+// limb. Where the thin part starts, the fat joint's potential is positive while the thin joint is
+// about twice as near.
+struct BodyAndLimb {
+  Mesh mesh = test::make_tube(
+      6.0, [](double x) { return x < 2.95 ? 2.0 : 0.5; }, 61, 48);
+  MeshTopology topology = build_topology(mesh);
+  std::vector<WeightJoint> joints;
+
+  explicit BodyAndLimb(double body_alpha) {
+    joints = test::joints_along_x(mesh, 2.0, {1.5});
+    const std::vector<WeightJoint> limb = test::joints_along_x(mesh, 0.5, {4.0});
+    joints.push_back(limb[0]);
+    joints[0].alpha = body_alpha;
   }
-  EXPECT_GT(reached_past, 100) << "the seed ball must reach where joint 1 is 1.5x nearer";
+
+  WeightResult regions() const {
+    WeightOptions o;
+    o.gamma = 0.0;  // the regions themselves
+    Result<WeightResult> r = compute_weights(mesh, topology, joints, 2.5, o);
+    EXPECT_TRUE(r.is_ok()) << r.status().to_string();
+    return r.is_ok() ? std::move(r).value() : WeightResult{};
+  }
+
+  // Seed vertices of the body joint that are more than `ratio` times as far from it as from
+  // the limb joint; and how many vertices its seed ball (alpha_0 r_0) reaches there at all.
+  std::pair<std::int64_t, std::int64_t> body_seeds_past(const WeightResult& r, double ratio) const {
+    std::int64_t seeds = 0, reached = 0;
+    for (std::int32_t v = 0; v < mesh.num_vertices(); ++v) {
+      const Eigen::Vector3d q = mesh.positions.row(v);
+      const double d0 = (q - joints[0].position).norm(), d1 = (q - joints[1].position).norm();
+      if (d0 <= ratio * d1) continue;
+      if (d0 < joints[0].alpha * r.seed_radius[0]) ++reached;
+      if (r.seed_region[v] == 0) ++seeds;
+    }
+    return {seeds, reached};
+  }
+};
+
+TEST(WeightsRegionBorders, NoSeedVertexIsMoreThanOneAndAHalfTimesFartherThanItsNearestJoint) {
+  const BodyAndLimb shape(1.0);
+  const WeightResult r = shape.regions();
+  ASSERT_EQ(r.seed_radius.size(), 2u);
+  const auto [seeds, reached] = shape.body_seeds_past(r, 1.5);
+  EXPECT_GT(reached, 50) << "the body's seed ball must reach where the limb's joint is 1.5x nearer";
+  EXPECT_EQ(seeds, 0) << "the body joint took seeds at the root of the limb";
+}
+
+TEST(WeightsRegionBorders, RaisingAlphaLetsAJointReachPastThatBound) {
+  // alpha_0 = 3: the body joint's seeds may reach 4.5x as far as the nearest joint; the user who
+  // raised it asked for that (the panel's "how far the seed region reaches from the joint").
+  const BodyAndLimb shape(3.0);
+  const WeightResult r = shape.regions();
+  ASSERT_EQ(r.seed_radius.size(), 2u);
+  EXPECT_GT(shape.body_seeds_past(r, 1.5).first, 50);
+  EXPECT_EQ(shape.body_seeds_past(r, 4.5).first, 0);
 }
 
 TEST(WeightsRegionBorders, ALargeSeedBallGivesItsJointNoHeadStartInTheGrowth) {

@@ -11,8 +11,8 @@
 namespace tp {
 namespace {
 
-// A vertex farther than kSeedReach times its nearest joint's distance from p_i is not a seed of
-// joint i (seed_regions.h says why).
+// A vertex farther than kSeedReach * max(1, alpha_i) times its nearest joint's distance from p_i
+// is not a seed of joint i (seed_regions.h says why).
 constexpr double kSeedReach = 1.5;
 
 Eigen::Vector3d vertex(const Mesh& mesh, std::int32_t v) { return mesh.positions.row(v); }
@@ -72,7 +72,7 @@ SeedLabels label_seed_potential(const Mesh& mesh, const MeshTopology& topology,
       nearest = std::min(nearest, distance[i]);
     }
     for (std::size_t i = 0; i < joints.size(); ++i) {
-      if (distance[i] > kSeedReach * nearest) continue;
+      if (distance[i] > kSeedReach * std::max(1.0, joints[i].alpha) * nearest) continue;
       const double e = 1.0 - distance[i] / (joints[i].alpha * radii[i]);
       if (e > labels.potential[v]) {
         labels.potential[v] = e;

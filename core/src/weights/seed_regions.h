@@ -5,7 +5,8 @@
 //    two faces lie on different components).
 //  - label_seed_potential: E_i(q) = 1 - |q - p_i| / (alpha_i r_i); a referenced vertex with some
 //    E_i > 0 joins the seed region of the joint with the largest E_i (lowest index on ties) among
-//    the joints at most 1.5x as far from it as its nearest joint. E_i divides the distance by
+//    the joints at most 1.5 max(1, alpha_i) times as far from it as its nearest joint (a user who
+//    raises alpha_i asks joint i to reach further, and gets it). E_i divides the distance by
 //    r_i, the thickness at the joint, so without that bound a joint in a thick body (r_i ~ the
 //    body's half thickness) outranks the joint of a thin limb at the limb's root, where the limb's
 //    joint is two or more times nearer: the creature's chest and pelvis would take the top of each
