@@ -129,7 +129,8 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
   client.next_layer().set_option(tcp::no_delay(true));
   client.handshake("127.0.0.1", "/api/v1/sessions/" + session->id() + "/stream?token=" + token);
   client.read_message_max(256u << 20);
-  client.write(net::buffer(std::string(R"({"type":"hello","protocol":3})")));
+  client.write(net::buffer(R"({"type":"hello","protocol":)" +
+                           std::to_string(protocol::kProtocolVersion) + "}"));
   beast::flat_buffer buffer;
   auto read_frame_for = [&](std::uint32_t seq) -> std::size_t {
     for (;;) {

@@ -11,3 +11,6 @@ target_link_libraries(tensepose_protocol
   PRIVATE tensepose::common draco::draco)
 tensepose_warnings(tensepose_protocol)
 tensepose_conversion_warnings(tensepose_protocol)
+# The frame predictor rounds rotation matrices from float64 quaternions; a decoder in another
+# language (the page, the load tool) must get the same integers, so no fused multiply-add.
+target_compile_options(tensepose_protocol PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

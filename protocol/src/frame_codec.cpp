@@ -1,4 +1,4 @@
-// Frame header and Draco displacement frames (README section 6).
+// Frame header and Draco frames of rotation-predicted displacements (README section 6).
 #include "tensepose/protocol/frame_codec.h"
 
 #include <draco/compression/decode.h>
@@ -14,6 +14,7 @@
 #include <string>
 
 #include "draco_geometry.h"
+#include "frame_prediction.h"
 #include "tensepose/common/draco_values.h"
 #include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
@@ -79,7 +80,7 @@ Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
   if (h.version != kProtocolVersion) {
     return frame_error("frame protocol version " + std::to_string(h.version));
   }
-  if (h.codec != kCodecDracoDisplacements) return frame_error("unknown frame codec");
+  if (h.codec != kCodecDracoRotationPredicted) return frame_error("unknown frame codec");
   if (!std::isfinite(h.step) || !(h.step > 0.0)) return frame_error("frame step is not positive");
   if (std::uint64_t{h.joint_bytes} != std::uint64_t{kFrameJointBytes} * h.joint_count) {
     return frame_error("frame joint bytes do not match its joint count");
@@ -126,7 +127,8 @@ struct FrameEncoder::Impl {
   QuantizationGrid grid;
   FrameBasis basis;
   std::uint32_t vertex_count = 0;
-  std::vector<std::int32_t> steps;  // 3 per point, in frame order
+  std::vector<std::int32_t> edges;      // detail::rest_edges of the basis on the grid
+  std::vector<std::int32_t> residuals;  // 3 per point, in frame order
   draco::PointCloud cloud;
   draco::PointAttribute* displacements = nullptr;
   draco::Encoder encoder;
@@ -141,11 +143,12 @@ FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int s
     throw std::logic_error("frame basis: rest positions and order differ in length");
   }
   impl_->basis = std::move(basis);
-  impl_->steps.resize(3 * std::size_t{impl_->vertex_count});
+  impl_->edges = detail::rest_edges(impl_->basis, grid.step());
+  impl_->residuals.resize(3 * std::size_t{impl_->vertex_count});
   int id = detail::add_ints(impl_->cloud, impl_->vertex_count, 3);
   impl_->displacements = impl_->cloud.attribute(id);
   impl_->encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
-  // The differences are taken while quantizing (encode), not by a Draco predictor.
+  // The prediction is made while quantizing (encode), not by a Draco predictor.
   impl_->encoder.SetAttributePredictionScheme(draco::GeometryAttribute::GENERIC,
                                               draco::PREDICTION_NONE);
   impl_->encoder.SetSpeedOptions(speed, speed);
@@ -168,18 +171,24 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
     lo[static_cast<std::size_t>(a)] = m.grid.origin[a];
     hi[static_cast<std::size_t>(a)] = m.grid.origin[a] + m.grid.range;
   }
-  std::array<std::int32_t, 3> previous{};
+  const std::vector<detail::RotationStep> candidates = detail::rotation_candidates(joints);
+  detail::RotationPredictor predictor(candidates, m.edges);
+  detail::Steps previous{};
   for (std::size_t k = 0; k < m.vertex_count; ++k) {
     const std::size_t v = m.basis.order[k];
+    const detail::Steps predicted = predictor.predict(k, previous);
+    detail::Steps d{}, residual{}, moved{};
     for (std::size_t a = 0; a < 3; ++a) {
       const double p = std::clamp(xyz[3 * v + a], lo[a], hi[a]);
-      const auto d =
-          static_cast<std::int32_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
-      m.steps[3 * k + a] = d - previous[a];
-      previous[a] = d;
+      d[a] = static_cast<std::int64_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
+      residual[a] = d[a] - predicted[a];
+      moved[a] = d[a] - previous[a];
+      m.residuals[3 * k + a] = static_cast<std::int32_t>(residual[a]);
     }
+    predictor.advance(k, residual, moved);
+    previous = d;
   }
-  detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.steps));
+  detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.residuals));
   m.buffer.Clear();
   draco::Status status = m.encoder.EncodePointCloudToBuffer(m.cloud, &m.buffer);
   if (!status.ok()) {
@@ -234,14 +243,23 @@ Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
   DecodedFrame out{header.value(), std::move(joints.value()),
                    std::vector<float>(basis.rest.size())};
-  std::array<std::int64_t, 3> d{};  // a corrupt payload may sum beyond int32
+  const std::vector<std::int32_t> edges = detail::rest_edges(basis, header->step);
+  const std::vector<detail::RotationStep> candidates = detail::rotation_candidates(out.joints);
+  detail::RotationPredictor predictor(candidates, edges);
+  detail::Steps previous{};  // int64: a corrupt payload may sum beyond int32
   for (std::size_t k = 0; k < basis.order.size(); ++k) {
     const std::size_t v = basis.order[k];
+    const detail::Steps predicted = predictor.predict(k, previous);
+    detail::Steps d{}, residual{}, moved{};
     for (std::size_t a = 0; a < 3; ++a) {
-      d[a] += (*steps)[3 * k + a];
+      residual[a] = (*steps)[3 * k + a];
+      d[a] = predicted[a] + residual[a];
+      moved[a] = d[a] - previous[a];
       out.positions[3 * v + a] = static_cast<float>(static_cast<double>(basis.rest[3 * v + a]) +
                                                     static_cast<double>(d[a]) * header->step);
     }
+    predictor.advance(k, residual, moved);
+    previous = d;
   }
   return out;
 }

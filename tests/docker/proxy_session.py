@@ -187,8 +187,8 @@ def frame_header(data):
 
 
 def check_frame(h, vertices, what):
-    expect(h["magic"] == b"TPFR" and h["version"] == 3 and h["codec"] == 2 and h["step"] > 0,
-           f"{what}: TPFR header, protocol 3, codec 2, a positive step")
+    expect(h["magic"] == b"TPFR" and h["version"] == 4 and h["codec"] == 3 and h["step"] > 0,
+           f"{what}: TPFR header, protocol 4, codec 3, a positive step")
     expect(h["vertices"] == vertices and h["joint_bytes"] == 60 * h["joints"] and
            h["total"] == 40 + h["joint_bytes"] + h["length"],
            f"{what}: {vertices} vertices, length 40 + 60 * {h['joints']} + {h['length']}")
@@ -207,7 +207,7 @@ def main():
 
     # HTTP: health, the UI and its three.js module, through the proxy.
     headers, health = api.json("GET", "/api/v1/health")
-    expect(health.get("status") == "ok" and health.get("protocol") == 3,
+    expect(health.get("status") == "ok" and health.get("protocol") == 4,
            f"GET /api/v1/health via nginx: {health}")
     expect(headers.get("content-type", "").startswith("application/json"), "  ... as application/json")
     code, headers, body = api.request("GET", "/")
@@ -236,11 +236,11 @@ def main():
     ws = WebSocket(stream, t)
     expect(ws.status == 101 and ws.accept_ok, f"WebSocket upgrade via nginx: {ws.status_line}")
     try:
-        ws.send_json({"type": "hello", "protocol": 3})
+        ws.send_json({"type": "hello", "protocol": 4})
         _, welcome, _ = ws.wait_for("welcome", lambda k, m: k == "text" and m.get("type") in
                                     ("welcome", "error"), t)
         expect(welcome.get("type") == "welcome" and welcome.get("session") == sid and
-               welcome.get("protocol") == 3 and welcome.get("vertices") == vertices,
+               welcome.get("protocol") == 4 and welcome.get("vertices") == vertices,
                f"welcome for session {sid[:8]}..., {vertices} vertices")
         _, first, _ = ws.wait_for("first binary frame", lambda k, m: k == "binary", t)
         h0 = frame_header(first)

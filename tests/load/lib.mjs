@@ -100,11 +100,12 @@ export async function api(base, method, p, { token, body, contentType, raw } = {
 }
 
 // The WebSocket protocol version this tool speaks (hello), and the frame header it reads.
-export const PROTOCOL = 3;
+export const PROTOCOL = 4;
 export const FRAME_HEADER_BYTES = 40;
 export const FRAME_JOINT_BYTES = 60;
 
-// Frame header (protocol/README.md section 6: version 3, codec 2 = Draco displacements, 40 bytes,
+// Frame header (protocol/README.md section 6: version 4, codec 3 = Draco rotation-predicted
+// displacements, 40 bytes,
 // then `joints` joint records of 60 bytes) or null when it is not a valid frame.
 export function parseFrame(buf) {
   if (buf.byteLength < FRAME_HEADER_BYTES) return null;
@@ -116,7 +117,7 @@ export function parseFrame(buf) {
     payload: dv.getUint32(20, true), step: dv.getFloat64(24, true),
     joints: dv.getUint32(32, true), jointBytes: dv.getUint32(36, true), bytes: buf.byteLength,
   };
-  if (h.version !== PROTOCOL || h.codec !== 2 || !(h.step > 0)
+  if (h.version !== PROTOCOL || h.codec !== 3 || !(h.step > 0)
     || h.jointBytes !== FRAME_JOINT_BYTES * h.joints
     || FRAME_HEADER_BYTES + h.jointBytes + h.payload !== buf.byteLength) return null;
   return h;

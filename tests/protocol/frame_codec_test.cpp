@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <random>
 #include <set>
@@ -77,7 +78,7 @@ TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   write_frame_header(h, bytes);
   const std::array<std::uint8_t, kFrameHeaderBytes> expected = {
-      'T',  'P',  'F', 'R', 3, 0, 2, 0, 14, 0, 0,    0,    41, 0, 0, 0, 0xa2, 0x05, 0, 0,
+      'T',  'P',  'F', 'R', 4, 0, 3, 0, 14, 0, 0,    0,    41, 0, 0, 0, 0xa2, 0x05, 0, 0,
       0xa2, 0x08, 0,   0,   0, 0, 0, 0, 0,  0, 0xe0, 0x3f, 3,  0, 0, 0, 180,  0,    0, 0};
   EXPECT_EQ(bytes, expected);
 }
@@ -106,7 +107,8 @@ TEST(FrameCodec, JointStatesRoundTripBitForBitInSkeletonOrder) {
     EXPECT_EQ(decoded->joints[j].rotation, joints[j].rotation) << j;
     EXPECT_EQ(decoded->joints[j].fixed, joints[j].fixed) << j;
   }
-  // The joint section changes nothing of the positions: same as a frame without joints.
+  // The joints steer only the prediction: the decoded positions are those of a frame without
+  // joints, bit for bit.
   auto bare = decode_frame(encoder.encode(5, 6, mesh.xyz), served.basis);
   ASSERT_TRUE(bare.is_ok());
   EXPECT_TRUE(bare->joints.empty());
@@ -234,7 +236,7 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   bad_magic[0] = 'X';
   EXPECT_FALSE(decode_frame(bad_magic, served.basis).is_ok());
   auto old_version = bytes;
-  old_version[4] = 2;
+  old_version[4] = 3;  // a protocol 3 frame: the payload would be misread
   EXPECT_FALSE(decode_frame(old_version, served.basis).is_ok());
   auto bad_step = bytes;
   bad_step[31] = 0xff;  // NaN
@@ -247,6 +249,74 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   other.order.pop_back();
   other.rest.resize(3 * other.order.size());
   EXPECT_FALSE(decode_frame(bytes, other).is_ok());
+}
+
+// The grid of shuffled_grid with its part x > 0.5 turned rigidly by `angle` about the y axis
+// through (0.5, 0, 0) and lifted, and the frame's joints: joint 0 at rest, joint 1 the rotation.
+struct TurnedGrid {
+  std::vector<double> xyz;
+  std::vector<FrameJoint> joints;
+};
+TurnedGrid turned(const TestMesh& mesh, double angle) {
+  TurnedGrid t{mesh.xyz,
+               {{{0, 0, 0}, kIdentityRotation, true},
+                {{0.5, 0, 0}, {0.0, std::sin(angle / 2), 0.0, std::cos(angle / 2)}, false}}};
+  for (std::size_t v = 0; 3 * v < t.xyz.size(); ++v) {
+    const double x = mesh.xyz[3 * v] - 0.5, z = mesh.xyz[3 * v + 2];
+    if (x <= 0) continue;
+    t.xyz[3 * v] = 0.5 + std::cos(angle) * x + std::sin(angle) * z;
+    t.xyz[3 * v + 2] = 0.2 - std::sin(angle) * x + std::cos(angle) * z;
+  }
+  return t;
+}
+
+TEST(FramePrediction, RotatedPartCostsLessWithItsJointRotationAndDecodesWithinTheBound) {
+  // A plain difference of displacements predicts only translation: in a turned part consecutive
+  // differences are (R - I) e, many steps. With the turning joint's rotation in the frame the
+  // residuals there are quantization noise, so the payload shrinks by more than half.
+  const TestMesh mesh = shuffled_grid(40, 40, 0, 10);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  const TurnedGrid t = turned(mesh, 0.8);
+  FrameEncoder encoder(grid, served.basis);
+  const auto with_rotation = encoder.encode(1, 1, t.xyz, t.joints);
+  const auto rest_only = encoder.encode(1, 1, t.xyz, std::span(t.joints).first(1));
+  const auto payload = [](const std::vector<std::uint8_t>& frame) {
+    return read_frame_header(frame).value().payload_bytes;
+  };
+  EXPECT_LT(2 * payload(with_rotation), payload(rest_only))
+      << payload(with_rotation) << " vs " << payload(rest_only) << " payload bytes";
+  auto decoded = decode_frame(with_rotation, served.basis);
+  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
+  // Bound: step / 2, plus float32 rounding of values of magnitude <= 4 (about 5e-7).
+  for (std::size_t i = 0; i < t.xyz.size(); ++i) {
+    ASSERT_LE(std::abs(decoded->positions[i] - t.xyz[i]), grid.max_error() + 1e-6) << i;
+  }
+}
+
+TEST(FramePrediction, WrongJointRotationsDecodeElsewhere) {
+  // The decoder predicts from the frame's own joint records: swapping in another rotation moves
+  // the turned part by many steps (so the prediction really is used, and a frame needs no state
+  // from an earlier one).
+  const TestMesh mesh = shuffled_grid(30, 30, 0, 11);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  const TurnedGrid t = turned(mesh, 0.6);
+  auto bytes = FrameEncoder(grid, served.basis).encode(1, 1, t.xyz, t.joints);
+  const std::size_t w = kFrameHeaderBytes + kFrameJointBytes + 24 + 24;  // joint 1's w
+  const std::uint64_t one = std::bit_cast<std::uint64_t>(1.0);
+  const std::uint64_t y_zero = 0;
+  for (std::size_t i = 0; i < 8; ++i) {
+    bytes[w + i] = static_cast<std::uint8_t>(one >> (8 * i));
+    bytes[w - 16 + i] = static_cast<std::uint8_t>(y_zero >> (8 * i));  // joint 1's y
+  }
+  auto decoded = decode_frame(bytes, served.basis);
+  ASSERT_TRUE(decoded.is_ok());
+  double worst = 0;
+  for (std::size_t i = 0; i < t.xyz.size(); ++i) {
+    worst = std::max(worst, std::abs(decoded->positions[i] - t.xyz[i]));
+  }
+  EXPECT_GT(worst, 10 * grid.max_error());
 }
 
 TEST(FrameOrder, IsAPermutationWhoseNeighboursInOrderAreNeighboursOnTheSurface) {

@@ -48,7 +48,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
 
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":3})");
+  ws.send_text(R"({"type":"hello","protocol":4})");
   auto welcome =
       ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
   ASSERT_TRUE(welcome);
@@ -130,7 +130,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
   WsClient last;
   ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
-  last.send_text(R"({"type":"hello","protocol":3})");
+  last.send_text(R"({"type":"hello","protocol":4})");
   ASSERT_TRUE(last.read_until(
       [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
@@ -318,11 +318,11 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   WsClient no_token;
   EXPECT_EQ(no_token.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream"), 401);
 
-  // A protocol 2 client (frames without joint states, a joints text message beside each) is
-  // refused with the documented error and a protocol-error close, before any frame reaches it.
+  // A protocol 3 client (it would read codec 3 payloads as plain differences) is refused with the
+  // documented error and a protocol-error close, before any frame reaches it.
   WsClient old_client;
   ASSERT_EQ(old_client.connect(server.ws_port(), stream_target(s)), 101);
-  old_client.send_text(R"({"type":"hello","protocol":2})");
+  old_client.send_text(R"({"type":"hello","protocol":3})");
   auto refusal = old_client.read();
   ASSERT_TRUE(refusal);
   ASSERT_FALSE(refusal->binary);
@@ -339,7 +339,7 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
   ASSERT_TRUE(early);
   EXPECT_EQ(early->json()["error"]["code"], "conflict");
-  ws.send_text(R"({"type":"hello","protocol":3})");
+  ws.send_text(R"({"type":"hello","protocol":4})");
   ws.send_text("not json");
   ws.send_binary("\x01\x02");
   ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");

@@ -1,10 +1,11 @@
 // Draco decoding with three's examples/jsm/libs/draco decoder under node, on fixtures written by
 // the server's own protocol library (testkit/fixtures/make_fixtures.cc): the served mesh with its
-// frame order, and frame payloads of displacements.
+// frame order, and frame payloads of rotation-predicted displacements.
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { DracoGeometryDecoder } from '../js/net/DracoGeometry.js';
-import { applyDisplacements, instantiateDraco } from '../js/net/FrameDecoding.js';
+import { instantiateDraco } from '../js/net/FrameDecoding.js';
+import { applyPredictedFrame, restEdges } from '../js/net/FramePrediction.js';
 import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm } from '../testkit/helpers.js';
 
 const info = fixtureInfo();
@@ -34,13 +35,27 @@ test('MeshWithoutFrameOrderHasNone', () => {
   assert.equal(decoder.decodeMesh(fixture(info.grid.plain)).frameOrder, null);
 });
 
+function applied(rest, frameOrder, residuals, joints) {
+  return applyPredictedFrame(rest, frameOrder, restEdges(rest, frameOrder, info.grid.step),
+    residuals, info.grid.step, joints, new Float32Array(3 * count));
+}
+
 test('FrameDecodesToThePosedPositionsWithinTheQuantizationBound', () => {
-  // Any reordering (frame order vs vertex order) or axis swap would be far off.
+  // Any reordering (frame order vs vertex order), axis swap or prediction differing from the
+  // server's (protocol/src/frame_prediction.h) would be off by steps, far beyond the bound.
   const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
-  const steps = decoder.decodeDisplacements(fixture(info.frame.file), count);
-  const positions = applyDisplacements(rest, frameOrder, steps, info.grid.step,
-    new Float32Array(3 * count));
-  near(positions, info.frame.positions);
+  const residuals = decoder.decodeDisplacements(fixture(info.frame.file), count);
+  near(applied(rest, frameOrder, residuals, info.frame.joints), info.frame.positions);
+});
+
+test('FrameNeedsItsOwnJointRotationsToDecode', () => {
+  // The turned layer is predicted with joint 1's rotation: without it the prediction differs,
+  // so the same residuals land elsewhere.
+  const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
+  const residuals = decoder.decodeDisplacements(fixture(info.frame.file), count);
+  const positions = applied(rest, frameOrder, residuals, []);
+  const worst = Math.max(...info.frame.positions.map((p, i) => Math.abs(positions[i] - p)));
+  assert.ok(worst > 10 * bound, `worst error ${worst}`);
 });
 
 test('DisplacementsDecodeIntoTheGivenBuffer', () => {
@@ -53,11 +68,9 @@ test('RestFrameMovesNoVertex', () => {
   // protocol/README.md section 6: frames count from the served mesh's own positions, so a
   // rest-pose frame is all zeros and decodes to the mesh exactly; no tolerance.
   const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
-  const steps = decoder.decodeDisplacements(fixture(info.frame.rest), count);
-  assert.ok(steps.every((d) => d === 0));
-  const positions = applyDisplacements(rest, frameOrder, steps, info.grid.step,
-    new Float32Array(3 * count));
-  assert.deepEqual([...positions], [...rest]);
+  const residuals = decoder.decodeDisplacements(fixture(info.frame.rest), count);
+  assert.ok(residuals.every((d) => d === 0));
+  assert.deepEqual([...applied(rest, frameOrder, residuals, info.frame.joints)], [...rest]);
 });
 
 test('PointCountDifferentFromTheHeaderIsRefused', () => {

@@ -23,7 +23,8 @@ async function readyCore() {
 }
 
 function pointsFrame(frame, editSeq) {
-  return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.frame.file) });
+  return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.frame.file),
+    joints: info.frame.joints });
 }
 
 test('FrameIsDecodedAndItsPositionsTransferred', async () => {
@@ -37,10 +38,11 @@ test('FrameIsDecodedAndItsPositionsTransferred', async () => {
   assert.equal(message.positions.length, count * 3);
   assert.ok(message.decodeMs >= 0);
   assert.deepEqual(transfer, [message.positions.buffer, message.normals.buffer]);
-  // Vertex 13 is on the moved layer: rest + displacement, within max_error + float32 rounding.
-  for (let i = 39; i < 42; i++) {
+  // Every vertex (the upper layer turned by joint 1) within max_error + float32 rounding.
+  for (let i = 0; i < 3 * count; i++) {
     assert.ok(Math.abs(message.positions[i] - info.frame.positions[i]) <= info.grid.step / 2 + 1e-6);
   }
+  assert.deepEqual(message.joints, info.frame.joints);
   // The grid's first layer is flat in z up to the small x-dependent tilt: normals near +-z.
   assert.ok(Math.abs(message.normals[2]) > 0.99, `normal z ${message.normals[2]}`);
   assert.ok(message.bounds.radius > 0);

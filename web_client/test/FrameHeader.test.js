@@ -16,7 +16,7 @@ test('HeaderFieldsAreReadLittleEndianAtTheirOffsets', () => {
   assert.equal(bytes[8], 0x04); // low byte first
   const header = parseFrameHeader(buffer);
   assert.deepEqual(header, {
-    version: 3, codec: 2, frame: 0x01020304, editSeq: 77, vertexCount: 100000, jointCount: 0,
+    version: 4, codec: 3, frame: 0x01020304, editSeq: 77, vertexCount: 100000, jointCount: 0,
     payloadOffset: FRAME_HEADER_BYTES, payloadLength: payload.byteLength, step: 0.125,
   });
 });
@@ -57,9 +57,9 @@ test('WrongMagicIsRefused', () => {
 
 test('UnknownVersionOrCodecIsRefused', () => {
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
-    payload, version: 2 })), /version 2/);
+    payload, version: 3 })), /version 3/);
   assert.throws(() => parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 1,
-    payload, codec: 1 })), /codec 1/);
+    payload, codec: 2 })), /codec 2/);
 });
 
 test('PayloadLengthMustMatchTheBytesAfterTheHeader', () => {

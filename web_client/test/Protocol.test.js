@@ -99,7 +99,7 @@ test('PoseDocumentIsAPartialUpdateUnlessReplace', () => {
 });
 
 test('HelloAndPoseMessagesHaveTheWireShape', () => {
-  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 3 });
+  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 4 });
   assert.deepEqual(JSON.parse(poseMessage(7, { joints: [] })),
     { type: 'pose', seq: 7, pose: { joints: [] } });
 });
@@ -107,7 +107,7 @@ test('HelloAndPoseMessagesHaveTheWireShape', () => {
 const quantization = { bits: 14, origin: [-6, -6, -6], range: 18, step: 0.0011, max_error: 0.00055 };
 
 test('WelcomeIsParsedWithItsQuantizationGrid', () => {
-  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 3, session: 'abc',
+  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 4, session: 'abc',
     vertices: 1442, faces: 2880, codec: 1, frame: 13, edit_seq: 40, skeleton: true, weights: true,
     quantization }));
   assert.equal(welcome.editSeq, 40);

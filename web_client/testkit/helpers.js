@@ -27,8 +27,8 @@ export function dracoWasm() {
 // A frame (protocol/README.md section 6) around `payload` with the joint states `joints`
 // ([{position, rotation, fixed}], or flags in place of fixed); step defaults to the fixtures'
 // grid.
-export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], version = 3,
-  codec = 2, step = fixtureInfo().grid.step }) {
+export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], version = 4,
+  codec = 3, step = fixtureInfo().grid.step }) {
   const jointBytes = FRAME_JOINT_BYTES * joints.length;
   const bytes = new Uint8Array(FRAME_HEADER_BYTES + jointBytes + payload.byteLength);
   const view = new DataView(bytes.buffer);

@@ -1,7 +1,8 @@
 // FrameDecoding: the frame worker's logic, apart from the Worker global so node can test it.
 // The worker owns the Draco decoder and the rest mesh (positions, triangles and frame order: a
-// frame is each vertex's displacement from rest in grid steps, listed in frame order, so
-// vertex order[k] = rest + steps[k] * step; protocol/README.md section 6); the main thread sends it
+// frame is each vertex's displacement from rest in grid steps, listed in frame order, as the
+// residual of a rotation-aware prediction, FramePrediction.js; protocol/README.md section 6); the
+// main thread sends it
 // binary frames (transferred, not copied) and gets back positions, vertex normals and bounds in
 // buffers it hands back for reuse, so steady streaming allocates nothing per frame and the main
 // thread only copies arrays into the existing geometry.
@@ -18,6 +19,7 @@
 
 import { parseFrameHeader, parseFrameJoints } from './FrameHeader.js';
 import { DracoGeometryDecoder } from './DracoGeometry.js';
+import { applyPredictedFrame, restEdges } from './FramePrediction.js';
 import { computeVertexNormals, computeBounds } from './VertexNormals.js';
 
 // Evaluates three's Emscripten wrapper source and instantiates it on the given wasm bytes.
@@ -45,27 +47,6 @@ function checked(response) {
 
 const SPARE_SETS = 2;
 
-// Positions of a frame (protocol/README.md section 6): point k of the payload holds
-// d_k - d_(k-1) for vertex v = order[k], d_k its displacement in grid steps (d_(-1) = 0), so
-// out[3v + a] = rest[3v + a] + d_k[a] * step. rest: Float32Array(3V) as the mesh decoded;
-// steps: Int32Array(3V) in frame order.
-export function applyDisplacements(rest, order, steps, step, out) {
-  let dx = 0;
-  let dy = 0;
-  let dz = 0;
-  for (let k = 0; k < order.length; k++) {
-    const v = 3 * order[k];
-    const s = 3 * k;
-    dx += steps[s];
-    dy += steps[s + 1];
-    dz += steps[s + 2];
-    out[v] = rest[v] + dx * step;
-    out[v + 1] = rest[v + 1] + dy * step;
-    out[v + 2] = rest[v + 2] + dz * step;
-  }
-  return out;
-}
-
 export class FrameDecodingCore {
   #post;
   #load;
@@ -74,6 +55,8 @@ export class FrameDecodingCore {
   #rest = null;
   #order = null;
   #steps = null;
+  #edges = null; // restEdges of the rest mesh for #edgesStep
+  #edgesStep = 0;
   #vertexCount = 0;
   #spare = [];
 
@@ -120,6 +103,7 @@ export class FrameDecodingCore {
       this.#rest = positions.slice();
       this.#order = frameOrder;
       this.#steps = null;
+      this.#edges = null;
       this.#vertexCount = positions.length / 3;
       this.#spare = [];
       this.#post({ type: 'mesh', id, positions, normals, indices, bounds: computeBounds(positions) },
@@ -144,8 +128,12 @@ export class FrameDecodingCore {
       const index = this.#spare.findIndex((set) => set.positions.length === length);
       const reuse = index >= 0 ? this.#spare.splice(index, 1)[0] : null;
       this.#steps = this.#decoder.decodeDisplacements(payload, header.vertexCount, this.#steps);
-      const positions = applyDisplacements(this.#rest, this.#order, this.#steps, header.step,
-        reuse?.positions ?? new Float32Array(length));
+      if (!this.#edges || this.#edgesStep !== header.step) {
+        this.#edges = restEdges(this.#rest, this.#order, header.step);
+        this.#edgesStep = header.step;
+      }
+      const positions = applyPredictedFrame(this.#rest, this.#order, this.#edges, this.#steps,
+        header.step, joints, reuse?.positions ?? new Float32Array(length));
       const normals = computeVertexNormals(positions, this.#indices,
         reuse?.normals ?? new Float32Array(length));
       this.#post({

@@ -1,16 +1,16 @@
 // FrameHeader: the 40-byte little-endian header in front of every binary frame on the WebSocket,
 // and the joint section after it. Layout (protocol/README.md section 6): magic "TPFR", u16
-// version (3), u16 codec (2), u32 frame number, u32 last edit seq, u32 vertex count, u32 payload
+// version (4), u16 codec (3), u32 frame number, u32 last edit seq, u32 vertex count, u32 payload
 // length, f64 grid step, u32 joint count, u32 joint bytes (60 per joint); then one 60-byte record
 // per joint in the skeleton's order (f64 position xyz, f64 rotation xyzw, u32 flags, bit 0 =
-// fixed), then the Draco payload of displacements.
+// fixed), then the Draco payload of predicted displacements' residuals.
 // Shared by the decoding worker and the unit tests, so it imports nothing.
 
 export const FRAME_MAGIC = 'TPFR';
 export const FRAME_HEADER_BYTES = 40;
 export const FRAME_JOINT_BYTES = 60;
-export const FRAME_VERSION = 3;
-export const CODEC_DRACO_DISPLACEMENTS = 2;
+export const FRAME_VERSION = 4;
+export const CODEC_DRACO_ROTATION_PREDICTED = 3;
 
 export class FrameError extends Error {
   constructor(message) {
@@ -46,7 +46,7 @@ export function parseFrameHeader(buffer) {
   if (header.version !== FRAME_VERSION) {
     throw new FrameError(`unsupported frame version ${header.version}`);
   }
-  if (header.codec !== CODEC_DRACO_DISPLACEMENTS) {
+  if (header.codec !== CODEC_DRACO_ROTATION_PREDICTED) {
     throw new FrameError(`unsupported codec ${header.codec}`);
   }
   if (!(Number.isFinite(header.step) && header.step > 0)) {

@@ -3,7 +3,7 @@
 // Nothing here touches the network or three.js, so node tests the whole module. A bad server
 // message is refused with the JSON pointer of the bad field, like the server does for ours.
 
-export const PROTOCOL_VERSION = 3;
+export const PROTOCOL_VERSION = 4;
 export const API_BASE = '/api/v1';
 
 // Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its

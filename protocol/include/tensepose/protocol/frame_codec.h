@@ -1,6 +1,6 @@
 // Binary frames (README section 6): a 40-byte little-endian header, the joint states of the
 // frame, then a Draco point cloud of each vertex's displacement from its rest position, in grid
-// steps, in the session's frame order.
+// steps, in the session's frame order, as the residual of a rotation-aware prediction.
 //
 // Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices |
 //         u32 payload | f64 step | u32 joints | u32 joint bytes.
@@ -9,14 +9,17 @@
 // joint states exactly as GET /pose and the pose documents carry them (JSON doubles): a page that
 // sends a joint back as it read it from a frame pins it where the solver put it, not 1e-7 off.
 // At 15 joints the section is 900 bytes; joint bytes = 60 * joints lets a reader check the count.
-// Payload (codec 2): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
+// Payload (codec 3): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
 // no prediction scheme, of one 3 x int32 GENERIC attribute. Point k stands for vertex order[k]
 // (frame_order.h) whose displacement is d_k = round((p - rest) / step) per axis, where rest is
 // the vertex as GET /mesh decodes (on the session's fixed QuantizationGrid) and p the deformed
-// position clamped to the grid's cube; the point holds d_k - d_(k-1) (d_(-1) = 0). The decoder
-// sums them up and computes rest + d * step: within step / 2 of p, the grid's max_error. Most of
-// a mesh barely moves in one pose and neighbours move alike, so in a surface-coherent order the
-// differences are mostly tiny. Every frame decodes on its own, given the rest mesh.
+// position clamped to the grid's cube. The point holds d_k minus its prediction d_(k-1) +
+// round((R - I) e_k): e_k the rest edge from the previous point in grid steps, R the rotation of
+// one of the frame's joints (or none), chosen from the already decoded points
+// (frame_prediction.h, README section 6.1). The decoder predicts the same and computes
+// rest + d * step: within step / 2 of p, the grid's max_error. Joint by joint a posed mesh moves
+// nearly rigidly, so the residuals are mostly 0 or +-1. Every frame decodes on its own, given
+// the rest mesh.
 #pragma once
 
 #include <array>
@@ -37,11 +40,11 @@ inline constexpr std::size_t kFrameHeaderBytes = 40;
 inline constexpr std::size_t kFrameJointBytes = 60;
 inline constexpr std::uint32_t kFrameJointFixed = 1;  // the only flag a joint record may carry
 inline constexpr std::array<std::uint8_t, 4> kFrameMagic = {'T', 'P', 'F', 'R'};
-inline constexpr std::uint16_t kCodecDracoDisplacements = 2;
+inline constexpr std::uint16_t kCodecDracoRotationPredicted = 3;
 
 struct FrameHeader {
   std::uint16_t version = kProtocolVersion;
-  std::uint16_t codec = kCodecDracoDisplacements;
+  std::uint16_t codec = kCodecDracoRotationPredicted;
   std::uint32_t frame = 0;
   std::uint32_t edit_seq = 0;
   std::uint32_t vertex_count = 0;
