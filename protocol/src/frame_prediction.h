@@ -8,7 +8,7 @@
 // 8-10 bits. Here each vertex is predicted as d_(k-1) + round((R_l - I) e_k), R_l the rotation of
 // the joint the walk is in, and the payload holds only what is left. Which joint: the decoder
 // knows every decoded displacement, so the label is chosen backwards, from the last edge: it is
-// kept while it explained that edge within kLabelTolerance steps, otherwise the candidate (no
+// kept while it explained that edge within kLabelTolerance steps (L1), otherwise the candidate (no
 // rotation, then the frame's joints in order) that explains it best is taken. No side data: the
 // frame's joint records carry the rotations, the rest mesh the edges.
 //
@@ -30,7 +30,7 @@ namespace tp::protocol::detail {
 
 inline constexpr int kRotationShift = 14;  // matrices in units of 2^-14
 inline constexpr std::int64_t kRotationOne = 1 << kRotationShift;
-inline constexpr std::int64_t kLabelTolerance = 2;  // steps of quantization noise per edge
+inline constexpr std::int64_t kLabelTolerance = 4;  // steps of quantization noise per edge
 
 using Edge = std::array<std::int32_t, 3>;
 using Steps = std::array<std::int64_t, 3>;

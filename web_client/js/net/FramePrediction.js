@@ -8,7 +8,7 @@
 
 const ONE = 16384; // 2^14: rotation matrices in units of 2^-14
 const HALF = 8192;
-const LABEL_TOLERANCE = 2; // steps of quantization noise per edge
+const LABEL_TOLERANCE = 4; // steps of quantization noise per edge
 
 // e_k = round((rest[order[k]] - rest[order[k - 1]]) / step) per axis, e_0 = 0 (Int32Array(3V)).
 export function restEdges(rest, order, step) {
