@@ -1,6 +1,7 @@
 // Rest edges and rotation candidates of the codec 3 predictor (frame_prediction.h).
 #include "frame_prediction.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace tp::protocol::detail {
@@ -21,9 +22,12 @@ std::vector<std::int32_t> rest_edges(const FrameBasis& basis, double step) {
 
 namespace {
 
-// round(x * 2^14), x a rotation matrix entry in [-1, 1].
+// round(x * 2^14), x a rotation matrix entry clamped to [-1, 1], NaN taken as 0 (no-ops for a
+// unit quaternion; a corrupt frame's rotation, whose products may overflow to inf - inf, must
+// not overflow the integers).
 std::int64_t fixed(double x) {
-  return static_cast<std::int64_t>(std::floor(x * static_cast<double>(kRotationOne) + 0.5));
+  const double bounded = std::isnan(x) ? 0.0 : std::clamp(x, -1.0, 1.0);
+  return static_cast<std::int64_t>(std::floor(bounded * static_cast<double>(kRotationOne) + 0.5));
 }
 
 }  // namespace

@@ -294,6 +294,24 @@ TEST(FramePrediction, RotatedPartCostsLessWithItsJointRotationAndDecodesWithinTh
   }
 }
 
+TEST(FramePrediction, AbsurdJointRotationDecodesWithoutOverflow) {
+  // A corrupt rotation (finite, far from unit norm) only makes the prediction wrong: the matrix
+  // entries are clamped and NaN taken as 0, so the integers stay bounded (UBSan would flag an
+  // overflowing cast).
+  const TestMesh mesh = shuffled_grid(10, 10, 0, 12);
+  auto grid = QuantizationGrid::around(kBox, 14);
+  Served served = serve(mesh, grid);
+  std::vector<FrameJoint> joints = {{{0, 0, 0}, {1e300, -1e300, 3.0, 1e200}, false},
+                                    {{0, 0, 0}, {1e300, 1e300, 1e300, 1e300}, false}};  // inf - inf
+  auto decoded =
+      decode_frame(FrameEncoder(grid, served.basis).encode(1, 1, mesh.xyz, joints), served.basis);
+  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
+  // Encoder and decoder predict alike, so the frame is still exact to the grid.
+  for (std::size_t i = 0; i < mesh.xyz.size(); ++i) {
+    ASSERT_LE(std::abs(decoded->positions[i] - mesh.xyz[i]), grid.max_error() + 1e-6) << i;
+  }
+}
+
 TEST(FramePrediction, WrongJointRotationsDecodeElsewhere) {
   // The decoder predicts from the frame's own joint records: swapping in another rotation moves
   // the turned part by many steps (so the prediction really is used, and a frame needs no state

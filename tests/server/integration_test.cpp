@@ -22,7 +22,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   Api api(server.port());
   auto health = api.call("GET", "/api/v1/health");
   ASSERT_TRUE(health);
-  EXPECT_EQ(json::parse(health->body)["protocol"], 3);
+  EXPECT_EQ(json::parse(health->body)["protocol"], 4);
   auto samples = json::parse(api.call("GET", "/api/v1/samples")->body);
   ASSERT_GE(samples["samples"].size(), 2u);
 

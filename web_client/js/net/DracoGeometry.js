@@ -17,8 +17,9 @@ export class DracoGeometryDecoder {
   }
 
   // Decodes a frame payload: a point cloud of `expectedCount` points with one 3 x int32
-  // attribute (displacements in grid steps, in frame order). Writes into `out` (Int32Array of
-  // expectedCount * 3) when it has the right length; returns the array written.
+  // attribute (in grid steps, in frame order: the residuals FramePrediction.js turns into
+  // displacements). Writes into `out` (Int32Array of expectedCount * 3) when it has the right
+  // length; returns the array written.
   decodeDisplacements(bytes, expectedCount, out) {
     const draco = this.#draco;
     const cloud = new draco.PointCloud();

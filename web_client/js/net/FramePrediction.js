@@ -30,7 +30,9 @@ export function rotationCandidates(joints) {
       2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w),
       2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)];
     for (let i = 0; i < 9; i++) {
-      out[9 * (1 + j) + i] = Math.floor(r[i] * ONE + 0.5) - (i % 4 === 0 ? ONE : 0);
+      // As the server: NaN as 0, clamped to [-1, 1] (no-ops for a unit rotation).
+      const clamped = Number.isNaN(r[i]) ? 0 : Math.min(1, Math.max(-1, r[i]));
+      out[9 * (1 + j) + i] = Math.floor(clamped * ONE + 0.5) - (i % 4 === 0 ? ONE : 0);
     }
   });
   return out;
