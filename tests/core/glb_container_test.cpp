@@ -1,69 +1,22 @@
-// Tests of the GLB checks run before Draco's glTF decoder (core/src/glb_container.h): GLB files
-// built byte by byte here, a valid tetrahedron and variants of it that would make the decoder
-// read outside its arrays or recurse without end, each refused with a message naming the fault.
+// Tests of the GLB checks run before the mesh walk reads any geometry
+// (core/src/io/glb_container.h): GLB files built byte by byte (glb_test_files.h), a valid
+// tetrahedron and variants of it that would make a reader read outside its arrays or recurse
+// without end, each refused with a message naming the fault.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "glb_test_files.h"
 #include "tensepose/core/mesh_io.h"
 
 namespace tp {
 namespace {
 
+using test::make_glb;
+using test::tetrahedron_bin;
+using test::tetrahedron_json;
 using Bytes = std::vector<std::uint8_t>;
-
-// A GLB with this JSON chunk (space-padded) and, when not empty, this BIN chunk.
-Bytes make_glb(std::string json, const Bytes& bin) {
-  while (json.size() % 4 != 0) json.push_back(' ');
-  const std::size_t bin_chunk = bin.empty() ? 0 : 8 + bin.size();
-  Bytes glb(20 + json.size() + bin_chunk);
-  const auto put_u32 = [&glb](std::size_t at, std::size_t x) {
-    for (std::size_t i = 0; i < 4; ++i) glb[at + i] = static_cast<std::uint8_t>(x >> (8 * i));
-  };
-  std::memcpy(glb.data(), "glTF", 4);
-  put_u32(4, 2);
-  put_u32(8, glb.size());
-  put_u32(12, json.size());
-  put_u32(16, 0x4E4F534A);  // "JSON"
-  std::memcpy(glb.data() + 20, json.data(), json.size());
-  if (!bin.empty()) {
-    put_u32(20 + json.size(), bin.size());
-    put_u32(24 + json.size(), 0x004E4942);  // "BIN\0"
-    std::memcpy(glb.data() + 28 + json.size(), bin.data(), bin.size());
-  }
-  return glb;
-}
-
-// A tetrahedron: 12 uint16 indices (bytes 0-23 of the BIN chunk), then 4 float32 positions
-// (bytes 24-71). `index_5` replaces the sixth index.
-Bytes tetrahedron_bin(std::uint16_t index_5 = 3) {
-  const std::uint16_t indices[12] = {0, 2, 1, 0, 1, index_5, 0, 3, 2, 1, 2, 3};
-  const float positions[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
-  Bytes bin(sizeof(indices) + sizeof(positions));
-  std::memcpy(bin.data(), indices, sizeof(indices));
-  std::memcpy(bin.data() + sizeof(indices), positions, sizeof(positions));
-  return bin;
-}
-
-// The tetrahedron's JSON with `from` replaced by `to` (once) in it.
-std::string tetrahedron_json(const std::string& from = "", const std::string& to = "") {
-  std::string json =
-      R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
-      R"("meshes":[{"primitives":[{"attributes":{"POSITION":1},"indices":0,"mode":4}]}],)"
-      R"("accessors":[{"bufferView":0,"componentType":5123,"count":12,"type":"SCALAR"},)"
-      R"({"bufferView":1,"componentType":5126,"count":4,"type":"VEC3",)"
-      R"("min":[0,0,0],"max":[1,1,1]}],)"
-      R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":24},)"
-      R"({"buffer":0,"byteOffset":24,"byteLength":48}],"buffers":[{"byteLength":72}]})";
-  if (!from.empty()) {
-    const std::size_t at = json.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) json.replace(at, from.size(), to);
-  }
-  return json;
-}
 
 // The load's status message, after checking it is a parse error.
 std::string parse_error_of(const Bytes& glb) {
@@ -162,10 +115,10 @@ TEST(GlbContainer, SparseAccessorIsUnsupported) {
   EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
 }
 
-TEST(GlbContainer, SceneNodesMultiplyingTheGeometryAreRefusedBeforeDracoDecodes) {
-  // 4 triangles placed 300 times by one scene and 200 more by a second: Draco would build 2000
-  // triangles (the repair step would refuse them too, but only after Draco allocated them; the
-  // message says which check refused).
+TEST(GlbContainer, SceneNodesMultiplyingTheGeometryAreRefusedBeforeTheWalkBuildsIt) {
+  // 4 triangles placed 300 times by one scene and 200 more by a second: the walk would build
+  // 2000 triangles (the repair step would refuse them too, but only after they were allocated;
+  // the message says which check refused).
   std::string roots = "0";
   for (int i = 1; i < 300; ++i) roots += ",0";
   std::string second = "0";

@@ -86,7 +86,7 @@ Result<LoadedMesh> round_trip(const Mesh& mesh, MeshFormat format) {
 TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
   const Mesh mesh = scrambled_octahedron();
   for (const MeshFormat format :
-       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc}) {
+       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
     ASSERT_TRUE(loaded) << mesh_format_name(format) << ": " << loaded.status().to_string();
     expect_same_mesh(mesh, loaded->mesh, mesh_format_name(format));
@@ -94,36 +94,18 @@ TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
     EXPECT_EQ(loaded->report.components, 1);
     EXPECT_EQ(loaded->report.boundary_edges, 0);
   }
-  // STL has no vertex list (vertices in order of first reference) and GLB drops unreferenced
-  // vertices: a mesh numbered by first reference, every vertex used, comes back as it was.
+  // STL has no vertex list (vertices in order of first reference): a mesh numbered by first
+  // reference, every vertex used, comes back as it was.
   const Mesh ordered = first_reference_octahedron();
-  for (const MeshFormat format : {MeshFormat::kStl, MeshFormat::kGlb}) {
-    const Result<LoadedMesh> loaded = round_trip(ordered, format);
-    ASSERT_TRUE(loaded) << mesh_format_name(format) << ": " << loaded.status().to_string();
-    expect_same_mesh(ordered, loaded->mesh, mesh_format_name(format));
-  }
+  const Result<LoadedMesh> loaded = round_trip(ordered, MeshFormat::kStl);
+  ASSERT_TRUE(loaded) << loaded.status().to_string();
+  expect_same_mesh(ordered, loaded->mesh, "stl");
 }
 
 TEST(MeshIo, StlNumbersVerticesInOrderOfFirstReference) {
   const Result<LoadedMesh> loaded = round_trip(scrambled_octahedron(), MeshFormat::kStl);
   ASSERT_TRUE(loaded) << loaded.status().to_string();
   expect_same_mesh(first_reference_octahedron(), loaded->mesh, "stl");
-}
-
-// Draco's decoder renumbers by first reference; the loader puts the vertices back in the
-// file's POSITION order (glb_vertex_order.h). Only the unreferenced vertex 3 is lost.
-TEST(MeshIo, GlbKeepsTheFileOrderOfReferencedVertices) {
-  const Mesh mesh = scrambled_octahedron();
-  Mesh expected;
-  expected.positions.resize(6, 3);
-  expected.positions << mesh.positions.topRows(3), mesh.positions.bottomRows(3);
-  expected.faces = mesh.faces;
-  for (Eigen::Index i = 0; i < expected.faces.size(); ++i) {
-    if (expected.faces(i) > 3) --expected.faces(i);
-  }
-  const Result<LoadedMesh> loaded = round_trip(mesh, MeshFormat::kGlb);
-  ASSERT_TRUE(loaded) << loaded.status().to_string();
-  expect_same_mesh(expected, loaded->mesh, "glb");
 }
 
 TEST(MeshIo, TextFormatsRoundTripToFloatPrecision) {
@@ -422,7 +404,7 @@ TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
   ASSERT_TRUE(original) << original.status().to_string();
   const Mesh& mesh = original->mesh;
   for (const MeshFormat format :
-       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc}) {
+       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
     ASSERT_TRUE(loaded) << loaded.status().to_string();
     ASSERT_EQ(loaded->mesh.num_vertices(), mesh.num_vertices());

@@ -77,7 +77,7 @@ std::set<std::pair<std::string, std::string>> segment_names(const Skeleton& s) {
 // Exports `d` posed by bend(), reads the GLB back as a mesh and a skeleton, recomputes the
 // weights, and compares: same joints (names, positions to 1e-6 of the diagonal: the exact rest
 // positions are kept in extras), same segments, same weights (the mesh comes back in the same
-// vertex order, unreferenced vertices dropped, and the weights are a function of mesh and
+// vertex order, unreferenced vertices included, and the weights are a function of mesh and
 // skeleton; tolerance 1e-12 for summation order).
 void expect_round_trip(Deformer& d, const char* what) {
   ASSERT_TRUE(d.set_pose(bend(d)));
@@ -101,26 +101,19 @@ void expect_round_trip(Deformer& d, const char* what) {
   }
   EXPECT_EQ(segment_names(*skeleton), segment_names(original)) << what;
 
-  // Vertex v of the loaded mesh is the v-th referenced vertex of the original.
-  std::vector<Eigen::Index> original_of;
-  std::vector<bool> used(static_cast<std::size_t>(d.mesh().num_vertices()), false);
-  for (Eigen::Index i = 0; i < d.mesh().faces.size(); ++i)
-    used[static_cast<std::size_t>(d.mesh().faces(i))] = true;
-  for (std::size_t v = 0; v < used.size(); ++v) {
-    if (used[v]) original_of.push_back(static_cast<Eigen::Index>(v));
-  }
-  ASSERT_EQ(static_cast<std::size_t>(mesh->mesh.num_vertices()), original_of.size()) << what;
+  // Vertex v of the loaded mesh is vertex v of the original (the GLB walk keeps unreferenced
+  // vertices and welds only equal positions, which these meshes do not repeat).
+  ASSERT_EQ(mesh->mesh.num_vertices(), d.mesh().num_vertices()) << what;
   Deformer again = posed_deformer(mesh->mesh, *skeleton);
   const SkinWeights& w0 = d.weights()->weights;
   const SkinWeights& w1 = again.weights()->weights;
   double worst = 0;
-  for (std::size_t v = 0; v < original_of.size(); ++v) {
-    const auto o = static_cast<std::size_t>(original_of[v]);
-    EXPECT_EQ(mesh->mesh.positions.row(static_cast<Eigen::Index>(v)),
-              d.mesh().positions.row(original_of[v]));
+  for (Eigen::Index v = 0; v < d.mesh().num_vertices(); ++v) {
+    const auto o = static_cast<std::size_t>(v);
+    EXPECT_EQ(mesh->mesh.positions.row(v), d.mesh().positions.row(v));
     std::map<std::int32_t, double> a, b;
     for (auto e = w0.offsets[o]; e < w0.offsets[o + 1]; ++e) a[w0.joint[e]] = w0.weight[e];
-    for (auto e = w1.offsets[v]; e < w1.offsets[v + 1]; ++e) b[w1.joint[e]] = w1.weight[e];
+    for (auto e = w1.offsets[o]; e < w1.offsets[o + 1]; ++e) b[w1.joint[e]] = w1.weight[e];
     for (const auto& [j, x] : a) worst = std::max(worst, std::abs(x - (b.count(j) ? b[j] : 0.0)));
     for (const auto& [j, x] : b) worst = std::max(worst, std::abs(x - (a.count(j) ? a[j] : 0.0)));
   }

@@ -1,6 +1,6 @@
 // read_rig_skeleton: the skeleton of a skinned GLB, see rig.h. The file is first checked as an
 // upload is (glb_container.h: chunks, references, accessor bounds, a node forest), then the skin
-// is read from the same JSON tree and accessors.
+// is read from the same JSON tree and accessors, node transforms by glb_nodes.h.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <fstream>
@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "io/glb_accessors.h"
 #include "io/glb_container.h"
+#include "io/glb_nodes.h"
 #include "io/json_reader.h"
 #include "tensepose/core/rig.h"
 
@@ -23,51 +23,6 @@ namespace {
 using detail::JsonValue;
 
 constexpr std::size_t kMaxNameBytes = 64;  // the skeleton document's id limit
-
-// The `count` numbers of array member `key`, or nullopt when absent.
-Result<std::optional<std::vector<double>>> numbers(const JsonValue& object, std::string_view key,
-                                                   std::size_t count, const std::string& what) {
-  const JsonValue* member = object.find(key);
-  if (member == nullptr) return std::optional<std::vector<double>>();
-  if (!member->is_array() || member->items.size() != count) {
-    return parse_error(what + " has a '" + std::string(key) + "' that is not " +
-                       std::to_string(count) + " numbers");
-  }
-  std::vector<double> out;
-  for (const JsonValue& item : member->items) {
-    if (item.kind != JsonValue::Kind::kNumber) {
-      return parse_error(what + " has a '" + std::string(key) + "' that is not all numbers");
-    }
-    out.push_back(item.number);
-  }
-  return std::optional<std::vector<double>>(std::move(out));
-}
-
-// A node's local matrix: its "matrix" (column-major), else T * R * S (glTF 2.0 section 3.5.3).
-Result<Eigen::Matrix4d> local_matrix(const JsonValue& node, const std::string& what) {
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  const auto matrix = numbers(node, "matrix", 16, what);
-  const auto t = numbers(node, "translation", 3, what);
-  const auto r = numbers(node, "rotation", 4, what);
-  const auto s = numbers(node, "scale", 3, what);
-  for (const auto* result : {&matrix, &t, &r, &s}) {
-    if (!*result) return result->status();
-  }
-  if (*matrix) {
-    for (int i = 0; i < 16; ++i) m(i % 4, i / 4) = (**matrix)[static_cast<std::size_t>(i)];
-    return m;
-  }
-  if (*r) {
-    const std::vector<double>& q = **r;
-    m.topLeftCorner<3, 3>() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().matrix();
-  }
-  if (*s) {
-    const std::vector<double>& k = **s;
-    m.topLeftCorner<3, 3>() *= Eigen::Vector3d(k[0], k[1], k[2]).asDiagonal();
-  }
-  if (*t) m.topRightCorner<3, 1>() = Eigen::Vector3d((**t)[0], (**t)[1], (**t)[2]);
-  return m;
-}
 
 // object.extras.tensepose, what export_rig writes there; nullptr when absent.
 const JsonValue* tensepose_extras(const JsonValue& object) {
@@ -80,7 +35,7 @@ Result<std::vector<Eigen::Matrix4d>> world_matrices(std::span<const JsonValue> n
                                                     const std::vector<std::int64_t>& parent) {
   std::vector<Eigen::Matrix4d> local(nodes.size());
   for (std::size_t n = 0; n < nodes.size(); ++n) {
-    Result<Eigen::Matrix4d> m = local_matrix(nodes[n], "GLB node " + std::to_string(n));
+    Result<Eigen::Matrix4d> m = detail::local_matrix(nodes[n], "GLB node " + std::to_string(n));
     if (!m) return m.status();
     local[n] = *m;
   }
@@ -96,10 +51,11 @@ Result<std::vector<Eigen::Matrix4d>> world_matrices(std::span<const JsonValue> n
 
 // The rest world position of each skin joint (rig.h), refined by the exact one export_rig keeps
 // in extras where the two agree to float32 precision.
-Result<std::vector<Eigen::Vector3d>> rest_positions(
-    const JsonValue& gltf, const JsonValue& skin, std::optional<std::span<const std::uint8_t>> bin,
-    const std::vector<std::size_t>& joint_nodes, std::span<const JsonValue> nodes,
-    const std::vector<Eigen::Matrix4d>& world) {
+Result<std::vector<Eigen::Vector3d>> rest_positions(const detail::GlbAccessors& accessors,
+                                                    const JsonValue& skin,
+                                                    const std::vector<std::size_t>& joint_nodes,
+                                                    std::span<const JsonValue> nodes,
+                                                    const std::vector<Eigen::Matrix4d>& world) {
   Eigen::Matrix4d mesh_world = Eigen::Matrix4d::Identity();
   for (std::size_t n = 0; n < nodes.size(); ++n) {
     const JsonValue* s = nodes[n].find("skin");
@@ -113,7 +69,7 @@ Result<std::vector<Eigen::Vector3d>> rest_positions(
     const Result<std::uint64_t> index =
         detail::size_member(skin, "inverseBindMatrices", "GLB skin 0");
     if (!index) return index.status();
-    Result<std::vector<float>> values = detail::read_float_accessor(gltf, bin, *index);
+    Result<std::vector<float>> values = accessors.floats(*index);
     if (!values) return values.status();
     if (values->size() < joint_nodes.size() * 16) {
       return parse_error("GLB skin 0 has fewer inverse bind matrices than joints");
@@ -135,7 +91,7 @@ Result<std::vector<Eigen::Vector3d>> rest_positions(
     }
     const JsonValue* extras = tensepose_extras(nodes[joint_nodes[j]]);
     if (extras != nullptr) {
-      const auto exact = numbers(*extras, "rest", 3, "GLB node extras");
+      const auto exact = detail::numbers_member(*extras, "rest", 3, "GLB node extras");
       if (exact && *exact) {
         const Eigen::Vector3d e((**exact)[0], (**exact)[1], (**exact)[2]);
         // float32 rounding of the matrix: a few ulps of the position's magnitude
@@ -184,17 +140,15 @@ void link_segments(const std::vector<std::int64_t>& parent,
 
 Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
   // The skeleton reader decodes no geometry: no face bound applies here.
-  if (Status s = detail::check_glb_container(glb, std::numeric_limits<std::int64_t>::max()); !s)
-    return s;
-  const Result<detail::GlbChunks> chunks = detail::read_glb_chunks(glb);
-  if (!chunks) return chunks.status();
-  const Result<JsonValue> gltf = detail::read_json(chunks->json);
-  if (!gltf) return gltf.status();
-  const Result<std::span<const JsonValue>> skins = detail::array_member(*gltf, "skins", "GLB");
+  const Result<detail::GlbDocument> document =
+      detail::read_glb_document(glb, std::numeric_limits<std::int64_t>::max());
+  if (!document) return document.status();
+  const JsonValue& gltf = document->gltf;
+  const Result<std::span<const JsonValue>> skins = detail::array_member(gltf, "skins", "GLB");
   if (!skins) return skins.status();
   if (skins->empty()) return not_found("the GLB has no skin (no skeleton to take)");
   const JsonValue& skin = (*skins)[0];
-  const Result<std::span<const JsonValue>> nodes = detail::array_member(*gltf, "nodes", "GLB");
+  const Result<std::span<const JsonValue>> nodes = detail::array_member(gltf, "nodes", "GLB");
   const Result<std::span<const JsonValue>> joints =
       detail::array_member(skin, "joints", "GLB skin 0");
   if (!nodes) return nodes.status();
@@ -222,7 +176,7 @@ Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
   const Result<std::vector<Eigen::Matrix4d>> world = world_matrices(*nodes, parent);
   if (!world) return world.status();
   const Result<std::vector<Eigen::Vector3d>> rest =
-      rest_positions(*gltf, skin, chunks->bin, joint_nodes, *nodes, *world);
+      rest_positions(document->accessors, skin, joint_nodes, *nodes, *world);
   if (!rest) return rest.status();
 
   // Skin joints become skeleton joints, but for export_rig's root.

@@ -1,4 +1,4 @@
-// check_glb_container: GLB chunks, uris, references and the node hierarchy, see glb_container.h.
+// read_glb_document: GLB chunks, uris, references and the node hierarchy, see glb_container.h.
 #include "io/glb_container.h"
 
 #include <algorithm>
@@ -19,7 +19,8 @@ constexpr std::uint32_t kJsonChunk = 0x4E4F534A;  // "JSON"
 constexpr std::uint32_t kBinChunk = 0x004E4942;   // "BIN\0"
 constexpr int kMaxNodeDepth = 64;
 
-// The data: URI kinds tinygltf decodes; it opens any other uri as a file.
+// The data: URI kinds a self-contained glTF holds (buffers and images); any other uri names a
+// file beside the upload, which a server must not read.
 constexpr std::array<std::string_view, 7> kDataUriPrefixes = {
     "data:application/octet-stream;base64,",
     "data:application/gltf-buffer;base64,",
@@ -43,7 +44,7 @@ std::uint32_t read_u32(std::span<const std::uint8_t> bytes, std::size_t at) {
 }  // namespace
 
 // The 12-byte header, the JSON chunk and, when present, the BIN chunk right after it (where
-// tinygltf looks for it), all within the length the header declares.
+// glTF 2.0 section 4.4 puts it), all within the length the header declares.
 Result<GlbChunks> read_glb_chunks(std::span<const std::uint8_t> bytes) {
   if (bytes.size() < 20 || std::memcmp(bytes.data(), "glTF", 4) != 0) {
     return parse_error("not a GLB file (no 'glTF' header)");
@@ -70,7 +71,7 @@ Result<GlbChunks> read_glb_chunks(std::span<const std::uint8_t> bytes) {
 
 namespace {
 
-// Every "uri" member anywhere in the document is a data: URI tinygltf decodes.
+// Every "uri" member anywhere in the document is a base64 data: URI.
 Status check_uris(const JsonValue& value) {
   for (std::size_t i = 0; i < value.items.size(); ++i) {
     const JsonValue& item = value.items[i];
@@ -121,9 +122,8 @@ Status check_index(const JsonValue& object, std::string_view key, std::size_t li
 }
 
 // Scenes name existing root nodes; nodes name existing meshes and children; every node has at
-// most one parent and at most kMaxNodeDepth ancestors (so no cycle): Draco recurses down the
-// hierarchy once per scene root. Returns each node's parent.
-using Parents = std::vector<std::optional<std::size_t>>;
+// most one parent and at most kMaxNodeDepth ancestors (so no cycle): the mesh walk recurses down
+// the hierarchy once per scene root. Returns each node's parent.
 Result<Parents> check_nodes(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "GLB");
   if (!nodes) return nodes.status();
@@ -205,9 +205,14 @@ std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
   return a > kSaturated / b ? kSaturated : a * b;
 }
 
-// Triangles in one glTF mesh as Draco builds them: per primitive, its index count / 3, or its
-// POSITION count / 3 when not indexed (accessor counts were checked by check_glb_accessors).
-std::uint64_t mesh_triangles(const JsonValue& mesh, const JsonValue* accessors) {
+// Triangles and vertices of one glTF mesh as the mesh walk builds them: per primitive, its index
+// count / 3, or its POSITION count / 3 when not indexed, and its POSITION count (accessor counts
+// were checked by GlbAccessors::read).
+struct MeshSize {
+  std::uint64_t triangles = 0;
+  std::uint64_t vertices = 0;
+};
+MeshSize mesh_size(const JsonValue& mesh, const JsonValue* accessors) {
   const auto count_of = [accessors](const JsonValue* index) -> std::uint64_t {
     if (index == nullptr || accessors == nullptr || !is_index(*index, accessors->items.size())) {
       return 0;
@@ -218,33 +223,35 @@ std::uint64_t mesh_triangles(const JsonValue& mesh, const JsonValue* accessors) 
                ? static_cast<std::uint64_t>(*count->integer)
                : 0;
   };
-  std::uint64_t triangles = 0;
+  MeshSize size;
   const JsonValue* primitives = mesh.find("primitives");
-  if (primitives == nullptr || !primitives->is_array()) return 0;
+  if (primitives == nullptr || !primitives->is_array()) return size;
   for (const JsonValue& primitive : primitives->items) {
     const JsonValue* attributes = primitive.find("attributes");
     const JsonValue* indices = primitive.find("indices");
-    const std::uint64_t corners = indices != nullptr      ? count_of(indices)
-                                  : attributes != nullptr ? count_of(attributes->find("POSITION"))
-                                                          : 0;
-    triangles = saturating_add(triangles, corners / 3);
+    const std::uint64_t vertices =
+        attributes != nullptr ? count_of(attributes->find("POSITION")) : 0;
+    const std::uint64_t corners = indices != nullptr ? count_of(indices) : vertices;
+    size.triangles = saturating_add(size.triangles, corners / 3);
+    size.vertices = saturating_add(size.vertices, vertices);
   }
-  return triangles;
+  return size;
 }
 
-// Draco decodes a mesh once per time its node is reached from a scene root, for every scene:
+// The walk builds a mesh once per time its node is reached from a scene root, for every scene:
 // a few bytes of JSON listing a root many times, or in many scenes, multiply the geometry it
-// allocates. The total is bounded by the load's face limit before Draco starts.
+// allocates. The totals are bounded before anything is built: the triangles by the load's face
+// limit, the vertices by three per allowed triangle (more than any triangle mesh needs, but
+// for unreferenced vertices).
 Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int64_t max_faces) {
   const JsonValue* meshes = gltf.find("meshes");
   const JsonValue* nodes = gltf.find("nodes");
   const JsonValue* scenes = gltf.find("scenes");
   const JsonValue* accessors = gltf.find("accessors");
   if (accessors != nullptr && !accessors->is_array()) accessors = nullptr;
-  std::vector<std::uint64_t> triangles;
+  std::vector<MeshSize> sizes;
   if (meshes != nullptr && meshes->is_array()) {
-    for (const JsonValue& mesh : meshes->items)
-      triangles.push_back(mesh_triangles(mesh, accessors));
+    for (const JsonValue& mesh : meshes->items) sizes.push_back(mesh_size(mesh, accessors));
   }
   const std::size_t node_count = parent.size();
   // Visits of each node: roots as often as the scenes list them, children as often as their
@@ -259,38 +266,51 @@ Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int
       }
     }
   }
-  std::uint64_t total = 0;
+  MeshSize total;
   for (std::size_t n = 0; n < node_count; ++n) {
     const JsonValue* mesh = nodes->items[n].find("mesh");
-    if (mesh == nullptr || !is_index(*mesh, triangles.size())) continue;
+    if (mesh == nullptr || !is_index(*mesh, sizes.size())) continue;
     std::size_t root = n;
     while (parent[root]) root = *parent[root];
-    total = saturating_add(
-        total,
-        saturating_mul(root_visits[root], triangles[static_cast<std::size_t>(*mesh->integer)]));
+    const MeshSize& size = sizes[static_cast<std::size_t>(*mesh->integer)];
+    total.triangles =
+        saturating_add(total.triangles, saturating_mul(root_visits[root], size.triangles));
+    total.vertices =
+        saturating_add(total.vertices, saturating_mul(root_visits[root], size.vertices));
   }
-  if (total > static_cast<std::uint64_t>(std::max<std::int64_t>(max_faces, 0))) {
-    return limit_exceeded("the GLB decodes to " + std::to_string(total) +
+  const auto allowed = static_cast<std::uint64_t>(std::max<std::int64_t>(max_faces, 0));
+  if (total.triangles > allowed) {
+    return limit_exceeded("the GLB decodes to " + std::to_string(total.triangles) +
                           " triangles (meshes times the scene nodes that place them); at most " +
                           std::to_string(max_faces) + " are allowed");
+  }
+  if (total.vertices > saturating_mul(3, allowed)) {
+    return limit_exceeded("the GLB decodes to " + std::to_string(total.vertices) +
+                          " vertices (meshes times the scene nodes that place them); at most " +
+                          "3 per allowed triangle (" + std::to_string(max_faces) +
+                          " triangles) are allowed");
   }
   return Status::ok();
 }
 
 }  // namespace
 
-Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
   const Result<GlbChunks> chunks = read_glb_chunks(bytes);
   if (!chunks) return chunks.status();
-  const Result<JsonValue> gltf = read_json(chunks->json);
+  Result<JsonValue> gltf = read_json(chunks->json);
   if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.status().message());
   if (!gltf->is_object()) return parse_error("the GLB JSON chunk is not a JSON object");
   if (Status s = check_uris(*gltf); !s) return s;
-  const Result<Parents> parents = check_nodes(*gltf);
+  Result<Parents> parents = check_nodes(*gltf);
   if (!parents) return parents.status();
   if (Status s = check_material_references(*gltf); !s) return s;
-  if (Status s = check_glb_accessors(*gltf, chunks->bin); !s) return s;
-  return check_decoded_size(*gltf, *parents, max_faces);
+  Result<GlbAccessors> accessors = GlbAccessors::read(*gltf, chunks->bin);
+  if (!accessors) return accessors.status();
+  if (Status s = check_primitive_attributes(*gltf, *accessors); !s) return s;
+  if (Status s = check_decoded_size(*gltf, *parents, max_faces); !s) return s;
+  return GlbDocument{std::move(gltf).value(), std::move(accessors).value(),
+                     std::move(parents).value()};
 }
 
 }  // namespace tp::detail

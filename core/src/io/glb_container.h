@@ -1,40 +1,51 @@
-// GLB container check, run before an uploaded GLB reaches Draco's glTF decoder (tinygltf).
+// The GLB container and document, checked before the mesh walk (glb_mesh.h) or the rig reader
+// (rig.h) reads any geometry from it.
 //
-// Two things a hostile upload could do there. First, a glTF document may name external files
-// ("uri" of buffers and images); the decoder would read them relative to the file, so an upload
-// could pull arbitrary server files into its geometry: uploads must be self-contained, every
-// "uri" a base64 data: URI of a kind tinygltf decodes (anything else it opens as a file).
-// Second, tinygltf and Draco trust the document's indices, offsets and counts: out-of-range ones
-// make them read outside their arrays or recurse without end. The check therefore reads the
-// header and the JSON chunk (json_reader.h, with bounded depth and size), then checks every
-// reference Draco follows (scene and child nodes, meshes, materials' textures, images,
-// bufferViews; a node hierarchy without cycles, shared children or more than 64 levels) and every
-// byte range it reads (glb_accessors.h). Third, Draco decodes a mesh once per scene node that
-// places it, so a small file can ask for a huge mesh: the triangles it would build are counted
-// and bounded first.
+// What a hostile upload could do, and what is checked against it. A glTF document may name
+// external files ("uri" of buffers and images): uploads must be self-contained, every "uri" a
+// base64 data: URI, so nothing beside the upload is ever read. Indices, offsets and counts come
+// from the file: every reference is checked to name an existing object (scene and child nodes,
+// meshes, materials' textures, images, bufferViews; a node hierarchy without cycles, shared
+// children or more than 64 levels, so the walk's recursion is bounded) and every byte range to
+// lie inside its buffer (glb_accessors.h). The JSON chunk is read with bounded depth and size
+// (json_reader.h). A mesh is built once per scene node that places it, so a small file can ask
+// for a huge mesh: the triangles and vertices it would build are counted and bounded first.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <string_view>
+#include <vector>
 
+#include "io/glb_accessors.h"
+#include "io/json_reader.h"
 #include "tensepose/core/status.h"
 
 namespace tp::detail {
 
-// kParseError for a malformed container or document, a dangling reference or data out of
-// bounds (the message names the object); kUnsupported for an external reference, a GLB
-// version other than 2 or a sparse accessor; kLimitExceeded when Draco would build more than
-// `max_faces` triangles.
-Status check_glb_container(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
-
 // The chunks of a GLB: the JSON text and, when present, the BIN chunk's data right after it.
-// kParseError / kUnsupported as check_glb_container for the header and chunk layout.
+// kParseError for a malformed header or chunk layout; kUnsupported for a GLB version other
+// than 2.
 struct GlbChunks {
   std::string_view json;
   std::optional<std::span<const std::uint8_t>> bin;
 };
 Result<GlbChunks> read_glb_chunks(std::span<const std::uint8_t> bytes);
+
+// A checked GLB document. `accessors` reads from the bytes it was made from, which must outlive
+// it. parent[n] is node n's parent (the nodes form a forest).
+using Parents = std::vector<std::optional<std::size_t>>;
+struct GlbDocument {
+  JsonValue gltf;
+  GlbAccessors accessors;
+  Parents parent;
+};
+
+// kParseError for a malformed container or document, a dangling reference or data out of
+// bounds (the message names the object); kUnsupported for an external reference, a GLB version
+// other than 2 or a sparse accessor; kLimitExceeded when the scene would place more than
+// `max_faces` triangles or more than 3 * `max_faces` vertices.
+Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
 
 }  // namespace tp::detail

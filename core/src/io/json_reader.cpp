@@ -257,6 +257,25 @@ Result<std::uint64_t> size_member(const JsonValue& object, std::string_view key,
   return static_cast<std::uint64_t>(*member->integer);
 }
 
+Result<std::optional<std::vector<double>>> numbers_member(const JsonValue& object,
+                                                          std::string_view key, std::size_t count,
+                                                          const std::string& what) {
+  const JsonValue* member = object.find(key);
+  if (member == nullptr) return std::optional<std::vector<double>>();
+  if (!member->is_array() || member->items.size() != count) {
+    return parse_error(what + " has a '" + std::string(key) + "' that is not " +
+                       std::to_string(count) + " numbers");
+  }
+  std::vector<double> out;
+  for (const JsonValue& item : member->items) {
+    if (item.kind != JsonValue::Kind::kNumber) {
+      return parse_error(what + " has a '" + std::string(key) + "' that is not all numbers");
+    }
+    out.push_back(item.number);
+  }
+  return std::optional<std::vector<double>>(std::move(out));
+}
+
 Result<std::span<const JsonValue>> array_member(const JsonValue& object, std::string_view key,
                                                 const std::string& what) {
   const JsonValue* member = object.find(key);

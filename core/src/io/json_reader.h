@@ -51,6 +51,11 @@ Result<JsonValue> read_json(std::string_view text);
 Result<std::uint64_t> size_member(const JsonValue& object, std::string_view key,
                                   const std::string& what,
                                   std::optional<std::uint64_t> fallback = std::nullopt);
+// The `count` numbers of array member `key`, or nullopt when absent; kParseError "<what> has a
+// '<key>' that is not <count> numbers" / "... not all numbers".
+Result<std::optional<std::vector<double>>> numbers_member(const JsonValue& object,
+                                                          std::string_view key, std::size_t count,
+                                                          const std::string& what);
 // The elements of the array member `key` (none when absent); kParseError when not an array.
 Result<std::span<const JsonValue>> array_member(const JsonValue& object, std::string_view key,
                                                 const std::string& what);

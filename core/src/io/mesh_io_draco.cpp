@@ -1,53 +1,45 @@
-// DRC and glTF/GLB through Draco 1.5.5.
+// DRC through Draco 1.5.5, glTF text through its glTF decoder, GLB and glTF written through its
+// glTF encoder (GLB is read by mesh_io_glb.cpp).
 //
 // DRC is written by core/common's one DRC encoder (drc_mesh.h: sequential connectivity, no
 // quantization), so positions are stored losslessly as float32 and vertex i of the file is
 // vertex i of the mesh, unreferenced vertices included.
-// glTF is read with draco::ReadMeshFromFile, which runs GltfDecoder::DecodeFromFile into one
-// draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied.
-// (gltf_decoder.h itself cannot be included: Debian's libdraco-dev ships it without the
-// tiny_gltf.h it needs, so GLB bytes go through a private temporary file, after
-// check_glb_container has refused external references and any out-of-bounds data.) Draco 1.5.5
-// builds that mesh as a triangle soup and then merges corners with identical attribute values, so a
-// glTF file's vertex order is the order of first reference by the index buffers, with unreferenced
-// vertices dropped and identical vertices merged; files this module writes are read back in
-// their own order when every vertex is referenced and distinct (see mesh_io.h). GLB is written
-// with GltfEncoder as plain (uncompressed) float32 accessors.
+// glTF text is read from a file with draco::ReadMeshFromFile (GltfDecoder::DecodeFromFile into
+// one draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied;
+// its buffers may be files beside it, which is why it is never read from memory). Draco 1.5.5
+// builds that mesh as a triangle soup and then merges corners with identical attribute values,
+// so a glTF file's vertex order is the order of first reference by the index buffers, with
+// unreferenced vertices dropped and identical vertices merged. GLB and glTF are written with
+// GltfEncoder as plain (uncompressed) float32 accessors.
 #include <draco/io/gltf_encoder.h>
 #include <draco/io/mesh_io.h>
 #include <draco/mesh/mesh.h>
-#include <stdlib.h>
-#include <unistd.h>
-
-#include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
-#include "io/glb_container.h"
-#include "io/glb_vertex_order.h"
 #include "io/mesh_io_formats.h"
 #include "tensepose/common/draco_values.h"
 #include "tensepose/common/drc_mesh.h"
 
 namespace tp::detail {
-namespace {
 
 // Positions are read by common::read_positions (every index and byte range checked, never
 // through the `normalized` flag Draco copies from the data unchecked; draco_values.h): float32
 // and float64 positions are read, integer ones refused as unsupported.
-Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
+Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const std::string& what) {
   std::vector<double> xyz;
   switch (common::read_positions(mesh, xyz)) {
     case common::PositionsRead::kOk:
       break;
     case common::PositionsRead::kMissing:
-      return parse_error(std::string("the ") + what + " data has no 3D vertex positions");
+      return parse_error("the " + what + " data has no 3D vertex positions");
     case common::PositionsRead::kNotFloat:
-      return unsupported(std::string("the ") + what +
+      return unsupported("the " + what +
                          " vertex positions are integers; only float32 and float64 positions "
                          "are supported");
     case common::PositionsRead::kOutOfRange:
-      return parse_error(std::string("the ") + what + " vertex positions could not be read");
+      return parse_error("the " + what + " vertex positions could not be read");
   }
   PolygonSoup soup;
   soup.positions.resize(mesh.num_points());
@@ -62,6 +54,8 @@ Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const char* what) {
   }
   return soup;
 }
+
+namespace {
 
 std::unique_ptr<draco::Mesh> draco_mesh(const Mesh& mesh, const Positions& positions) {
   return common::make_drc_mesh({positions.data(), static_cast<std::size_t>(positions.size())},
@@ -90,26 +84,6 @@ Result<PolygonSoup> read_gltf_file(const std::string& path) {
     return parse_error("could not decode the glTF data: " + decoded.status().error_msg_string());
   }
   return soup_from_draco(*decoded.value(), "glTF");
-}
-
-Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
-  if (Status checked = check_glb_container(bytes, max_faces); !checked) return checked;
-  std::string path = (std::filesystem::temp_directory_path() / "tensepose-upload-XXXXXX.glb");
-  const int fd = mkstemps(path.data(), 4);
-  if (fd < 0) return Status(StatusCode::kInternal, "cannot create a temporary file for the GLB");
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = write(fd, bytes.data() + written, bytes.size() - written);
-    if (n <= 0) break;
-    written += static_cast<std::size_t>(n);
-  }
-  close(fd);
-  Result<PolygonSoup> soup = written == bytes.size()
-                                 ? read_gltf_file(path)
-                                 : Status(StatusCode::kInternal, "cannot write the temporary GLB");
-  std::filesystem::remove(path);
-  if (soup) restore_glb_vertex_order(bytes, *soup);
-  return soup;
 }
 
 Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions) {

@@ -11,6 +11,10 @@
 #include "io/mesh_repair.h"
 #include "tensepose/core/mesh_io.h"
 
+namespace draco {
+class Mesh;
+}
+
 namespace tp::detail {
 
 using Bytes = std::vector<std::uint8_t>;
@@ -22,11 +26,16 @@ Result<Bytes> write_openmesh(const Mesh& mesh, const Positions& positions, MeshF
 
 // Draco's own .drc format.
 Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes);
+// The positions and triangles of a decoded Draco mesh, point i as vertex i (positions read by
+// common::read_positions; `what` names the data in messages). Also for GLB's Draco primitives.
+Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const std::string& what);
 Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions);
 
-// glTF 2.0 through Draco's glTF decoder and encoder; a GLB that would decode to more than
-// `max_faces` triangles is refused before decoding (kLimitExceeded).
+// GLB read by our own walk of its document (mesh_io_glb.cpp); a GLB that would build more than
+// `max_faces` triangles is refused before building (kLimitExceeded).
 Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
+// glTF text (a file whose buffers may be other files) through Draco's glTF decoder; glTF written
+// through Draco's glTF encoder.
 Result<PolygonSoup> read_gltf_file(const std::string& path);
 Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions);
 Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions);
