@@ -118,9 +118,8 @@ TEST(GlbMesh, ASeamSplitByTheExporterIsWeldedAndUnreferencedVerticesAreKept) {
 }
 
 // A GLB whose only primitive is KHR_draco_mesh_compression of the tetrahedron: `drc` in
-// bufferView 0, accessors that carry counts only, `index_count` the one its indices accessor
-// declares.
-Bytes draco_glb(std::uint64_t index_count, Bytes drc) {
+// bufferView 0, accessors that carry counts only (the ones given here).
+Bytes draco_glb(std::uint64_t index_count, Bytes drc, std::uint64_t position_count = 4) {
   const std::uint64_t length = drc.size();
   while (drc.size() % 4 != 0) drc.push_back(0);
   const std::string json =
@@ -129,7 +128,9 @@ Bytes draco_glb(std::uint64_t index_count, Bytes drc) {
       R"("scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
       R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,)"
       R"("extensions":{"KHR_draco_mesh_compression":{"bufferView":0,"attributes":{"POSITION":0}}}}]}],)"
-      R"("accessors":[{"componentType":5126,"count":4,"type":"VEC3"},)"
+      R"("accessors":[{"componentType":5126,"count":)" +
+      std::to_string(position_count) +
+      R"(,"type":"VEC3"},)"
       R"({"componentType":5123,"count":)" +
       std::to_string(index_count) +
       R"(,"type":"SCALAR"}],"bufferViews":[{"buffer":0,"byteLength":)" + std::to_string(length) +
@@ -148,12 +149,16 @@ TEST(GlbMesh, DracoCompressedPrimitiveIsDecodedFromItsBufferView) {
   EXPECT_EQ(r->mesh.positions, tet.positions);  // lossless float32, point i as vertex i
   EXPECT_EQ(r->mesh.faces, tet.faces);
 
-  // Its indices accessor must declare what the Draco data holds (the face limit counts it).
+  // Its accessors must declare what the Draco data holds (the size bounds count them).
   const Result<LoadedMesh> lying = load_mesh_bytes(draco_glb(6, *drc), MeshFormat::kGlb);
   EXPECT_EQ(lying.status().code(), StatusCode::kParseError);
   EXPECT_NE(lying.status().message().find("decodes to 4 triangles, not the 2 its indices"),
             std::string::npos)
       << lying.status().message();
+  const Result<LoadedMesh> more = load_mesh_bytes(draco_glb(12, *drc, 5), MeshFormat::kGlb);
+  EXPECT_NE(more.status().message().find("decodes to 4 vertices, not the 5 its POSITION"),
+            std::string::npos)
+      << more.status().message();
   Bytes broken = *drc;
   broken.resize(broken.size() / 2);
   const Result<LoadedMesh> cut = load_mesh_bytes(draco_glb(12, broken), MeshFormat::kGlb);
@@ -201,6 +206,11 @@ TEST(GlbMesh, MalformedAccessorsAreRefusedNamingThePrimitive) {
                          R"("componentType":5123,"count":4)"),
                     StatusCode::kUnsupported)
                 .find("GLB mesh 0 primitive 0 has integer positions"),
+            std::string::npos);
+  EXPECT_NE(refusal(edit(tetrahedron_json(), R"({"bufferView":1,"componentType":5126)",
+                         R"({"componentType":5126)"),
+                    StatusCode::kParseError)
+                .find("GLB mesh 0 primitive 0 has a POSITION accessor without a bufferView"),
             std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), R"({"POSITION":1})", R"({"NORMAL":1})"),
                     StatusCode::kParseError)

@@ -9,13 +9,13 @@
 //   the node's world matrix; a mesh placed by several nodes is built once and placed each time;
 // - a primitive is mode TRIANGLES (4, the default): other modes (points, lines, strips, fans)
 //   are refused (kUnsupported, naming the primitive). Its POSITION is a float32 VEC3 accessor
-//   (integer positions, KHR_mesh_quantization, kUnsupported); its indices are unsigned integer
-//   scalars below the POSITION count, a multiple of 3 of them; without indices, each three
-//   consecutive vertices are a triangle;
+//   with a bufferView (integer positions, KHR_mesh_quantization, kUnsupported); its indices
+//   are unsigned integer scalars below the POSITION count, a multiple of 3 of them; without
+//   indices, each three consecutive vertices are a triangle;
 // - a KHR_draco_mesh_compression primitive is decoded by draco::Decoder from its bufferView's
 //   bytes directly (common::decode_drc), its positions read checked (draco_values.h), point i
-//   as vertex i; it must decode to the triangle count of its indices accessor, which the face
-//   limit was checked against;
+//   as vertex i; it must decode to the triangle and vertex counts of its indices and POSITION
+//   accessors, which the size bounds were checked against;
 // - extensionsRequired may name KHR_draco_mesh_compression and extensions of appearance only
 //   (KHR_materials_*, KHR_texture_*), which the engine has no use for; any other is refused
 //   (kUnsupported), as section 3.12 asks of a loader that does not support it. Extensions that
@@ -109,6 +109,14 @@ Result<PolygonSoup> draco_primitive(const GlbDocument& document, const JsonValue
     return parse_error(what + " decodes to " + std::to_string(triangles) + " triangles, not the " +
                        std::to_string((*indices)->count / 3) + " its indices accessor declares");
   }
+  const Result<const GlbAccessor*> position =
+      document.accessors.member(*primitive.find("attributes"), "POSITION", what + " POSITION");
+  if (!position) return position.status();
+  if (*position != nullptr && (*position)->count != soup->positions.size()) {
+    return parse_error(what + " decodes to " + std::to_string(soup->positions.size()) +
+                       " vertices, not the " + std::to_string((*position)->count) +
+                       " its POSITION accessor declares");
+  }
   return soup;
 }
 
@@ -127,6 +135,9 @@ Result<PolygonSoup> accessor_primitive(const GlbAccessors& accessors, const Json
                        " has integer positions (KHR_mesh_quantization); only float32 "
                        "positions are supported");
   }
+  // Without a bufferView every position would be zero (sparse accessors, the only use of that,
+  // are refused): nothing to read, and a count that no bytes bound.
+  if (!p.view) return parse_error(what + " has a POSITION accessor without a bufferView");
   PolygonSoup soup;
   const std::vector<float> xyz = accessors.floats(p);
   soup.positions.resize(p.count);
