@@ -27,6 +27,7 @@ add_library(tensepose_service STATIC
   src/session_store.cpp
   src/stream_tickets.cpp
   src/token_hash.cpp
+  src/thread_priority.cpp
   src/work_gate.cpp
   src/worker_pool.cpp)
 target_include_directories(tensepose_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_executable(server_service_tests bridge_test.cpp frame_scheduling_test.cpp origin_check_test.cpp
-  service_test.cpp stgm_history_test.cpp)
+  service_test.cpp stgm_history_test.cpp thread_priority_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
 # Persistence and containment (issue 12); SQLite to age and inspect databases.
 find_package(SQLite3 REQUIRED)

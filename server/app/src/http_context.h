@@ -233,15 +233,14 @@ struct Routes {
                     "model/gltf-binary");
   }
 
-  // Runs `work` in a heavy-work slot (work_gate.h), or answers 503 server_busy at once.
+  // Runs `work` in a heavy-work slot on a background thread (work_gate.h), or answers 503
+  // server_busy at once.
   template <typename F>
   void heavy(Response& res, F&& work) const {
-    auto slot = gate->enter();
-    if (!slot) {
-      return send_error(res, {protocol::ErrorCode::kServerBusy,
-                              "every heavy-work slot and its queue are taken: retry later", ""});
+    if (!gate->run(work)) {
+      send_error(res, {protocol::ErrorCode::kServerBusy,
+                       "every heavy-work slot and its queue are taken: retry later", ""});
     }
-    work();
   }
 
   // Registers `handler` for an authenticated session route.

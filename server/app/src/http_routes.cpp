@@ -127,7 +127,8 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
                     const ServerOptions& options, ServerState& state) {
   auto routes = std::make_shared<Routes>(
       Routes{service, metrics, options,
-             std::make_shared<WorkGate>(options.heavy_workers, options.heavy_queue),
+             std::make_shared<WorkGate>(options.heavy_workers, options.heavy_queue,
+                                        options.service.worker_nice),
              std::make_shared<CreationRate>(options.session_rate_per_minute)});
   limit_connections(http, options, metrics, routes->gate);
   http.set_tcp_nodelay(true);

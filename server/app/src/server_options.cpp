@@ -108,6 +108,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"ws-threads", "WebSocket I/O threads", number(o.ws_threads, 1, 64), str(o.ws_threads)},
       {"workers", "frame workers (solve + blend + encode)", number(o.service.workers, 1, 256),
        str(o.service.workers)},
+      {"worker-nice",
+       "nice value of the frame workers and heavy-work threads, so request threads win the "
+       "cores (0..19; 0: as the process)",
+       number(o.service.worker_nice, 0, 19), str(o.service.worker_nice)},
       {"weight-threads", "threads of one weights computation",
        number(o.service.session.weight_threads, 1, 256), str(o.service.session.weight_threads)},
       {"read-timeout", "HTTP read timeout, seconds", number(o.read_timeout_s, 1, 3600),

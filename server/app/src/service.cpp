@@ -18,7 +18,9 @@ using SteadyClock = std::chrono::steady_clock;
 }  // namespace
 
 Service::Service(ServiceOptions options, Metrics& metrics)
-    : options_(std::move(options)), metrics_(metrics), workers_(options_.workers) {
+    : options_(std::move(options)),
+      metrics_(metrics),
+      workers_(options_.workers, options_.worker_nice) {
   if (!options_.data_dir.empty()) {
     store_ = std::make_unique<SessionStore>(options_.data_dir);
     write_version_ = store_->max_version();

@@ -40,6 +40,7 @@ struct ServiceOptions {
   std::chrono::seconds idle_timeout{86400};
   std::chrono::milliseconds save_interval{500};
   int workers = 2;
+  int worker_nice = 10;  // the frame workers' nice value (thread_priority.h)
   std::string data_dir;  // empty: no persistence
   // Estimated bytes of all sessions in memory (Service::estimated_bytes); a session that would
   // pass it is refused with memory_budget before it is built. 0: no budget.

@@ -5,9 +5,10 @@
 
 namespace tp::server {
 
-WorkGate::WorkGate(int slots, int queue)
+WorkGate::WorkGate(int slots, int queue, int nice)
     : slots_(static_cast<std::size_t>(std::max(1, slots))),
-      queue_(static_cast<std::size_t>(std::max(0, queue))) {}
+      queue_(static_cast<std::size_t>(std::max(0, queue))),
+      threads_(static_cast<int>(slots_), nice) {}
 
 WorkGate::Slot WorkGate::enter() {
   std::unique_lock lock(mutex_);

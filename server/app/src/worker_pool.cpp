@@ -4,11 +4,17 @@
 #include <algorithm>
 
 #include "log.h"
+#include "thread_priority.h"
 
 namespace tp::server {
 
-WorkerPool::WorkerPool(int threads) {
-  for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { run(); });
+WorkerPool::WorkerPool(int threads, int nice) {
+  for (int i = 0; i < std::max(1, threads); ++i) {
+    threads_.emplace_back([this, nice] {
+      lower_this_thread_priority(nice);
+      run();
+    });
+  }
 }
 
 WorkerPool::~WorkerPool() { stop(); }

@@ -2,7 +2,8 @@
 // enqueue. Jobs run in submission order (FIFO); a session keeps at most one job queued or
 // running and a job computes one frame before requeueing at the back, so sessions with work take
 // turns (round robin) and none holds more than one worker. Jobs queued when the pool stops are
-// dropped (they hold their session alive only until then).
+// dropped (they hold their session alive only until then). The threads run at nice `nice`
+// (thread_priority.h): request threads win the cores from them.
 #pragma once
 
 #include <condition_variable>
@@ -16,7 +17,7 @@ namespace tp::server {
 
 class WorkerPool {
  public:
-  explicit WorkerPool(int threads);
+  explicit WorkerPool(int threads, int nice = 0);
   ~WorkerPool();
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
