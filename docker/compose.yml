@@ -43,6 +43,8 @@ services:
         condition: service_healthy
     volumes:
       - ./nginx.conf:/etc/nginx/conf.d/default.conf:ro
+      - ./nginx-limits.conf:/etc/nginx/tensepose/nginx-limits.conf:ro
+      - ./nginx-limits-server.conf:/etc/nginx/tensepose/nginx-limits-server.conf:ro
     ports:
       - "${TENSEPOSE_PORT:-8080}:8080"
     restart: unless-stopped

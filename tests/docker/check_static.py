@@ -15,7 +15,9 @@ server. No Docker engine needed (none runs on CI machines); Python 3 standard li
   - compose.yml: every relative path exists; build context and Dockerfile exist; the server
     command's flags exist; --public-stream-url points at the proxy's published port.
   - nginx.conf: upstreams name the compose service and the server's ports; the WebSocket
-    location matches the protocol's stream path.
+    location matches the protocol's stream path; it includes the edge limits
+    (nginx-limits.conf at http level, nginx-limits-server.conf in the server) as compose mounts
+    them, and every zone the server part uses is defined by the http part.
 
 Usage: tests/docker/check_static.py [REPO_ROOT]
 """
@@ -413,6 +415,24 @@ if check(loc is not None, "nginx has a regex location for the stream"):
           "stream location passes the Upgrade headers")
 check(re.search(r"location\s+/\s*\{[^}]*proxy_pass http://tensepose_http;", nginx) is not None,
       "location / proxies to the HTTP upstream")
+
+# ---- the edge limits: included where compose mounts them, zones defined where used ---------
+includes = re.findall(r"^([ \t]*)include\s+tensepose/([\w.-]+)\s*;", nginx, re.M)
+check(("", "nginx-limits.conf") in includes, "nginx.conf includes tensepose/nginx-limits.conf at http level")
+check(any(name == "nginx-limits-server.conf" and indent for indent, name in includes),
+      "nginx.conf includes tensepose/nginx-limits-server.conf inside its server")
+for _, name in includes:
+    if check(exists(f"docker/{name}"), f"docker/{name} (included by nginx.conf) exists"):
+        check(re.search(rf"\./{re.escape(name)}:/etc/nginx/tensepose/{re.escape(name)}\b", compose_text)
+              is not None, f"compose mounts docker/{name} at /etc/nginx/tensepose/{name}")
+if exists("docker/nginx-limits.conf") and exists("docker/nginx-limits-server.conf"):
+    defined = set(re.findall(r"zone=(\w+):", read("docker/nginx-limits.conf")))
+    server_part = read("docker/nginx-limits-server.conf")
+    used = set(re.findall(r"limit_req\s+zone=(\w+)", server_part)) | \
+        set(re.findall(r"limit_conn\s+(\w+)\s+\d+", server_part))
+    check(used and used <= defined, f"limit zones used {sorted(used)} are defined {sorted(defined)}")
+    check(re.search(r"client_max_body_size\s+64m;", server_part) is not None,
+          "nginx's client_max_body_size is the server's default --max-body-bytes (64 MiB)")
 
 print(f"check_static: {checks - len(failures)}/{checks} checks passed")
 sys.exit(1 if failures else 0)

@@ -6,11 +6,15 @@ temporary prefix directory, so it runs without root and beside any system nginx.
 
   nginx_test_conf.py DOCKER_NGINX_CONF PREFIX_DIR HTTP_PORT WS_PORT PROXY_PORT
 writes PREFIX_DIR/tensepose.conf (the rewritten docker/nginx.conf) and PREFIX_DIR/nginx.conf
-(the wrapper to pass to `nginx -p PREFIX_DIR -c PREFIX_DIR/nginx.conf`). Fails when the file
-does not have exactly the two upstreams and one listen it is expected to have.
+(the wrapper to pass to `nginx -p PREFIX_DIR -c PREFIX_DIR/nginx.conf`), and copies the files
+docker/nginx.conf includes (`include tensepose/NAME;`, beside it in docker/) unchanged to
+PREFIX_DIR/tensepose/, where nginx looks for them (relative to the main configuration's
+directory), as compose mounts them in /etc/nginx/tensepose/. Fails when the file does not have
+exactly the two upstreams and one listen it is expected to have, or includes a missing file.
 """
 import os
 import re
+import shutil
 import sys
 
 source, prefix, http_port, ws_port, proxy_port = sys.argv[1:6]
@@ -33,6 +37,13 @@ if n != 1:
     sys.exit(f"nginx_test_conf: expected one 'listen PORT;' in {source}, found {n}")
 if re.search(r"^\s*server\s+tensepose[:\s;]", conf, re.M):
     sys.exit("nginx_test_conf: an upstream server still names the compose host 'tensepose'")
+
+os.makedirs(os.path.join(prefix, "tensepose"), exist_ok=True)
+for name in re.findall(r"^\s*include\s+tensepose/([\w.-]+)\s*;", conf, re.M):
+    included = os.path.join(os.path.dirname(source), name)
+    if not os.path.isfile(included):
+        sys.exit(f"nginx_test_conf: {source} includes tensepose/{name}, not found at {included}")
+    shutil.copyfile(included, os.path.join(prefix, "tensepose", name))
 
 with open(os.path.join(prefix, "tensepose.conf"), "w", encoding="utf-8") as f:
     f.write(conf)

@@ -5,7 +5,9 @@
 #  2. Debian's nginx with docker/nginx.conf (upstreams and listen moved to free loopback ports,
 #     everything it writes in a temporary prefix) in front of a real tensepose-server; the
 #     image's HEALTHCHECK script (docker/healthcheck.sh) against both, then a whole session
-#     through nginx only (tests/docker/proxy_session.py: HTTP and WebSocket on one port).
+#     through nginx only (tests/docker/proxy_session.py: HTTP and WebSocket on one port), then
+#     the edge limits (tests/docker/edge_limits.py: 413 for an oversized body, 429 for a flood
+#     of session creations, slow-header clients cut while /health answers).
 # Skips part 2 with a message when nginx or the server binary is absent.
 #   TENSEPOSE_SERVER  the server binary (default build/ci/bin/tensepose-server, as run_all builds)
 #   NGINX             the nginx binary (default /usr/sbin/nginx, else nginx on PATH)
@@ -96,4 +98,5 @@ python3 tests/docker/proxy_session.py --proxy "127.0.0.1:$proxy_port" --ws-port 
 grep -Eq '"GET /api/v1/sessions/[0-9a-f]+/stream\?token=[^ ]+ HTTP/1\.1" 101 ' "$tmp/access.log" ||
   { echo "FAIL  nginx's access log has no upgraded stream request"; exit 1; }
 echo "ok    nginx's access log has the upgraded stream (101) next to the API calls"
+python3 tests/docker/edge_limits.py --proxy "127.0.0.1:$proxy_port" --http-threads 8 || exit 1
 echo "docker tests: PASS"
