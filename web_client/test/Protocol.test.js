@@ -5,7 +5,8 @@ import assert from 'node:assert/strict';
 import {
   ApiError, ProtocolError, describeError, errorFromResponse, formatFromFileName, helloMessage,
   parseJointWeights, parsePick, parseRegions, parseServerMessage, parseSessionCreated,
-  parseSkeleton, poseDocument, poseMessage, sessionDocumentMesh, skeletonDocument, streamUrl,
+  parseSkeleton, parseStreamTicket, poseDocument, poseMessage, sessionDocumentMesh, skeletonDocument,
+  isRetryable, retryAfterMs, ticketStreamUrl,
 } from '../js/net/Protocol.js';
 
 test('UploadFormatComesFromTheFileExtension', () => {
@@ -47,9 +48,33 @@ test('SessionCreatedIsCheckedFieldByField', () => {
     (error) => error instanceof ProtocolError && error.path === '/bbox/min');
 });
 
-test('StreamUrlKeepsTheServersTokenOrAddsIt', () => {
-  assert.equal(streamUrl('ws://h:9/x?token=abc', 'abc'), 'ws://h:9/x?token=abc');
-  assert.equal(streamUrl('ws://h:9/x', 'a+b'), 'ws://h:9/x?token=a%2Bb');
+test('TheTicketStreamUrlReplacesTheTokenWithTheTicket', () => {
+  assert.equal(ticketStreamUrl('ws://h:9/x?token=secret', 'a+b'), 'ws://h:9/x?ticket=a%2Bb');
+  assert.equal(ticketStreamUrl('ws://h:9/x', 't'), 'ws://h:9/x?ticket=t');
+  assert.deepEqual(parseStreamTicket({ ticket: 'T', expires_in_s: 30, stream: 'ws://h/x?ticket=T' }),
+    { ticket: 'T' });
+  assert.throws(() => parseStreamTicket({ ticket: 3 }),
+    (error) => error instanceof ProtocolError && error.path === '/ticket');
+});
+
+test('BusyMovingAndProxyErrorsAreRetryableAuthAndBadRequestsAreNot', () => {
+  const busy = errorFromResponse(503,
+    '{"error":{"code":"server_busy","message":"busy","path":""}}', retryAfterMs('1'));
+  assert.equal(busy.retryAfterMs, 1000);
+  assert.ok(isRetryable(busy));
+  assert.ok(isRetryable(errorFromResponse(503,
+    '{"error":{"code":"session_moving","message":"moving","path":""}}', 1000)));
+  assert.ok(isRetryable(errorFromResponse(502, '<html>bad gateway</html>')));
+  assert.ok(isRetryable(errorFromResponse(504, '')));
+  assert.ok(isRetryable(new ApiError({ code: 'network', message: 'down' })));
+  assert.ok(isRetryable(errorFromResponse(429,
+    '{"error":{"code":"rate_limited","message":"slow down","path":""}}', 1000)));
+  assert.ok(!isRetryable(errorFromResponse(404,
+    '{"error":{"code":"not_found","message":"gone","path":""}}')));
+  assert.ok(!isRetryable(errorFromResponse(401, '')));
+  assert.ok(!isRetryable(new Error('not an API error')));
+  assert.equal(retryAfterMs(null), null);
+  assert.equal(retryAfterMs('Thu, 01 Jan 1970 00:00:05 GMT', 2000), 3000);
 });
 
 const bound = {

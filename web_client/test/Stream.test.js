@@ -1,9 +1,11 @@
 // The stream: hello first, edits numbered above everything the server has seen, frames only
 // after the welcome, reconnect with growing delays after a drop, and no reconnect when the
-// session was deleted or the protocol version was refused.
+// session was deleted or the protocol version was refused; with a URL lookup (stream tickets), a
+// new URL per connection, busy/moving/proxy errors retried after Retry-After, a gone session final.
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { Stream, StreamState } from '../js/net/Stream.js';
+import { errorFromResponse } from '../js/net/Protocol.js';
 
 class FakeSocket {
   static all = [];
@@ -159,4 +161,87 @@ test('InvalidServerMessageIsReportedAndIgnored', () => {
   assert.equal(log.invalid.length, 1);
   assert.equal(log.invalid[0].path, '/fraction');
   assert.equal(log.messages.length, 0);
+});
+
+// A stream whose URLs come from `lookup` (the page asks for a stream ticket per connection).
+function ticketHarness(lookup) {
+  FakeSocket.all = [];
+  const timers = [];
+  const log = { states: [], failed: [] };
+  const stream = new Stream(lookup, {
+    state: (state, detail) => log.states.push([state, detail]),
+    message: () => {},
+    frame: () => {},
+    failed: (error) => log.failed.push(error),
+  }, {
+    WebSocketImpl: FakeSocket,
+    timers: { set: (f, ms) => { timers.push({ f, ms }); return timers.length; }, clear: () => {} },
+    random: () => 1,
+  });
+  return { stream, timers, log };
+}
+const settle = () => new Promise((r) => setImmediate(r));
+
+test('EveryConnectionAndReconnectAsksForItsOwnUrl', async () => {
+  let tickets = 0;
+  const { stream, timers } = ticketHarness(async () => `ws://h/s?ticket=t${++tickets}`);
+  stream.open();
+  await settle();
+  assert.equal(FakeSocket.all.at(-1).url, 'ws://h/s?ticket=t1');
+  FakeSocket.all.at(-1).accept();
+  FakeSocket.all.at(-1).say(welcome());
+  FakeSocket.all.at(-1).drop(1001, 'going away');
+  timers.at(-1).f();
+  await settle();
+  assert.equal(FakeSocket.all.at(-1).url, 'ws://h/s?ticket=t2', 'a reconnect uses a new ticket');
+});
+
+test('BusyOrMovingServersAreRetriedAfterRetryAfterAndStayReconnecting', async () => {
+  const answers = [
+    errorFromResponse(503, '{"error":{"code":"session_moving","message":"moving","path":""}}', 1000),
+    errorFromResponse(502, '<html>bad gateway</html>'),
+    errorFromResponse(503, '{"error":{"code":"server_busy","message":"busy","path":""}}', 3000),
+  ];
+  const { stream, timers, log } = ticketHarness(async () => {
+    if (answers.length) throw answers.shift();
+    return 'ws://h/s?ticket=ok';
+  });
+  stream.open();
+  await settle();
+  assert.equal(stream.state, StreamState.RECONNECTING);
+  assert.equal(timers.at(-1).ms, 1000, 'the first retry waits Retry-After');
+  timers.at(-1).f();
+  await settle();
+  assert.equal(timers.at(-1).ms, 500, 'no Retry-After (502): the backoff');
+  timers.at(-1).f();
+  await settle();
+  assert.equal(timers.at(-1).ms, 3000);
+  timers.at(-1).f();
+  await settle();
+  assert.equal(FakeSocket.all.length, 1);
+  assert.equal(FakeSocket.all[0].url, 'ws://h/s?ticket=ok');
+  assert.deepEqual(log.failed, []);
+  assert.ok(log.states.every(([s]) => s !== StreamState.CLOSED), 'never closed meanwhile');
+});
+
+test('ASessionThatIsGoneEndsTheRetries', async () => {
+  const gone = errorFromResponse(404, '{"error":{"code":"not_found","message":"gone","path":""}}');
+  const { stream, timers, log } = ticketHarness(async () => { throw gone; });
+  stream.open();
+  await settle();
+  assert.equal(stream.state, StreamState.CLOSED);
+  assert.deepEqual(log.failed, [gone]);
+  assert.equal(timers.length, 0);
+  assert.equal(FakeSocket.all.length, 0);
+});
+
+test('ALookupThatEndsAfterTheStreamClosedOpensNothing', async () => {
+  let release;
+  const { stream } = ticketHarness(() => new Promise((r) => { release = r; }));
+  stream.open();
+  stream.close();
+  release('ws://h/s?ticket=late');
+  await settle();
+  assert.equal(FakeSocket.all.length, 0);
+  assert.equal(stream.state, StreamState.CLOSED);
 });

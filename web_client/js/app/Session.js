@@ -6,14 +6,13 @@
 // The name is the page's side of one server session (the server's is server/app/src/session.h:
 // mesh, model, frame scheduler, listeners); the command-line tool has no session (RiggedMesh).
 
-import { Stream, StreamState } from '../net/Stream.js';
+import { Stream } from '../net/Stream.js';
 import {
-  ApiError, describeError, poseDocument, sessionDocumentMesh, streamUrl,
+  ApiError, describeError, poseDocument, sessionDocumentMesh, ticketStreamUrl,
 } from '../net/Protocol.js';
 import { Mode, WeightsStatus, ColorView, UpAxis, emptySkeleton } from './State.js';
 
 const FPS_WINDOW_MS = 1000;
-const PROBE_AFTER_ATTEMPTS = 3;
 
 export class Session {
   #state;
@@ -149,36 +148,27 @@ export class Session {
     }
   }
 
+  // Every connection opens with a fresh single-use stream ticket, so the bearer token is never in
+  // a URL (proxy logs keep URLs). A reconnect first reads the session again (GET /sessions/{id}):
+  // its `stream` follows a server restarted on another --ws-port, and a browser, which cannot see
+  // why an upgrade failed, learns over HTTP that the session is gone and stops retrying. Busy or
+  // moving servers and proxy errors are retried by the Stream (still "reconnecting").
   #openStream(session) {
-    let probed = false;
-    const stream = new Stream(streamUrl(session.stream, session.token), {
-      state: (state, detail, attempt) => {
-        this.#state.setConnection(state, detail);
-        if (state === StreamState.OPEN) probed = false;
-        if (state === StreamState.RECONNECTING && attempt >= PROBE_AFTER_ATTEMPTS && !probed) {
-          probed = true;
-          this.#probeSession(stream);
-        }
-      },
+    let reconnect = false;
+    const stream = new Stream(async () => {
+      if (reconnect) session.stream = (await this.#api.info()).stream;
+      reconnect = true;
+      const { ticket } = await this.#api.streamTicket();
+      return ticketStreamUrl(session.stream, ticket);
+    }, {
+      state: (state, detail) => this.#state.setConnection(state, detail),
       message: (message) => this.#onMessage(message),
       frame: (buffer) => this.#pipeline.pushFrame(buffer),
       invalid: (error) => this.#state.notify('error', `Bad message from the server: ${error.message}`),
+      failed: (error) => this.#state.notify('error', describeError(error)),
     });
     this.#stream = stream;
     stream.open();
-  }
-
-  // A browser cannot see why a WebSocket upgrade failed; after a few failed reconnects, ask over
-  // HTTP whether the session still exists, and stop retrying when the server says it does not.
-  async #probeSession(stream) {
-    try {
-      await this.#api.info();
-    } catch (error) {
-      if (error.code !== 'not_found' || stream !== this.#stream) return;
-      stream.close();
-      this.#state.setConnection(StreamState.CLOSED, 'the session no longer exists');
-      this.#state.notify('error', describeError(error));
-    }
   }
 
   #onMessage(message) {

@@ -4,8 +4,9 @@
 // XMLHttpRequest because fetch reports no upload progress.
 
 import {
-  API_BASE, ApiError, errorFromResponse, parseJointStates, parseJointWeights, parsePick,
-  parseBranchChains, parseRegions, parseSamples, parseSessionCreated, parseSessionInfo, parseSkeleton, skeletonDocument,
+  API_BASE, ApiError, errorFromResponse, retryAfterMs, parseJointStates, parseJointWeights, parsePick,
+  parseBranchChains, parseRegions, parseSamples, parseSessionCreated, parseSessionInfo, parseSkeleton,
+  parseStreamTicket, skeletonDocument,
 } from './Protocol.js';
 
 export class Api {
@@ -39,7 +40,10 @@ export class Api {
     } catch (error) {
       throw new ApiError({ code: 'network', message: `cannot reach the server (${error.message})` });
     }
-    if (!response.ok) throw errorFromResponse(response.status, await response.text());
+    if (!response.ok) {
+      throw errorFromResponse(response.status, await response.text(),
+        retryAfterMs(response.headers.get('Retry-After')));
+    }
     return response;
   }
 
@@ -96,6 +100,12 @@ export class Api {
 
   async info() {
     return parseSessionInfo(await this.#json('GET', ''));
+  }
+
+  // A single-use ticket for the next stream connection (protocol/README.md section 4): the
+  // stream URL then carries it instead of the bearer token.
+  async streamTicket() {
+    return parseStreamTicket(await this.#json('POST', '/stream-ticket'));
   }
 
   // Deletes a session of this page (the one replaced by a newly opened model).

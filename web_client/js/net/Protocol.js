@@ -19,15 +19,42 @@ export class ProtocolError extends Error {
   }
 }
 
-// An error the server (or the network) reported: {status, code, message, path}.
+// An error the server (or the network) reported: {status, code, message, path}, and the
+// response's Retry-After in milliseconds (null without one).
 export class ApiError extends Error {
-  constructor({ status = 0, code, message, path = '' }) {
+  constructor({ status = 0, code, message, path = '', retryAfterMs = null }) {
     super(message);
     this.name = 'ApiError';
     this.status = status;
     this.code = code;
     this.path = path;
+    this.retryAfterMs = retryAfterMs;
   }
+}
+
+// Whether asking again later can succeed (the cluster contract, contract-16): the network
+// failed, the server is busy or its session is moving to another replica (503, with
+// Retry-After), or a proxy found no server (502, 504); a limit with Retry-After (429).
+export function isRetryable(error) {
+  if (!(error instanceof ApiError)) return false;
+  if (error.code === 'network') return true;
+  if ([502, 503, 504].includes(error.status)) return true;
+  return error.status === 429 && error.retryAfterMs !== null;
+}
+
+// A Retry-After header's delay in milliseconds (seconds, or an HTTP date), null if absent.
+export function retryAfterMs(header, now = Date.now()) {
+  if (header === null || header === undefined || header === '') return null;
+  if (/^\d+$/.test(header.trim())) return Number(header.trim()) * 1000;
+  const at = Date.parse(header);
+  return Number.isNaN(at) ? null : Math.max(0, at - now);
+}
+
+// The stream URL for a stream ticket: `stream` (from GET /sessions/{id} or POST /sessions)
+// with its query replaced by ?ticket=, so the bearer token is never in a URL.
+export function ticketStreamUrl(stream, ticket) {
+  const base = stream.split('?')[0];
+  return `${base}?ticket=${encodeURIComponent(ticket)}`;
 }
 
 export function formatFromFileName(name) {
@@ -37,7 +64,7 @@ export function formatFromFileName(name) {
 }
 
 // Builds the ApiError of a failed HTTP response from its status and body text.
-export function errorFromResponse(status, bodyText) {
+export function errorFromResponse(status, bodyText, retryAfter = null) {
   let body = null;
   try {
     body = JSON.parse(bodyText);
@@ -47,10 +74,10 @@ export function errorFromResponse(status, bodyText) {
   const error = body && typeof body === 'object' ? body.error : null;
   if (error && typeof error.code === 'string' && typeof error.message === 'string') {
     return new ApiError({ status, code: error.code, message: error.message,
-      path: typeof error.path === 'string' ? error.path : '' });
+      path: typeof error.path === 'string' ? error.path : '', retryAfterMs: retryAfter });
   }
   return new ApiError({ status, code: status >= 500 ? 'internal' : 'http_error',
-    message: `the server answered HTTP ${status}` });
+    message: `the server answered HTTP ${status}`, retryAfterMs: retryAfter });
 }
 
 // What a person should read for an error: the server's sentence, with what to do about it for
@@ -178,10 +205,11 @@ export function parseBranchChains(value, path) {
   });
 }
 
-// The WebSocket URL with the token, as the server gave it (it already carries ?token=).
-export function streamUrl(stream, token) {
-  return /[?&]token=/.test(stream) ? stream
-    : `${stream}${stream.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
+// POST /sessions/{id}/stream-ticket: the single-use ticket (the stream URL is made from the
+// session's `stream`, ticketStreamUrl).
+export function parseStreamTicket(body) {
+  object(body, '');
+  return { ticket: string(body.ticket, '/ticket') };
 }
 
 export function parseSamples(body) {

@@ -1,10 +1,14 @@
 // Stream: the session's WebSocket (protocol/README.md section 5). Says hello, hands text messages
 // (checked by Protocol) and binary frames to its owner, numbers pose edits, and reconnects by
 // itself with exponential backoff and jitter when the connection drops (a server restart keeps
-// the session, so the page just carries on). The WebSocket class and timers are injected so node
-// tests drive it without a network.
+// the session, so the page just carries on). The URL of each connection comes from an async
+// function (the page asks for a single-use stream ticket each time); when that fails in a way a
+// retry can cure (isRetryable: busy, session moving, proxy or network errors) the stream waits
+// the server's Retry-After, or its backoff, and tries again, still "reconnecting"; any other
+// failure (the session is gone) closes it for good. The WebSocket class and timers are injected
+// so node tests drive it without a network.
 
-import { helloMessage, poseMessage, parseServerMessage } from './Protocol.js';
+import { helloMessage, isRetryable, poseMessage, parseServerMessage } from './Protocol.js';
 
 export const StreamState = Object.freeze({
   CONNECTING: 'connecting',
@@ -29,9 +33,12 @@ export class Stream {
   #state = StreamState.CLOSED;
   #nextSeq = 1;
   #final = false;
+  #connection = 0; // counts connection attempts: a stale URL lookup is dropped
 
-  // handlers: {state(state, detail, attempt), message(parsed), frame(ArrayBuffer), invalid(error)};
-  // attempt counts the reconnects since the last welcome.
+  // url: the stream URL, or an async function resolving to the URL of the next connection.
+  // handlers: {state(state, detail, attempt), message(parsed), frame(ArrayBuffer), invalid(error),
+  // failed(error): the URL lookup failed for good}; attempt counts the reconnects since the last
+  // welcome.
   constructor(url, handlers, { WebSocketImpl = globalThis.WebSocket,
     timers = { set: (f, ms) => setTimeout(f, ms), clear: (id) => clearTimeout(id) },
     random = Math.random } = {}) {
@@ -76,13 +83,24 @@ export class Stream {
     if (editSeq + 1 > this.#nextSeq) this.#nextSeq = Math.min(editSeq + 1, MAX_SEQ);
   }
 
-  #connect() {
+  async #connect() {
     this.#timer = null;
+    const connection = ++this.#connection;
     this.#setState(this.#attempt === 0 ? StreamState.CONNECTING : StreamState.RECONNECTING,
       this.#attempt === 0 ? 'connecting' : `reconnecting (attempt ${this.#attempt})`);
+    let url = this.#url;
+    if (typeof url === 'function') {
+      try {
+        url = await url();
+      } catch (error) {
+        this.#lookupFailed(connection, error);
+        return;
+      }
+      if (this.#final || connection !== this.#connection) return;
+    }
     let socket;
     try {
-      socket = new this.#WebSocket(this.#url);
+      socket = new this.#WebSocket(url);
     } catch (error) {
       this.#handlers.invalid?.(error);
       this.#scheduleReconnect();
@@ -131,11 +149,24 @@ export class Stream {
     this.#scheduleReconnect();
   }
 
-  #scheduleReconnect() {
-    const delay = Math.min(MAX_DELAY_MS, FIRST_DELAY_MS * 2 ** this.#attempt)
+  #lookupFailed(connection, error) {
+    if (this.#final || connection !== this.#connection) return;
+    if (isRetryable(error)) {
+      this.#scheduleReconnect(error.retryAfterMs, `the server is not ready (${error.message})`);
+      return;
+    }
+    this.#final = true;
+    this.#setState(StreamState.CLOSED, error.message);
+    this.#handlers.failed?.(error);
+  }
+
+  // Retries after the server's Retry-After when it gave one, else after the backoff.
+  #scheduleReconnect(retryAfterMs = null, why = 'connection lost') {
+    const backoff = Math.min(MAX_DELAY_MS, FIRST_DELAY_MS * 2 ** this.#attempt)
       * (0.5 + 0.5 * this.#random());
+    const delay = retryAfterMs ?? backoff;
     this.#attempt += 1;
-    this.#setState(StreamState.RECONNECTING, `connection lost; retrying in ${(delay / 1000).toFixed(1)} s`);
+    this.#setState(StreamState.RECONNECTING, `${why}; retrying in ${(delay / 1000).toFixed(1)} s`);
     this.#timer = this.#timers.set(() => this.#connect(), delay);
   }
 
