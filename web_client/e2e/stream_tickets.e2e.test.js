@@ -20,13 +20,23 @@ test(`TheStreamUsesTicketsAndFollowsARestartOnANewPort (${BROWSER})`, { skip: sk
   let server = await startServer({ dataDir, logName: 'tickets-server.log' });
   const kit = await openPage(server);
   const { page, app, waitFor } = kit;
-  // Every WebSocket the page opens, with the binary frames it received.
-  const sockets = [];
-  page.on('websocket', (ws) => {
-    const entry = { url: ws.url(), frames: 0 };
-    ws.on('framereceived', ({ payload }) => { if (typeof payload !== 'string') entry.frames += 1; });
-    sockets.push(entry);
+  // Every WebSocket the page opens, with the binary frames it received, recorded in the page
+  // (playwright's websocket events do not reach it from Firefox over WebDriver BiDi).
+  await page.addInitScript(() => {
+    const Native = window.WebSocket;
+    window.openedStreams = [];
+    window.WebSocket = class extends Native {
+      constructor(...args) {
+        super(...args);
+        const entry = { url: String(args[0]), frames: 0 };
+        window.openedStreams.push(entry);
+        this.addEventListener('message', (event) => {
+          if (typeof event.data !== 'string') entry.frames += 1;
+        });
+      }
+    };
   });
+  const streams = () => app(() => window.openedStreams);
   const ticketOnly = (url, token) => /[?&]ticket=[^&]+/.test(url) && !/[?&]token=/.test(url)
     && !url.includes(token) && !url.includes(encodeURIComponent(token));
 
@@ -38,6 +48,7 @@ test(`TheStreamUsesTicketsAndFollowsARestartOnANewPort (${BROWSER})`, { skip: sk
       await kit.openSample('bar');
       token = await app(() => window.tensepose.session.api.session.token);
       await waitFor(() => window.tensepose.state.stats.frame >= 1);
+      const sockets = await streams();
       assert.ok(sockets.length >= 1, 'the page opened a stream');
       for (const { url } of sockets) assert.ok(ticketOnly(url, token), `stream URL ${url}`);
     });
@@ -47,7 +58,7 @@ test(`TheStreamUsesTicketsAndFollowsARestartOnANewPort (${BROWSER})`, { skip: sk
         window.connectionStates = [];
         window.tensepose.state.signals.connectionChanged.add(({ state }) => window.connectionStates.push(state));
       });
-      const opened = sockets.length;
+      const opened = (await streams()).length;
       const { port, wsPort } = server.ports;
       await server.stop();
       await waitFor(() => window.tensepose.state.connection.state === 'reconnecting');
@@ -56,15 +67,14 @@ test(`TheStreamUsesTicketsAndFollowsARestartOnANewPort (${BROWSER})`, { skip: sk
       server = await startServer({ dataDir, ports: { port, wsPort: newWsPort },
         logName: 'tickets-server-restarted.log' });
       await waitFor(() => window.tensepose.state.connection.state === 'open');
+      await waitFor(() => window.openedStreams.at(-1).frames >= 1); // frames on the new stream
+      const sockets = await streams();
       const latest = sockets.at(-1);
       assert.ok(sockets.length > opened, 'the page opened a new stream');
       assert.match(latest.url, new RegExp(`^ws://[^/]+:${newWsPort}/`), 'on the new port');
       assert.ok(ticketOnly(latest.url, token), `with a new ticket, not the token: ${latest.url}`);
       const tickets = sockets.map(({ url }) => new URL(url).searchParams.get('ticket'));
       assert.equal(new Set(tickets).size, tickets.length, 'a ticket per connection');
-      const deadline = Date.now() + 30000;
-      while (latest.frames === 0 && Date.now() < deadline) await new Promise((r) => setTimeout(r, 100));
-      assert.ok(latest.frames >= 1, 'frames arrive on the new stream');
       const states = await app(() => window.connectionStates);
       assert.ok(states.includes('reconnecting'), `states ${states}`);
       assert.ok(!states.includes('closed'), `never closed meanwhile: ${states}`);
