@@ -1,10 +1,12 @@
 // Overload and budgets of the real tensepose-server (issue 12): heavy work past its slots and
 // queue is refused with 503 server_busy while /health and /metrics answer, connections past
-// --max-http-connections are refused, session creation is rate limited per client and bounded
+// --max-http-connections are refused, slow clients past --http-threads do not delay /health,
+// session creation is rate limited per client and bounded
 // by the memory budget, deleting a session stops its running weights, a log output that takes
 // nothing never blocks a request.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -88,6 +90,40 @@ TEST(Overload, ConnectionsPastTheCapAre503ServerBusy) {
       },
       60s));
   EXPECT_GE(metric(api, "tensepose_http_shed_connections"), 1);
+}
+
+// Slow clients (slowloris): more of them than --http-threads, each with half a request header
+// sent, held open far longer than the test waits (--read-timeout 600). /health answers while
+// every one of them is still connected (each holds an overflow thread, not a pool thread); with
+// a fixed pool it would wait for a slow client to time out.
+TEST(Overload, SlowClientsPastTheHttpThreadsDoNotDelayHealth) {
+  ServerProcess server({"--http-threads", "2", "--read-timeout", "600"});
+  std::vector<int> slow;
+  for (int i = 0; i < 6; ++i) {
+    const int fd = connect_to(server.port());
+    ASSERT_GE(fd, 0);
+    const std::string half = "GET /api/v1/health HTTP/1.1\r\nHost: slow\r\nX-Slow: ";
+    ASSERT_EQ(::send(fd, half.data(), half.size(), MSG_NOSIGNAL),
+              static_cast<ssize_t>(half.size()));
+    slow.push_back(fd);
+  }
+  Api api(server.port());  // read timeout 60 s, far below the slow clients' 600 s
+  ASSERT_TRUE(eventually([&] { return metric(api, "tensepose_http_overflow_threads") >= 4; }, 60s))
+      << "the slow clients past the 2 pool threads got no overflow threads";
+  auto health = api.call("GET", "/api/v1/health");
+  ASSERT_TRUE(health) << "/health did not answer while the slow clients held their connections";
+  EXPECT_EQ(health->status, 200);
+  auto ready = api.call("GET", "/api/v1/ready");
+  ASSERT_TRUE(ready);
+  EXPECT_EQ(ready->status, 200);
+  for (const int fd : slow) {
+    char byte;
+    // Still open: nothing to read yet (EAGAIN), not closed (0).
+    EXPECT_EQ(::recv(fd, &byte, 1, MSG_DONTWAIT), -1);
+    ::close(fd);
+  }
+  EXPECT_TRUE(eventually([&] { return metric(api, "tensepose_http_overflow_threads") == 0; }, 60s))
+      << "the overflow threads did not end with their connections";
 }
 
 TEST(Overload, SessionCreationPastTheRateIs429RateLimited) {

@@ -62,14 +62,19 @@ void limit_connections(httplib::Server& http, const ServerOptions& options, Metr
                        const std::shared_ptr<WorkGate>& gate) {
   auto connections = std::make_shared<std::atomic<std::size_t>>(0);
   auto shed = std::make_shared<std::atomic<std::size_t>>(0);
+  auto overflow = std::make_shared<std::atomic<std::size_t>>(0);
   http.new_task_queue = [threads = static_cast<std::size_t>(options.http_threads),
-                         cap = options.max_http_connections, connections,
-                         shed] { return new ConnectionCap(threads, cap, *connections, *shed); };
+                         cap = options.max_http_connections, connections, shed, overflow] {
+    return new ConnectionCap(threads, cap, *connections, *shed, *overflow);
+  };
   metrics.add_gauge("tensepose_http_connections", "HTTP connections queued or being served",
                     [connections] { return static_cast<double>(connections->load()); });
   metrics.add_gauge("tensepose_http_shed_connections",
                     "HTTP connections past --max-http-connections since start (answered 503)",
                     [shed] { return static_cast<double>(shed->load()); });
+  metrics.add_gauge("tensepose_http_overflow_threads",
+                    "HTTP connections served on threads beyond --http-threads now (slow clients)",
+                    [overflow] { return static_cast<double>(overflow->load()); });
   metrics.add_gauge("tensepose_heavy_running", "HTTP requests doing heavy work now",
                     [gate] { return static_cast<double>(gate->running()); });
   metrics.add_gauge("tensepose_heavy_queue_depth", "HTTP requests waiting for a heavy-work slot",

@@ -92,8 +92,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
        number(o.session_rate_per_minute, 0, 1'000'000), str(o.session_rate_per_minute)},
       {"idle-timeout", "seconds after which an untouched session is deleted",
        number<std::int64_t>(idle, 1, std::int64_t{1} << 40), str(idle)},
-      {"http-threads", "HTTP worker pool size", number(o.http_threads, 1, 1024),
-       str(o.http_threads)},
+      {"http-threads",
+       "HTTP threads kept ready (a connection past them gets a thread of its own, up to "
+       "--max-http-connections)",
+       number(o.http_threads, 1, 1024), str(o.http_threads)},
       {"heavy-workers",
        "HTTP requests doing heavy work at once (uploads, skeletons, weights, documents, exports, "
        "PUT /pose); at most --http-threads - 1",
