@@ -107,9 +107,14 @@ TEST(Overload, SlowClientsPastTheHttpThreadsDoNotDelayHealth) {
               static_cast<ssize_t>(half.size()));
     slow.push_back(fd);
   }
-  Api api(server.port());  // read timeout 60 s, far below the slow clients' 600 s
-  ASSERT_TRUE(eventually([&] { return metric(api, "tensepose_http_overflow_threads") >= 4; }, 60s))
-      << "the slow clients past the 2 pool threads got no overflow threads";
+  // Read timeout 60 s, far below the slow clients' 600 s: a /metrics or /health that has to wait
+  // for a thread fails. All six are being served (the seventh connection is the /metrics call).
+  Api api(server.port());
+  ASSERT_TRUE(api.call("GET", "/api/v1/metrics"))
+      << "/metrics did not answer while the slow clients held their connections";
+  ASSERT_TRUE(eventually([&] { return metric(api, "tensepose_http_connections") >= 7; }, 60s))
+      << "the slow clients' connections are not all being served";
+  EXPECT_GE(metric(api, "tensepose_http_overflow_threads"), 4);
   auto health = api.call("GET", "/api/v1/health");
   ASSERT_TRUE(health) << "/health did not answer while the slow clients held their connections";
   EXPECT_EQ(health->status, 200);
