@@ -5,8 +5,9 @@
 // waits while the work runs on one of the gate's `slots` threads, at nice `nice`
 // (thread_priority.h), so a /health probe on another HTTP thread wins the cores from it. The
 // slots and the queue hold at most slots + queue HTTP threads: server_options.cpp keeps that
-// below --http-threads, which leaves a thread free of heavy work for /health, /ready, /metrics
-// and the light calls.
+// below --http-threads, which leaves a pool thread free of heavy work for /health, /ready,
+// /metrics and the light calls (connections past the pool get threads of their own,
+// connection_cap.h).
 #pragma once
 
 #include <condition_variable>
