@@ -1,7 +1,8 @@
 // compute_weights: input validation and the pipeline of paper 3.3 (see weights.h):
 // seed radii and seed potential (Eqn. 3.1), island removal, growth (Eqn. 3.2), smoothing
-// (Eqn. 3.3). Each step lives in its own file; this one checks inputs, times the steps and
-// maps their progress onto [0, 1] (the smoothing dominates, so it gets most of the range).
+// (Eqn. 3.3), with the painted regions applied between growth and smoothing. Each step lives in its
+// own file; this one checks inputs, times the steps and maps their progress onto [0, 1] (the
+// smoothing dominates, so it gets most of the range).
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -36,6 +37,22 @@ Status validate(const Mesh& mesh, const MeshTopology& topology,
   if (!(options.smoothing_spacing >= 0.0) || !std::isfinite(options.smoothing_spacing)) {
     return invalid_argument("weights: smoothing_spacing must be finite and >= 0");
   }
+  if (!options.region_overrides.empty()) {
+    if (options.region_overrides.size() != nv) {
+      return invalid_argument(
+          "weights: region_overrides must be empty or have one entry per "
+          "vertex (" +
+          std::to_string(nv) + ")");
+    }
+    const auto count = static_cast<std::int32_t>(joints.size());
+    for (std::size_t v = 0; v < nv; ++v) {
+      const std::int32_t k = options.region_overrides[v];
+      if (k < -1 || k >= count) {
+        return invalid_argument("weights: region override of vertex " + std::to_string(v) +
+                                " is neither -1 nor a joint in [0, " + std::to_string(count) + ")");
+      }
+    }
+  }
   for (std::size_t i = 0; i < joints.size(); ++i) {
     const WeightJoint& j = joints[i];
     const std::string name = "weights: joint " + std::to_string(i) + ": ";
@@ -60,6 +77,14 @@ Status validate(const Mesh& mesh, const MeshTopology& topology,
     }
   }
   return Status::ok();
+}
+
+// Puts each painted vertex into its joint's region; an unreferenced vertex (region -1) stays
+// out of every region, since it has no edges to smooth over.
+void paint_regions(const std::vector<std::int32_t>& overrides, std::vector<std::int32_t>& region) {
+  for (std::size_t v = 0; v < overrides.size(); ++v) {
+    if (overrides[v] >= 0 && region[v] >= 0) region[v] = overrides[v];
+  }
 }
 
 class Stopwatch {
@@ -103,6 +128,11 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
                     options.cancel)) {
     return cancelled("cancelled");
   }
+  // The radius field of the automatic regions: painting then changes no radius, only the
+  // regions the smoothing averages (weights.h, (III)).
+  const std::vector<double> radius =
+      smoothing_radii(mesh, topology, joints, result.region, segment_length, options);
+  paint_regions(options.region_overrides, result.region);
   std::vector<char> owns(joints.size(), 0);
   for (std::int32_t r : result.region) {
     if (r >= 0) owns[static_cast<std::size_t>(r)] = 1;
@@ -113,8 +143,6 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
   result.timings.growth_ms = clock.lap_ms();
   progress.report(0.2);
 
-  const std::vector<double> radius =
-      smoothing_radii(mesh, topology, joints, result.region, segment_length, options);
   SmoothedWeights smoothed;
   if (!smooth_weights(topology, result.region, radius, static_cast<std::int32_t>(joints.size()),
                       options, progress, 0.2, 1.0, smoothed)) {

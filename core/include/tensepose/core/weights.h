@@ -9,6 +9,8 @@
 //     geodesic distance Gamma of q. By default Gamma depends on q: each joint's region gets a
 //     radius scaled to its own segments, blended by a 1-Lipschitz field (smoothing_radius.h);
 //     per_joint_radius = false gives the paper's single Gamma.
+// (III) Painted regions (WeightOptions::region_overrides, the page's region brush): vertices
+//     moved by hand into a joint's region after (I), so that (II) runs on the edited regions.
 //
 // Geodesic distance is Dijkstra on the mesh edge graph (paper ref. [11]).
 // Weights are stored sparsely, one row per vertex (CSR), nonzero entries only.
@@ -54,6 +56,11 @@ struct WeightOptions {
   std::function<void(double)> progress;
   // Set to true from another thread to abandon the computation (returns kCancelled).
   const std::atomic<bool>* cancel = nullptr;
+  // Painted regions: empty, or one entry per vertex, -1 (the automatic region of (I)) or the
+  // joint whose region R_i the vertex is put in before the smoothing (Eqn. 3.3). The radius
+  // field Gamma(v) is that of the automatic regions, so painting changes the weights only of
+  // vertices within Gamma(q) of a painted vertex (within Gamma + 2h where sampled).
+  std::vector<std::int32_t> region_overrides;
 };
 
 // Sparse per-vertex weights: the joints of vertex v are joint[offsets[v] .. offsets[v+1]),
