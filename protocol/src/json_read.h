@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/pose_doc.h"
@@ -52,6 +54,11 @@ Quat unit_quat(const json& value, const std::string& path);
 // The document readers, for documents nested in messages (paths start at `path`).
 SkeletonDoc read_skeleton(const json& value, const std::string& path);
 PoseDoc read_pose(const json& value, const std::string& path);
+// Painted regions (joints listed once each, among `joint_ids` unless it is null) and a list of
+// vertex indices (integers in [0, 2^31)); ranges against the mesh are the server's to check.
+std::vector<PaintedRegion> read_painted_regions(const json& value, const std::string& path,
+                                                const std::set<std::string>* joint_ids);
+std::vector<std::int32_t> vertex_list(const json& value, const std::string& path);
 
 // Runs `read` and turns a FieldError into the Error of a Parsed<T>.
 template <typename T, typename F>

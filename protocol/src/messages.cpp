@@ -49,6 +49,28 @@ Parsed<WeightsRequest> weights_request_from_json(const json& value) {
   });
 }
 
+Parsed<RegionsRequest> regions_request_from_json(const json& value) {
+  return guarded<RegionsRequest>([&] {
+    object(value, "");
+    known_members(value, "", {"joint", "vertices", "regions"});
+    RegionsRequest request;
+    const json* regions = optional_member(value, "regions");
+    const json* joint = optional_member(value, "joint");
+    if (regions != nullptr) {
+      if (joint != nullptr || optional_member(value, "vertices") != nullptr) {
+        fail("/regions", "give either 'regions' or 'joint' and 'vertices', not both");
+      }
+      // Joint ids resolve against the session's skeleton, on the server.
+      request.replace = read_painted_regions(*regions, "/regions", nullptr);
+      return request;
+    }
+    if (joint == nullptr) fail("/joint", "give 'joint' (an id, or null to erase) or 'regions'");
+    if (!joint->is_null()) request.joint = id(*joint, "/joint");
+    request.vertices = vertex_list(required_member(value, "vertices", ""), "/vertices");
+    return request;
+  });
+}
+
 Parsed<std::string> sample_request_from_json(const json& value) {
   return guarded<std::string>([&] {
     object(value, "");

@@ -40,6 +40,7 @@ nlohmann::json to_json(const WeightsResponse& r) {
           {"islands_removed", r.islands_removed},
           {"nonzeros", r.nonzeros},
           {"regionless_joints", r.regionless_joints},
+          {"painted_vertices", r.painted_vertices},
           {"edit_seq", r.edit_seq},
           {"frame", r.frame}};
 }

@@ -55,9 +55,45 @@ JointDoc read_joint(const json& value, const std::string& path) {
 
 namespace detail {
 
+std::vector<PaintedRegion> read_painted_regions(const json& value, const std::string& path,
+                                                const std::set<std::string>* joint_ids) {
+  const json& list = array(value, path);
+  std::vector<PaintedRegion> regions;
+  std::set<std::string> painted;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string rpath = child(path, i);
+    object(list[i], rpath);
+    known_members(list[i], rpath, {"joint", "vertices"});
+    PaintedRegion region;
+    region.joint = id(required_member(list[i], "joint", rpath), child(rpath, "joint"));
+    if (joint_ids != nullptr && !joint_ids->contains(region.joint)) {
+      fail(child(rpath, "joint"), "no joint '" + region.joint + "'", ErrorCode::kUnknownId);
+    }
+    if (!painted.insert(region.joint).second) {
+      fail(child(rpath, "joint"), "joint '" + region.joint + "' has a region listed already",
+           ErrorCode::kInvalidArgument);
+    }
+    region.vertices =
+        vertex_list(required_member(list[i], "vertices", rpath), child(rpath, "vertices"));
+    regions.push_back(std::move(region));
+  }
+  return regions;
+}
+
+std::vector<std::int32_t> vertex_list(const json& value, const std::string& path) {
+  const json& list = array(value, path);
+  std::vector<std::int32_t> vertices;
+  vertices.reserve(list.size());
+  constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    vertices.push_back(static_cast<std::int32_t>(integer(list[i], child(path, i), 0, kMax)));
+  }
+  return vertices;
+}
+
 SkeletonDoc read_skeleton(const json& value, const std::string& root) {
   object(value, root);
-  known_members(value, root, {"joints", "segments", "stiffness", "gamma"});
+  known_members(value, root, {"joints", "segments", "stiffness", "gamma", "regions"});
   SkeletonDoc doc;
   const std::string jpath = child(root, "joints");
   const std::string spath_root = child(root, "segments");
@@ -86,6 +122,9 @@ SkeletonDoc read_skeleton(const json& value, const std::string& root) {
     doc.stiffness = positive(*c, child(root, "stiffness"));
   if (const json* g = optional_member(value, "gamma"))
     doc.gamma = non_negative(*g, child(root, "gamma"));
+  if (const json* r = optional_member(value, "regions")) {
+    doc.regions = read_painted_regions(*r, child(root, "regions"), &ids);
+  }
   return doc;
 }
 
@@ -106,10 +145,20 @@ json to_json(const SkeletonDoc& skeleton) {
   }
   json segments = json::array();
   for (const auto& [a, b] : skeleton.segments) segments.push_back({a, b});
-  return {{"joints", std::move(joints)},
-          {"segments", std::move(segments)},
-          {"stiffness", skeleton.stiffness},
-          {"gamma", skeleton.gamma}};
+  json out = {{"joints", std::move(joints)},
+              {"segments", std::move(segments)},
+              {"stiffness", skeleton.stiffness},
+              {"gamma", skeleton.gamma}};
+  if (!skeleton.regions.empty()) out["regions"] = to_json(skeleton.regions);
+  return out;
+}
+
+json to_json(const std::vector<PaintedRegion>& regions) {
+  json out = json::array();
+  for (const PaintedRegion& r : regions) {
+    out.push_back({{"joint", r.joint}, {"vertices", r.vertices}});
+  }
+  return out;
 }
 
 std::int32_t find_joint(const SkeletonDoc& skeleton, const std::string& joint_id) {

@@ -17,7 +17,8 @@ gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 
 find_package(ZLIB REQUIRED)
 add_executable(server_integration_tests integration_test.cpp streaming_test.cpp server_process.cpp
-  durability_test.cpp liveness_test.cpp overload_test.cpp transport_limits_test.cpp ws_client.cpp)
+  durability_test.cpp liveness_test.cpp overload_test.cpp region_brush_test.cpp transport_limits_test.cpp
+  ws_client.cpp)
 target_link_libraries(server_integration_tests PRIVATE
   tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads ZLIB::ZLIB SQLite::SQLite3
   GTest::gtest_main)

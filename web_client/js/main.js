@@ -15,6 +15,7 @@ import { MeshView } from './scene/MeshView.js';
 import { SkeletonView } from './scene/SkeletonView.js';
 import { JointGizmo } from './scene/JointGizmo.js';
 import { Interaction } from './scene/Interaction.js';
+import { RegionBrush } from './scene/RegionBrush.js';
 import { Actions } from './commands/Actions.js';
 import { mountMeshAppearance } from './scene/MeshAppearance.js';
 import { mountToolbar } from './ui/Toolbar.js';
@@ -59,6 +60,7 @@ const actions = new Actions({ state, session, history, viewport, confirm,
   upAxes: new UpAxisMemory(window.localStorage) });
 const gizmo = new JointGizmo(state, session, actions, viewport, skeletonView);
 new Interaction({ state, actions, viewport, meshView, skeletonView, gizmo });
+new RegionBrush({ state, actions, viewport, meshView });
 
 mountMeshAppearance(state, meshView, session);
 mountToasts($('#toasts'), state);

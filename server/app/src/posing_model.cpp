@@ -76,6 +76,9 @@ Expected<protocol::SkeletonResponse> PosingModel::set_skeleton(const protocol::S
   const double build_ms = ms_since(start);
   auto deformer = std::make_unique<Deformer>(std::move(created.value()));
   auto bound = std::make_shared<const Skeleton>(deformer->skeleton());
+  auto painted = painted_from_docs(doc.regions, *bound, mesh_->num_vertices(), "/regions");
+  if (!painted) return painted.error();
+  protocol::SkeletonResponse response{{}, branch_names(*bound), build_ms};
   {
     std::lock_guard state(state_mutex_);
     if (weights_running_.load()) return conflict("weights are being computed");
@@ -87,18 +90,30 @@ Expected<protocol::SkeletonResponse> PosingModel::set_skeleton(const protocol::S
     stiffness_ = doc.stiffness;
     gamma_ = doc.gamma;
     has_weights_ = false;
+    painted_ = std::move(painted.value());
     target_ = Pose::all_free(*skeleton_);
     history_.clear();
     current_ = std::move(rest);
+    response.skeleton = skeleton_doc_locked();
   }
-  return protocol::SkeletonResponse{bridge::to_doc(*bound, doc.stiffness, doc.gamma),
-                                    branch_names(*bound), build_ms};
+  return response;
+}
+
+protocol::SkeletonDoc PosingModel::skeleton_doc_locked() const {
+  protocol::SkeletonDoc doc = bridge::to_doc(*skeleton_, stiffness_, gamma_);
+  doc.regions = painted_docs(painted_, *skeleton_);
+  return doc;
+}
+
+std::int64_t PosingModel::painted_vertices() const {
+  std::lock_guard lock(pose_mutex_);
+  return painted_count(painted_);
 }
 
 std::optional<protocol::SkeletonDoc> PosingModel::skeleton_doc() const {
   std::lock_guard lock(pose_mutex_);
   if (!skeleton_) return std::nullopt;
-  return bridge::to_doc(*skeleton_, stiffness_, gamma_);
+  return skeleton_doc_locked();
 }
 
 std::size_t PosingModel::joint_count() const {
@@ -122,6 +137,17 @@ bool PosingModel::has_weights() const {
 
 Expected<protocol::WeightsResponse> PosingModel::compute_weights(
     const protocol::WeightsRequest& request, const std::function<void(double)>& progress) {
+  return run_weights(request, nullptr, progress);
+}
+
+Expected<protocol::WeightsResponse> PosingModel::paint_regions(
+    const protocol::RegionsRequest& request, const std::function<void(double)>& progress) {
+  return run_weights({}, &request, progress);
+}
+
+Expected<protocol::WeightsResponse> PosingModel::run_weights(
+    const protocol::WeightsRequest& request, const protocol::RegionsRequest* paint,
+    const std::function<void(double)>& progress) {
   std::vector<WeightJoint> joints;
   WeightOptions options;
   std::uint64_t generation = 0;
@@ -134,6 +160,12 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
       std::lock_guard pose(pose_mutex_);
       updated = *skeleton_;
       options.gamma = gamma_;
+      options.region_overrides = painted_;
+    }
+    if (paint) {
+      auto next = painted_after(options.region_overrides, *paint, updated, mesh_->num_vertices());
+      if (!next) return next.error();
+      options.region_overrides = std::move(next.value());
     }
     for (std::size_t i = 0; i < request.joints.size(); ++i) {
       auto k = updated.find(request.joints[i].id);
@@ -175,6 +207,7 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
   response.smoothing_ms = result->timings.smoothing_ms;
   response.islands_removed = result->islands_removed;
   response.nonzeros = result->weights.nonzeros();
+  response.painted_vertices = painted_count(options.region_overrides);
   for (std::int32_t j : result->regionless_joints) {
     response.regionless_joints.push_back(updated.joints[static_cast<std::size_t>(j)].name);
   }
@@ -186,6 +219,7 @@ Expected<protocol::WeightsResponse> PosingModel::compute_weights(
   std::lock_guard pose(pose_mutex_);
   skeleton_ = std::make_shared<const Skeleton>(std::move(updated));
   gamma_ = options.gamma;
+  painted_ = std::move(options.region_overrides);
   has_weights_ = true;
   return response;
 }
@@ -292,7 +326,7 @@ FrameSolve PosingModel::solve_into(Positions& out) {
 void PosingModel::fill_document(protocol::SessionDoc& doc) const {
   std::lock_guard lock(pose_mutex_);
   if (!skeleton_) return;
-  doc.skeleton = bridge::to_doc(*skeleton_, stiffness_, gamma_);
+  doc.skeleton = skeleton_doc_locked();
   doc.weights = has_weights_;
   doc.pose = bridge::to_doc(target_, *skeleton_);
 }

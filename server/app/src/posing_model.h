@@ -8,6 +8,8 @@
 // never waits for a solve. Lock order: state_mutex_ before pose_mutex_. The skeleton is kept
 // once here (immutable, replaced as a whole); its document form is derived from it.
 // Every mutating call validates everything first and changes nothing on error.
+// The painted regions (painted_regions.h) belong to the skeleton: its document carries them,
+// binding a skeleton sets them, and every weights computation smooths the painted regions.
 #pragma once
 
 #include <atomic>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "metrics.h"
+#include "painted_regions.h"
 #include "pose_history.h"
 #include "tensepose/core/deformer.h"
 #include "tensepose/protocol/error.h"
@@ -65,6 +68,12 @@ class PosingModel {
   // caller's to fill. Conflict when a weights job runs or the skeleton changed meanwhile.
   Expected<protocol::WeightsResponse> compute_weights(const protocol::WeightsRequest& request,
                                                       const std::function<void(double)>& progress);
+  // Paints, erases or replaces painted regions (protocol/README.md section 4, PUT /regions)
+  // and recomputes the weights with them, as compute_weights does with the current alpha, beta
+  // and gamma; the regions change only when the weights do.
+  Expected<protocol::WeightsResponse> paint_regions(const protocol::RegionsRequest& request,
+                                                    const std::function<void(double)>& progress);
+  std::int64_t painted_vertices() const;
   bool has_weights() const;
   bool weights_running() const { return weights_running_.load(); }
   // Abandons a running weights computation for good (the session was deleted): it answers
@@ -89,6 +98,11 @@ class PosingModel {
   Expected<std::vector<std::uint8_t>> export_rig() const;
 
  private:
+  // The weights job of compute_weights and paint_regions (paint: null keeps the regions).
+  Expected<protocol::WeightsResponse> run_weights(const protocol::WeightsRequest& request,
+                                                  const protocol::RegionsRequest* paint,
+                                                  const std::function<void(double)>& progress);
+  protocol::SkeletonDoc skeleton_doc_locked() const;  // pose_mutex_ held, skeleton bound
   std::vector<protocol::JointStateDoc> joint_docs(const std::vector<JointState>& states) const;
 
   const std::shared_ptr<const Mesh> mesh_;
@@ -105,6 +119,7 @@ class PosingModel {
   mutable std::mutex pose_mutex_;
   std::shared_ptr<const Skeleton> skeleton_;  // bound; alpha/beta of the last weights
   double stiffness_ = 1.0, gamma_ = 1.5;
+  PaintedVertices painted_;   // of skeleton_; the weights (when computed) smooth these
   bool has_weights_ = false;  // mirrors the deformer, for callers that must not wait for it
   Pose target_;
   std::vector<JointState> current_;  // solved states of the latest frame

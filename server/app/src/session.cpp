@@ -131,9 +131,23 @@ Expected<protocol::SkeletonResponse> Session::set_skeleton(const protocol::Skele
 
 Expected<protocol::WeightsResponse> Session::compute_weights(
     const protocol::WeightsRequest& request) {
-  auto computed = model_->compute_weights(request, [this](double fraction) {
-    broadcast_text(protocol::progress_message("weights", fraction));
+  return weights_job([&](const std::function<void(double)>& progress) {
+    return model_->compute_weights(request, progress);
   });
+}
+
+Expected<protocol::WeightsResponse> Session::paint_regions(
+    const protocol::RegionsRequest& request) {
+  return weights_job([&](const std::function<void(double)>& progress) {
+    return model_->paint_regions(request, progress);
+  });
+}
+
+Expected<protocol::WeightsResponse> Session::weights_job(
+    const std::function<Expected<protocol::WeightsResponse>(const std::function<void(double)>&)>&
+        job) {
+  auto computed = job(
+      [this](double fraction) { broadcast_text(protocol::progress_message("weights", fraction)); });
   if (!computed) return computed;
   const auto counters = scheduler_->counters();
   scheduler_->request_frame();

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -52,6 +53,8 @@ class Session {
   std::optional<protocol::SkeletonDoc> skeleton_doc() const;
   Expected<protocol::SkeletonResponse> set_skeleton(const protocol::SkeletonDoc& doc);
   Expected<protocol::WeightsResponse> compute_weights(const protocol::WeightsRequest& request);
+  // PUT /regions: the painted regions edited and the weights recomputed with them.
+  Expected<protocol::WeightsResponse> paint_regions(const protocol::RegionsRequest& request);
   Expected<protocol::WeightsDump> weights() const;
   Expected<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
 
@@ -95,6 +98,11 @@ class Session {
   const std::vector<std::uint8_t>& mesh_lossless() const { return mesh_lossless_; }
 
  private:
+  // Progress messages around a weights job, then a frame of its weights.
+  Expected<protocol::WeightsResponse> weights_job(
+      const std::function<Expected<protocol::WeightsResponse>(const std::function<void(double)>&)>&
+          job);
+
   const std::string id_;
   const std::string token_hash_;
   const std::shared_ptr<const Mesh> mesh_;

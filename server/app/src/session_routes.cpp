@@ -1,5 +1,5 @@
 // The routes under /api/v1/sessions/{id} (protocol/README.md section 4): the session itself,
-// its skeleton, weights and pose, and its exports and document.
+// its skeleton, weights, painted regions and pose, and its exports and document.
 #include "http_context.h"
 #include "tensepose/protocol/messages.h"
 
@@ -81,6 +81,18 @@ void add_posing_routes(httplib::Server& http, BodyLimits& bodies, const Routes& 
       request = std::move(parsed.value());
     }
     auto result = s->compute_weights(request);
+    if (!result) return self.send_error(res, result.error());
+    if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
+    Routes::send_json(res, protocol::to_json(result.value()));
+  }));
+  // The region brush: paint, erase or replace painted regions, then the weights job as above.
+  bodies.Put(kSession + "/regions", r.heavy_route([](const Routes& self, const SessionPtr& s,
+                                                     const Request& req, Response& res) {
+    auto body = self.body_json(req, res);
+    if (!body) return;
+    auto request = protocol::regions_request_from_json(*body);
+    if (!request) return self.send_error(res, request.error());
+    auto result = s->paint_regions(request.value());
     if (!result) return self.send_error(res, result.error());
     if (auto error = self.service.persist(*s)) return self.send_error(res, *error);
     Routes::send_json(res, protocol::to_json(result.value()));

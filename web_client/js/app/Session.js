@@ -284,6 +284,23 @@ export class Session {
     }
   }
 
+  // The region brush: `body` as Api.putRegions takes it; `regions` the painted regions after it,
+  // which the page's skeleton then carries (a later skeleton change sends them along).
+  async paintRegions(body, regions) {
+    this.#state.setProgress({ label: 'Computing weights', fraction: 0 });
+    try {
+      await this.#api.putRegions(body);
+      this.#state.setSkeleton({ ...this.#state.skeleton, regions });
+      this.#state.setEdited(true);
+      this.#state.regions = null;
+      this.#state.heat = null;
+      this.#state.setWeights(WeightsStatus.READY);
+      await this.refreshColors();
+    } finally {
+      this.#state.setProgress(null);
+    }
+  }
+
   // Fetches what the colour view needs: regions, and the selected joint's weights for the heat map.
   async refreshColors() {
     const state = this.#state;

@@ -15,7 +15,7 @@ export const UpAxis = Object.freeze({ Y: 'y', Z: 'z' });
 // A session's skeleton before one is placed: the server's defaults for stiffness c and gamma
 // (protocol/README.md, the skeleton document).
 export function emptySkeleton() {
-  return { joints: [], segments: [], stiffness: 1, gamma: 1.5 };
+  return { joints: [], segments: [], stiffness: 1, gamma: 1.5, regions: [] };
 }
 
 export class State {
@@ -34,6 +34,7 @@ export class State {
     historyChanged: new Signal(),
     upAxisChanged: new Signal(),
     editedChanged: new Signal(),
+    brushChanged: new Signal(),
     restMeshLoaded: new Signal(), // {positions, normals, indices, bounds} of a model opened
     frameDecoded: new Signal(), // a posed frame from the worker, newer than the one shown
     message: new Signal(),
@@ -55,6 +56,9 @@ export class State {
   stats = {};
   upAxis = UpAxis.Y; // which model axis is shown pointing up (display only, never sent)
   edited = false; // the session changed since it was opened or saved to a file
+  // The region brush of the Weights step: on, painting into the selected joint or erasing back
+  // to the automatic regions, radius in screen pixels.
+  brush = { on: false, erase: false, radiusPx: 24 };
 
   setSession(session) {
     this.session = session;
@@ -78,6 +82,11 @@ export class State {
     if (edited === this.edited) return;
     this.edited = edited;
     this.signals.editedChanged.dispatch(edited);
+  }
+
+  setBrush(changes) {
+    Object.assign(this.brush, changes);
+    this.signals.brushChanged.dispatch(this.brush);
   }
 
   setMode(mode) {

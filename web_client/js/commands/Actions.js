@@ -8,6 +8,7 @@ import { upAxisOfFormat } from '../app/UpAxis.js';
 import { describeError, formatFromFileName } from '../net/Protocol.js';
 import { SkeletonEditCommand } from './SkeletonEditCommand.js';
 import { PoseEditCommand } from './PoseEditCommand.js';
+import { RegionPaintCommand } from './RegionPaintCommand.js';
 import { saveBlob } from '../ui/dom.js';
 
 const MAX_ID_BYTES = 64;
@@ -291,6 +292,27 @@ export class Actions {
     this.#state.regions = null;
     this.#state.heat = null;
     return this.#session.computeWeights();
+  }
+
+  // The region brush: on shows the regions (what it paints); erase: strokes go back to the
+  // automatic regions; radiusPx: its size on screen.
+  setBrush(changes) {
+    const state = this.#state;
+    state.setBrush(changes);
+    if (changes.on) this.setColorView(ColorView.REGIONS);
+  }
+
+  // One brush stroke over `vertices`: into the region of `joint` (an id), or erased (null, with
+  // the brush's Erase).
+  paintRegions(joint, vertices) {
+    const state = this.#state;
+    if (vertices.length === 0) return undefined;
+    if (joint === null && !state.brush.erase) {
+      state.notify('error', 'Select the joint to paint into first (click it, or its region).');
+      return undefined;
+    }
+    return this.#history.execute(new RegionPaintCommand(this.#session, state, joint, vertices))
+      .catch(this.#fail('Painting the regions failed.'));
   }
 
   setColorView(view) {

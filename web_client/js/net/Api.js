@@ -136,6 +136,12 @@ export class Api {
     return this.#json('POST', '/weights', { json: options });
   }
 
+  // The region brush (PUT /regions): {joint, vertices} paints (joint null: erases), {regions}
+  // replaces every painted region; resolves to the weights response.
+  async putRegions(body) {
+    return this.#json('PUT', '/regions', { json: body });
+  }
+
   async regions() {
     return parseRegions(await this.#json('GET', '/weights'), this.#session.vertices);
   }

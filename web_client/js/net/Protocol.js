@@ -203,6 +203,7 @@ export function parseSamples(body) {
 // stiffness, gamma}; a joint not placed yet has `ray: {origin, direction}` instead of a
 // position, and the server places it. Wire: the skeleton document of protocol section 3.1.
 export function skeletonDocument(skeleton) {
+  const regions = paintedRegionsDocument(skeleton);
   return {
     joints: skeleton.joints.map((joint) => {
       const wire = { id: joint.id };
@@ -219,7 +220,31 @@ export function skeletonDocument(skeleton) {
     segments: skeleton.segments.map(([a, b]) => [a, b]),
     stiffness: skeleton.stiffness,
     gamma: skeleton.gamma,
+    ...(regions.length > 0 ? { regions } : {}),
   };
+}
+
+// The painted regions (section 3.1 `regions`) of the joints the skeleton still has: a paint of
+// a deleted joint goes with it.
+export function paintedRegionsDocument(skeleton) {
+  const ids = new Set(skeleton.joints.map((joint) => joint.id));
+  return (skeleton.regions ?? []).filter((region) => ids.has(region.joint))
+    .map(({ joint, vertices }) => ({ joint, vertices: [...vertices] }));
+}
+
+// The painted regions after painting `vertices` into `joint` (null: erased back to automatic).
+export function paintedRegionsAfter(regions, joint, vertices) {
+  const moved = new Set(vertices);
+  const out = [];
+  for (const region of regions) {
+    const kept = region.vertices.filter((v) => !moved.has(v));
+    if (region.joint === joint) kept.push(...moved);
+    if (kept.length > 0) out.push({ joint: region.joint, vertices: kept.sort((a, b) => a - b) });
+  }
+  if (joint !== null && !regions.some((region) => region.joint === joint) && moved.size > 0) {
+    out.push({ joint, vertices: [...moved].sort((a, b) => a - b) });
+  }
+  return out;
 }
 
 // The bound skeleton document the server returns (GET /skeleton, PUT /skeleton's `skeleton`,
@@ -249,11 +274,21 @@ export function parseSkeleton(doc, path = '') {
     });
     return [segment[0], segment[1]];
   });
+  const regions = doc.regions === undefined ? [] : array(doc.regions, `${path}/regions`)
+    .map((region, i) => {
+      const at = `${path}/regions/${i}`;
+      object(region, at);
+      const joint = string(region.joint, `${at}/joint`);
+      if (!ids.has(joint)) fail(`no joint "${joint}"`, `${at}/joint`);
+      return { joint, vertices: array(region.vertices, `${at}/vertices`)
+        .map((v, k) => integer(v, `${at}/vertices/${k}`)) };
+    });
   return {
     joints,
     segments,
     stiffness: doc.stiffness === undefined ? 1 : number(doc.stiffness, `${path}/stiffness`),
     gamma: doc.gamma === undefined ? 1.5 : number(doc.gamma, `${path}/gamma`),
+    regions,
   };
 }
 

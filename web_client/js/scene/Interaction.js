@@ -7,7 +7,9 @@
 //   Skeleton: click the model -> new joint, placed by the server inside the shape along the ray,
 //             linked to the selected joint; click a joint -> select; Shift+click a joint -> link
 //             it to the selected one; click a segment -> select it; click empty space -> deselect.
-//   Weights:  click a joint or the model -> select that joint (its weights show as a heat map).
+//   Weights:  click a joint or the model -> select that joint (its weights show as a heat map);
+//             with the region brush on, a press paints instead (RegionBrush; its joint comes
+//             from the panel's list).
 //   Pose:     click a joint -> select; click a segment -> select its branch; click the model ->
 //             select the joint whose region was hit.
 
@@ -80,6 +82,7 @@ export class Interaction {
         if (meshHit) return this.#addJoint(this.#viewport.modelRay(raycaster));
         return this.#state.select(null);
       case Mode.WEIGHTS:
+        if (this.#state.brush.on) return undefined;
         return this.#state.select(jointId ? { kind: 'joint', id: jointId } : this.#regionJoint(meshHit));
       case Mode.POSE:
         if (jointId) return this.#state.select({ kind: 'joint', id: jointId });

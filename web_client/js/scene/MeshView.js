@@ -108,6 +108,15 @@ export class MeshView {
     this.#paint((v) => heatColor(weights[v], color));
   }
 
+  // Colours the given vertices (a brush stroke before the server's regions replace it).
+  tint(vertices, color) {
+    if (!this.geometry || vertices.length === 0) return;
+    const colors = this.geometry.attributes.color;
+    for (const v of vertices) colors.setXYZ(v, color.r, color.g, color.b);
+    colors.needsUpdate = true;
+    this.#onChange();
+  }
+
   #paint(colorOf) {
     if (!this.geometry) return;
     const colors = this.geometry.attributes.color;

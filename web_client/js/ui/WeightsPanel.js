@@ -1,6 +1,8 @@
 // WeightsPanel: step 2, the relationship between skeleton and mesh. Global smoothing gamma,
 // the selected joint's alpha (seed range) and beta (growth power), "Compute weights", and the
-// colour view: plain, regions (one colour per joint) or the selected joint's weight.
+// colour view: plain, regions (one colour per joint) or the selected joint's weight; and the
+// region brush (scene/RegionBrush.js): on/off, the joint it paints into (the selection), paint
+// or erase, its radius in screen pixels.
 
 import { el } from './dom.js';
 import { ColorView, WeightsStatus } from '../app/State.js';
@@ -33,6 +35,7 @@ export function mountWeightsPanel(container, state, actions) {
     el('input', { type: 'radio', name: 'color-view', value: view, 'data-testid': `view-${view}`,
       onchange: () => actions.setColorView(view) }), label));
   const legend = el('div', { class: 'legend' });
+  const brush = mountBrushControls(state, actions);
   container.append(
     el('h2', {}, '2 · Weights'),
     el('p', { class: 'help' }, 'Each joint moves a region of the mesh; borders are blended smoothly.'),
@@ -41,9 +44,11 @@ export function mountWeightsPanel(container, state, actions) {
     jointBox,
     el('div', { class: 'buttons' }, compute),
     el('fieldset', { class: 'views' }, el('legend', {}, 'Show'), ...views),
-    legend);
+    legend,
+    brush.element);
 
   const render = () => {
+    brush.render();
     status.textContent = STATUS[state.weights];
     compute.disabled = state.weights === WeightsStatus.COMPUTING;
     gamma.value = String(state.skeleton.gamma);
@@ -73,8 +78,50 @@ export function mountWeightsPanel(container, state, actions) {
         el('div', { class: 'ramp-labels' }, el('span', {}, '0'), el('span', {}, '1')));
     }
   };
-  for (const name of ['weightsChanged', 'skeletonChanged', 'selectionChanged', 'colorViewChanged']) {
+  for (const name of ['weightsChanged', 'skeletonChanged', 'selectionChanged', 'colorViewChanged',
+    'brushChanged']) {
     state.signals[name].add(render);
   }
   render();
+}
+
+// The brush's fieldset: {element, render}.
+function mountBrushControls(state, actions) {
+  const on = el('input', { type: 'checkbox', 'data-testid': 'brush-on',
+    onchange: () => actions.setBrush({ on: on.checked }) });
+  const joint = el('select', { 'data-testid': 'brush-joint',
+    onchange: () => state.select({ kind: 'joint', id: joint.value }) });
+  const modes = [[false, 'Paint'], [true, 'Erase']].map(([erase, label]) => el('label',
+    { class: 'radio' }, el('input', { type: 'radio', name: 'brush-mode',
+      'data-testid': erase ? 'brush-erase' : 'brush-paint',
+      onchange: () => actions.setBrush({ erase }) }), label));
+  const radius = el('input', { type: 'range', min: '4', max: '120', step: '1',
+    'data-testid': 'brush-radius', title: 'Brush radius on screen, in pixels',
+    oninput: () => actions.setBrush({ radiusPx: Number(radius.value) }) });
+  const radiusLabel = el('span', {});
+  const painted = el('p', { class: 'muted', 'data-testid': 'brush-painted' });
+  const element = el('fieldset', { class: 'views brush' }, el('legend', {}, 'Region brush'),
+    el('label', { class: 'row' }, 'Paint regions by hand', on),
+    el('label', { class: 'row' }, 'Into joint', joint),
+    ...modes,
+    el('label', { class: 'row' }, 'Radius', radius, radiusLabel),
+    painted,
+    el('p', { class: 'help' }, 'Drag over the model: vertices join the joint\'s region (Erase: back to automatic), then the weights are smoothed again. Undo with Ctrl+Z.'));
+  const render = () => {
+    const { brush } = state;
+    on.checked = brush.on;
+    for (const label of modes) {
+      const input = label.querySelector('input');
+      input.checked = (input.dataset.testid === 'brush-erase') === brush.erase;
+    }
+    radius.value = String(brush.radiusPx);
+    radiusLabel.textContent = `${brush.radiusPx} px`;
+    const selected = state.selectedJoint()?.id ?? '';
+    joint.replaceChildren(el('option', { value: '' }, '(select a joint)'),
+      ...state.skeleton.joints.map((j) => el('option', { value: j.id }, j.id)));
+    joint.value = selected;
+    const count = (state.skeleton.regions ?? []).reduce((n, r) => n + r.vertices.length, 0);
+    painted.textContent = count > 0 ? `${count} vertices painted by hand.` : 'Nothing painted by hand.';
+  };
+  return { element, render };
 }

@@ -11,6 +11,7 @@
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/pose_doc.h"
 #include "tensepose/protocol/quantization.h"
+#include "tensepose/protocol/skeleton_doc.h"
 #include "tensepose/protocol/types.h"
 
 namespace tp::protocol {
@@ -29,6 +30,16 @@ struct WeightsRequest {
   std::vector<JointWeightParams> joints;
 };
 Parsed<WeightsRequest> weights_request_from_json(const nlohmann::json& json);
+
+// PUT /sessions/{id}/regions (README section 4): paint `vertices` into `joint`'s region
+// {"joint": ID, "vertices": [...]}, erase them back to automatic {"joint": null, ...}, or
+// replace every painted region {"regions": [...]} (undo and redo send the whole set).
+struct RegionsRequest {
+  std::optional<std::vector<PaintedRegion>> replace;
+  std::optional<std::string> joint;  // paint into it; unset with `vertices`: erase
+  std::vector<std::int32_t> vertices;
+};
+Parsed<RegionsRequest> regions_request_from_json(const nlohmann::json& json);
 
 // POST /sessions {"sample": NAME}.
 Parsed<std::string> sample_request_from_json(const nlohmann::json& json);

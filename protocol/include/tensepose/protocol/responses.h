@@ -56,6 +56,7 @@ struct WeightsResponse {
   double ms = 0, seeds_ms = 0, islands_ms = 0, growth_ms = 0, smoothing_ms = 0;
   std::int64_t islands_removed = 0, nonzeros = 0;
   std::vector<std::string> regionless_joints;
+  std::int64_t painted_vertices = 0;  // vertices in painted regions (PUT /regions)
   std::uint32_t edit_seq = 0, frame = 0;
 };
 nlohmann::json to_json(const WeightsResponse& response);

@@ -1,7 +1,8 @@
 // The skeleton document (protocol/README.md section 3.1): joints by string id, each placed by a
 // rest position or by a ray (a click), segments as pairs of ids, and the STGM / weight
-// parameters. Reading checks types, finiteness and ranges and reports the JSON pointer of the
-// first bad field; whether ids resolve and the skeleton fits the mesh is checked by the server.
+// parameters, and the regions painted by hand (the region brush). Reading checks types, finiteness
+// and ranges and reports the JSON pointer of the first bad field; whether ids resolve and the
+// skeleton fits the mesh is checked by the server.
 #pragma once
 
 #include <array>
@@ -28,15 +29,24 @@ struct JointDoc {
   std::optional<std::array<std::int32_t, 2>> seed_faces;  // second may be -1
 };
 
+// Vertices painted into one joint's region (README 3.1 `regions`); the weights smooth the
+// painted regions (core weights.h (III)). Vertex indices are the mesh's, checked by the server.
+struct PaintedRegion {
+  std::string joint;
+  std::vector<std::int32_t> vertices;
+};
+
 struct SkeletonDoc {
   std::vector<JointDoc> joints;
   std::vector<std::pair<std::string, std::string>> segments;
-  double stiffness = 1.0;  // > 0
-  double gamma = 1.5;      // >= 0
+  double stiffness = 1.0;              // > 0
+  double gamma = 1.5;                  // >= 0
+  std::vector<PaintedRegion> regions;  // joints known, each vertex at most once
 };
 
 Parsed<SkeletonDoc> skeleton_from_json(const nlohmann::json& json);
 nlohmann::json to_json(const SkeletonDoc& skeleton);
+nlohmann::json to_json(const std::vector<PaintedRegion>& regions);
 
 // Index of the joint with this id, or -1.
 std::int32_t find_joint(const SkeletonDoc& skeleton, const std::string& id);
