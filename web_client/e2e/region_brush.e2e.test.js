@@ -130,6 +130,12 @@ test(`RegionBrushPaintsWhereItIsDraggedAndKeepsThePaint (${BROWSER})`, { skip: s
       assert.deepEqual((await kit.serverGet('/weights')).region, afterPaint.region);
     });
 
+    // The painted vertices are in the first joint's region of `weights` (a GET /weights).
+    const paintHolds = (weights) => {
+      const firstIndex = weights.joints.indexOf(first);
+      for (const v of paintedVertices) assert.equal(weights.region[v], firstIndex, `vertex ${v}`);
+    };
+    let loaded;
     await t.test('the paint survives saving and opening the session file', async () => {
       const [download] = await Promise.all([page.waitForEvent('download'), page.click('#save-session')]);
       const file = artifactPath('brush-saved-session.json');
@@ -140,7 +146,11 @@ test(`RegionBrushPaintsWhereItIsDraggedAndKeepsThePaint (${BROWSER})`, { skip: s
       await kit.open(() => page.setInputFiles('[data-testid=file-input]', file));
       await waitFor(() => window.tensepose.state.regions !== null);
       assert.deepEqual(await painted(), paintedVertices);
-      assert.deepEqual((await kit.serverGet('/weights')).region, afterPaint.region);
+      // Not compared with afterPaint as a whole: a session opened from a file has its mesh
+      // from the file's Draco bytes, and its automatic regions differ from the sample's near
+      // region borders, painted or not.
+      loaded = await kit.serverGet('/weights');
+      paintHolds(loaded);
     });
 
     await t.test('the paint survives a server restart and a reload', async () => {
@@ -152,7 +162,9 @@ test(`RegionBrushPaintsWhereItIsDraggedAndKeepsThePaint (${BROWSER})`, { skip: s
       await waitFor(() => window.tensepose?.state.connection.state === 'open');
       assert.equal(await kit.sessionId(), id, 'the same session, restored by the server');
       assert.deepEqual(await painted(), paintedVertices);
-      assert.deepEqual((await kit.serverGet('/weights')).region, afterPaint.region);
+      const restored = await kit.serverGet('/weights');
+      paintHolds(restored);
+      assert.deepEqual(restored.region, loaded.region, 'the regions of the session before the restart');
     });
 
     assert.deepEqual(kit.problems, [], 'no script errors in the page');
