@@ -158,7 +158,7 @@ test(`RegionBrushPaintsWhereItIsDraggedAndKeepsThePaint (${BROWSER})`, { skip: s
       await server.stop();
       server = await startServer({ dataDir, ports: server.ports, logName: 'brush-server-restarted.log' });
       page.on('dialog', (dialog) => dialog.accept().catch(() => {}));
-      await page.reload();
+      await page.reload({ waitUntil: 'domcontentloaded' });
       await waitFor(() => window.tensepose?.state.connection.state === 'open');
       assert.equal(await kit.sessionId(), id, 'the same session, restored by the server');
       assert.deepEqual(await painted(), paintedVertices);
