@@ -12,9 +12,9 @@ namespace {
 using nlohmann::json;
 
 json skeleton_with(json regions) {
-  json doc = {
-      {"joints", {{{"id", "a"}, {"position", {0, 0, 0}}}, {{"id", "b"}, {"position", {1, 0, 0}}}}},
-      {"segments", {{"a", "b"}}}};
+  json doc = json::parse(R"({"joints": [{"id": "a", "position": [0, 0, 0]},
+                                        {"id": "b", "position": [1, 0, 0]}],
+                             "segments": [["a", "b"]]})");
   if (!regions.is_null()) doc["regions"] = std::move(regions);
   return doc;
 }
