@@ -16,6 +16,9 @@ function hintFor(state) {
     case Mode.WEIGHTS:
       if (state.weights === WeightsStatus.COMPUTING) return 'Computing how strongly each joint moves each part of the mesh…';
       if (state.weights !== WeightsStatus.READY) return 'Press "Compute weights" to bind the mesh to the skeleton.';
+      if (state.brush.on) return state.brush.erase
+        ? 'Drag over the model to give painted vertices back their automatic region. Ctrl+Z undoes a stroke.'
+        : `Drag over the model to paint it into ${state.selectedJoint()?.id ?? 'the joint chosen in "Into joint"'}'s region. Ctrl+Z undoes a stroke.`;
       if (state.colorView === ColorView.REGIONS) return 'Each colour is the region a joint moves. Click a joint or a region to see its weight as a heat map. Then step 3.';
       if (state.colorView === ColorView.HEAT) return state.selectedJoint()
         ? `Red: where ${state.selectedJoint().id} moves the mesh fully; blue: not at all. Click another joint or region. Then step 3.`
@@ -33,7 +36,7 @@ function hintFor(state) {
 export function mountHints(element, state) {
   const update = () => { element.textContent = hintFor(state); };
   for (const name of ['sessionChanged', 'modeChanged', 'skeletonChanged', 'selectionChanged',
-    'weightsChanged', 'colorViewChanged']) {
+    'weightsChanged', 'colorViewChanged', 'brushChanged']) {
     state.signals[name].add(update);
   }
   update();
