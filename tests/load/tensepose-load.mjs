@@ -15,6 +15,15 @@
 // /metrics has no memory series) and an RSS/latency timeline per window; a table on stdout, or
 // JSON with --json.
 //
+// Against replicas behind nginx (README.md "Cluster") the tool behaves as the contract's clients
+// (tests/load/retry.mjs): HTTP calls answered 503 + Retry-After, 502 or 504, or failing to
+// connect are retried with backoff for up to --retry-for seconds, and a stream closed with a code
+// other than 1000 or 1008 is reopened with a fresh stream ticket through the same URL. These are
+// reported as `retries` and `reconnects` (with the time from the close to the reopened stream,
+// `reconnect_ms`, and the edits in flight on the lost stream, `edits_lost_in_reconnects`), not
+// as errors; a session whose stream cannot be reopened within the budget is an error and counts
+// in `sessions_lost`. `replicas` counts the HTTP responses per X-Tensepose-Replica.
+//
 // Usage (Node 20):
 //   node --experimental-websocket tests/load/tensepose-load.mjs [options]
 //     --spawn PATH         start PATH (tensepose-server) on free loopback ports with a temp
@@ -32,6 +41,8 @@
 //                          7-joint skeleton on its axis
 //     --window S           timeline window, seconds (default 10)
 //     --drain S            after the last edit, wait up to S s for its frame (default 5)
+//     --retry-for S        retry budget of one request or reconnection, seconds (default 15:
+//                          the default --lease-seconds 10 plus 5)
 //     --json               print the JSON report instead of the table
 //     --json-file PATH     also write the JSON report to PATH
 // Exit status: 0 when errors == 0 and frames arrived on every session, 1 otherwise, 2 on bad usage.
@@ -42,7 +53,8 @@
 //   node --experimental-websocket tests/load/tensepose-load.mjs --url http://127.0.0.1:8080 --pid 1234
 import fs from 'node:fs';
 import path from 'node:path';
-import { PROTOCOL, api, barObj, parseFrame, percentile, procMemory, sleep, spawnServer } from './lib.mjs';
+import { PROTOCOL, barObj, parseFrame, percentile, procMemory, sleep, spawnServer } from './lib.mjs';
+import { Retrier, streamLost } from './retry.mjs';
 
 function usage(msg) {
   console.error(`tensepose-load: ${msg}\n(see the comment at the top of tests/load/tensepose-load.mjs)`);
@@ -50,7 +62,7 @@ function usage(msg) {
 }
 
 function parseArgs(argv) {
-  const o = { sessions: 4, rate: 30, duration: 10, sample: 'bar', window: 10, drain: 5,
+  const o = { sessions: 4, rate: 30, duration: 10, sample: 'bar', window: 10, drain: 5, retryFor: 15,
     serverArgs: [], json: false, url: 'http://127.0.0.1:8080' };
   for (let i = 0; i < argv.length; ++i) {
     let [k, v] = argv[i].split(/=(.*)/s, 2);
@@ -69,6 +81,7 @@ function parseArgs(argv) {
       case '--gen-bar': o.genBar = Number(need()); break;
       case '--window': o.window = Number(need()); break;
       case '--drain': o.drain = Number(need()); break;
+      case '--retry-for': o.retryFor = Number(need()); break;
       case '--json': o.json = true; break;
       case '--json-file': o.jsonFile = need(); break;
       case '--help': case '-h': usage('help');
@@ -79,6 +92,7 @@ function parseArgs(argv) {
   if (!(o.rate >= 0.1 && o.rate <= 1000)) usage('--rate must be 0.1..1000');
   if (!(o.duration >= 1 && o.duration <= 600)) usage('--duration must be 1..600 s');
   if (!(o.window >= 1)) usage('--window must be >= 1');
+  if (!(o.retryFor >= 0 && o.retryFor <= 600)) usage('--retry-for must be 0..600 s');
   if (o.genBar !== undefined && !(o.genBar >= 100 && o.genBar <= 2e6)) usage('--gen-bar must be 100..2e6');
   if (o.mesh && !o.skeleton) usage('--mesh needs --skeleton');
   return o;
@@ -86,8 +100,8 @@ function parseArgs(argv) {
 
 // One session + one WebSocket client.
 class Client {
-  constructor(index, opts, t0) {
-    this.index = index; this.opts = opts; this.t0 = t0;
+  constructor(index, opts, t0, retrier) {
+    this.index = index; this.opts = opts; this.t0 = t0; this.retrier = retrier;
     this.sendTimes = new Map();  // seq -> ms
     this.nextSeq = 1; this.matchedUpTo = 0;
     this.latencies = []; this.windowLat = [];
@@ -95,11 +109,14 @@ class Client {
     this.frames = 0; this.frameBytes = 0; this.initialFrames = 0;
     this.errors = []; this.serverStats = null; this.closedUnexpectedly = false;
     this.running = false;
+    this.reconnects = 0; this.reconnectMs = []; this.lostInReconnects = 0; this.lost = false;
   }
 
   error(what) { if (this.errors.length < 50) this.errors.push(what); else this.errors.push('...'); }
 
   async create(base, upload) {
+    const api = (...args) => this.retrier.api(...args);
+    this.base = base;
     let created;
     if (upload) {
       created = await api(base, 'POST', `/sessions?format=${upload.format}`, { body: upload.bytes });
@@ -129,9 +146,11 @@ class Client {
       p + this.curve[k].reduce((s, c) => s + c.amp * (Math.sin(2 * Math.PI * c.f * tSec + c.ph) - Math.sin(c.ph)), 0));
   }
 
-  connect() {
+  // Opens the stream at `url`; resolves on the welcome and the first frame (while running, on
+  // the welcome: frames then count). A stream lost while running is reopened (reconnect).
+  connect(url = this.stream) {
     return new Promise((resolve, reject) => {
-      const ws = new WebSocket(this.stream);
+      const ws = new WebSocket(url);
       ws.binaryType = 'arraybuffer';
       this.ws = ws;
       let welcomed = false;
@@ -142,7 +161,10 @@ class Client {
         if (typeof ev.data === 'string') {
           let m;
           try { m = JSON.parse(ev.data); } catch { return this.error('non-JSON text message'); }
-          if (m.type === 'welcome') welcomed = true;
+          if (m.type === 'welcome') {
+            welcomed = true;
+            if (this.running) { clearTimeout(timer); resolve(); }
+          }
           else if (m.type === 'error') this.error(`ws error ${m.error?.code} seq=${m.seq}: ${m.error?.message}`);
           else if (m.type === 'stats') this.serverStats = m;
           return;
@@ -166,13 +188,46 @@ class Client {
           this.matchedUpTo = s;
         }
       };
-      ws.onerror = () => { if (!this.stopping) this.error('websocket error event'); };
+      // An error event is always followed by the close event, which decides.
+      ws.onerror = () => {};
       ws.onclose = (ev) => {
-        if (!this.stopping) { this.closedUnexpectedly = true; this.error(`closed by server: ${ev.code} ${ev.reason}`); }
         clearTimeout(timer);
-        reject(new Error(`session ${this.index}: closed ${ev.code}`));
+        reject(new Error(`session ${this.index}: closed ${ev.code} ${ev.reason}`));
+        if (this.stopping || this.reconnecting || ws !== this.ws) return;
+        if (this.running && streamLost(ev.code)) this.reconnect(ev.code);
+        else { this.closedUnexpectedly = true; this.error(`closed by server: ${ev.code} ${ev.reason}`); }
       };
     });
+  }
+
+  // A new stream ticket (POST /stream-ticket, through the same URL) and a new stream, retried
+  // within the budget. The edits in flight on the lost stream are given up: a frame of the new
+  // stream reflects the session's state, not those seqs.
+  async reconnect(code) {
+    const lostAt = performance.now();
+    this.reconnecting = true;
+    this.lostInReconnects += this.nextSeq - 1 - this.matchedUpTo;
+    this.sendTimes.clear();
+    this.matchedUpTo = this.nextSeq - 1;
+    try {
+      await this.retrier.run(async () => {
+        const t = await this.retrier.api(this.base, 'POST', `/sessions/${this.id}/stream-ticket`, { token: this.token });
+        if (this.stopping) return;
+        try {
+          await this.connect(t.stream);
+        } catch (e) {
+          throw Object.assign(e, { retryable: true, reason: 'stream' });
+        }
+      });
+      ++this.reconnects;
+      this.reconnectMs.push(performance.now() - lostAt);
+    } catch (e) {
+      this.lost = true;
+      this.closedUnexpectedly = true;
+      this.error(`stream closed (${code}) and not reopened: ${e.message}`);
+    } finally {
+      this.reconnecting = false;
+    }
   }
 
   send(tSec) {
@@ -208,7 +263,8 @@ class Client {
 
   async drain(ms) {
     const deadline = performance.now() + ms;
-    while (this.matchedUpTo < this.nextSeq - 1 && performance.now() < deadline && !this.closedUnexpectedly) await sleep(10);
+    while ((this.reconnecting || this.matchedUpTo < this.nextSeq - 1) && performance.now() < deadline
+      && !this.closedUnexpectedly) await sleep(10);
   }
 
   close() { this.stopping = true; try { this.ws.close(1000, 'done'); } catch { /* gone */ } }
@@ -228,6 +284,7 @@ async function main() {
   const report = { tool: 'tensepose-load', config: { sessions: o.sessions, rate: o.rate, duration: o.duration,
     mesh: o.genBar ? `gen-bar:${o.genBar}` : o.mesh || `sample:${o.sample}`, serverArgs: o.serverArgs } };
   const errors = [];
+  const retrier = new Retrier(o.retryFor);
   let clients = [];
   const t0 = performance.now();
   try {
@@ -247,7 +304,7 @@ async function main() {
         skeleton: JSON.parse(fs.readFileSync(o.skeleton, 'utf8')) };
     }
     const setupStart = performance.now();
-    clients = Array.from({ length: o.sessions }, (_, i) => new Client(i, o, t0));
+    clients = Array.from({ length: o.sessions }, (_, i) => new Client(i, o, t0, retrier));
     for (const c of clients) await c.create(base, upload);  // one at a time: weights are CPU-heavy
     await Promise.all(clients.map((c) => c.connect()));
     report.setup_s = Math.round(performance.now() - setupStart) / 1000;
@@ -294,6 +351,10 @@ async function main() {
       distinct_seqs_reflected: reflected,
       edits_coalesced: sent - reflected,
       bytes_per_frame: frames ? Math.round(bytes / frames) : null,
+      reconnects: clients.reduce((a, c) => a + c.reconnects, 0),
+      reconnect_ms: stats(clients.flatMap((c) => c.reconnectMs)),
+      edits_lost_in_reconnects: clients.reduce((a, c) => a + c.lostInReconnects, 0),
+      sessions_lost: clients.filter((c) => c.lost).length,
       server_stats: (() => {  // the servers' own counters, from the last `stats` message of each connection
         const s = clients.map((c) => c.serverStats).filter(Boolean);
         return { frames: s.reduce((a, m) => a + m.frames, 0), sent: s.reduce((a, m) => a + m.sent, 0),
@@ -313,6 +374,7 @@ async function main() {
       await server.stop();
     }
   }
+  Object.assign(report, { retries: retrier.retries, retry_reasons: retrier.reasons, replicas: retrier.replicas });
   report.errors = errors.length;
   report.error_list = errors.slice(0, 100);
   const text = JSON.stringify(report, null, 2);
@@ -334,6 +396,8 @@ function printTable(r) {
     ['edits coalesced', `${r.edits_coalesced}`],
     ['server: frames / dropped / coalesced', r.server_stats ? `${r.server_stats.frames} / ${r.server_stats.dropped} / ${r.server_stats.coalesced}` : '-'],
     ['bytes per frame', `${r.bytes_per_frame}`],
+    ['retries / reconnects (p99 ms) / sessions lost', `${r.retries} / ${r.reconnects ?? '-'} (${r.reconnect_ms?.p99 ?? '-'}) / ${r.sessions_lost ?? '-'}`],
+    ['responses per replica', Object.entries(r.replicas).map(([k, v]) => `${k} ${v}`).join(', ') || '-'],
     ['server peak RSS (VmHWM)', r.peak_rss_mib === null || r.peak_rss_mib === undefined ? 'n/a (use --spawn or --pid)' : `${r.peak_rss_mib} MiB (now ${r.final_rss_mib})`],
     ['errors', `${r.errors}`],
   ];

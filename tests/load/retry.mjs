@@ -1,0 +1,78 @@
+// Retries and reconnects of the load tool, as clients of a replicated deployment do them
+// (protocol/README.md, "Replicas"): a request answered 503 with Retry-After (session_moving
+// while another replica hands the session over, server_busy), 502 or 504 (nginx found no
+// replica), or failing to connect at all is tried again with backoff, the first time after
+// Retry-After (or 0.25 s), then doubling up to 2 s, for at most a budget of seconds (a lease
+// plus a few seconds: the time a dead replica's sessions take to become claimable elsewhere).
+// A stream closed with a code other than 1000 (normal) or 1008 (policy: bad token or ticket)
+// is reconnected by the caller with a fresh stream ticket through the same URL; both are counted
+// here, apart from errors. Plain Node 20, no dependencies.
+import { api, sleep } from './lib.mjs';
+
+// Close codes after which a client does not reconnect: a normal close and a policy refusal.
+const FINAL_CLOSE_CODES = new Set([1000, 1008]);
+
+export function streamLost(code) {
+  return !FINAL_CLOSE_CODES.has(code);
+}
+
+export class Retrier {
+  constructor(budgetS) {
+    this.budgetMs = budgetS * 1000;
+    this.retries = 0;
+    this.reasons = {};   // reason -> retries for it (HTTP status or "connect")
+    this.replicas = {};  // X-Tensepose-Replica -> responses
+  }
+
+  // `fn` until it returns, retrying errors that carry `retryable` (their `retryAfterMs` first),
+  // within the budget; the last error is thrown when the budget is spent or it is not retryable.
+  async run(fn) {
+    const start = performance.now();
+    let backoff = 250;
+    for (;;) {
+      try {
+        return await fn();
+      } catch (e) {
+        if (!e.retryable) throw e;
+        const delay = e.retryAfterMs ?? backoff;
+        if (performance.now() - start + delay > this.budgetMs) {
+          e.message += ` (gave up after ${Math.round(performance.now() - start)} ms of retries)`;
+          throw e;
+        }
+        ++this.retries;
+        this.reasons[e.reason] = (this.reasons[e.reason] || 0) + 1;
+        await sleep(delay * (1 + 0.2 * Math.random()));
+        backoff = Math.min(2000, backoff * 2);
+      }
+    }
+  }
+
+  // One JSON API call (base + /api/v1 + p), retried as the header says; resolves to the JSON
+  // body, throws {status, message} on a final failure.
+  api(base, method, p, { token, body } = {}) {
+    return this.run(async () => {
+      let r;
+      try {
+        r = await api(base, method, p, { token, body, raw: true });
+      } catch (cause) {
+        throw Object.assign(new Error(`${method} ${p}: ${cause.cause?.code || cause.message}`),
+          { retryable: true, reason: 'connect' });
+      }
+      const replica = r.headers.get('x-tensepose-replica');
+      if (replica) this.replicas[replica] = (this.replicas[replica] || 0) + 1;
+      const text = await r.text();
+      if (r.ok) return text ? JSON.parse(text) : null;
+      const e = new Error(`${method} ${p}: HTTP ${r.status} ${text.slice(0, 300)}`);
+      e.status = r.status;
+      e.reason = String(r.status);
+      const after = Number(r.headers.get('retry-after'));
+      if (r.status === 503 && r.headers.has('retry-after')) {
+        e.retryable = true;
+        if (after > 0) e.retryAfterMs = after * 1000;
+      } else if (r.status === 502 || r.status === 504) {
+        e.retryable = true;
+      }
+      throw e;
+    });
+  }
+}
