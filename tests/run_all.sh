@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as the README gives it and CI runs it: builds the release preset with
-# warnings as errors, runs every C++ test (CTest), the web client's unit tests (node) and its
+# warnings as errors, runs every C++ test (CTest), the load smoke, the docker/ and cluster tests
+# (tests/cluster: PostgreSQL, three replicas, nginx), the web client's unit tests (node) and its
 # end-to-end browser tests (headless Debian chromium and firefox-esr), a short libFuzzer run of
 # every parser of user input, then the address/undefined-behaviour sanitizer build of the C++
 # tests (all but the socket integration tests). Ends with one PASS/FAIL line per stage.
@@ -46,6 +47,7 @@ stage "build: release, -Werror" build ci
 stage "tests: C++ (ctest)" ctest --preset ci -j "$jobs" --timeout 600
 stage "tests: load smoke" tests/load/smoke.sh
 stage "tests: docker files and nginx proxy" tests/docker/run.sh
+stage "tests: cluster (PostgreSQL, 3 replicas, nginx)" tests/cluster/run.sh
 stage "tests: web client units (node)" bash -c "cd web_client && npm test --silent"
 if [ -d web_client/e2e ]; then
   stage "tests: web end-to-end (chromium)" bash -c \

@@ -26,7 +26,7 @@ export class Retrier {
 
   // `fn` until it returns, retrying errors that carry `retryable` (their `retryAfterMs` first),
   // within the budget; the last error is thrown when the budget is spent or it is not retryable.
-  async run(fn) {
+  async run(fn, budgetMs = this.budgetMs) {
     const start = performance.now();
     let backoff = 250;
     for (;;) {
@@ -35,7 +35,7 @@ export class Retrier {
       } catch (e) {
         if (!e.retryable) throw e;
         const delay = e.retryAfterMs ?? backoff;
-        if (performance.now() - start + delay > this.budgetMs) {
+        if (performance.now() - start + delay > budgetMs) {
           e.message += ` (gave up after ${Math.round(performance.now() - start)} ms of retries)`;
           throw e;
         }
@@ -49,7 +49,13 @@ export class Retrier {
 
   // One JSON API call (base + /api/v1 + p), retried as the header says; resolves to the JSON
   // body, throws {status, message} on a final failure.
-  api(base, method, p, { token, body } = {}) {
+  async api(base, method, p, opts = {}) {
+    return (await this.request(base, method, p, opts)).json;
+  }
+
+  // As api(), resolving to {json, replica}: the body and the X-Tensepose-Replica that served it;
+  // budgetS replaces the retry budget for this call.
+  request(base, method, p, { token, body, budgetS } = {}) {
     return this.run(async () => {
       let r;
       try {
@@ -61,7 +67,7 @@ export class Retrier {
       const replica = r.headers.get('x-tensepose-replica');
       if (replica) this.replicas[replica] = (this.replicas[replica] || 0) + 1;
       const text = await r.text();
-      if (r.ok) return text ? JSON.parse(text) : null;
+      if (r.ok) return { json: text ? JSON.parse(text) : null, replica };
       const e = new Error(`${method} ${p}: HTTP ${r.status} ${text.slice(0, 300)}`);
       e.status = r.status;
       e.reason = String(r.status);
@@ -73,6 +79,6 @@ export class Retrier {
         e.retryable = true;
       }
       throw e;
-    });
+    }, budgetS === undefined ? this.budgetMs : budgetS * 1000);
   }
 }
