@@ -7,7 +7,8 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 [ $# -eq 1 ] || { echo "usage: tests/cluster/down.sh DIR" >&2; exit 2; }
 dir="$1"
-pg_bin="${PG_BIN:-/usr/lib/postgresql/15/bin}"
+root="$(cd "$here/../.." && pwd)"
+. "$here/tools.sh"
 if [ -f "$dir/replicas" ]; then
   while read -r name _; do
     "$here/replica.sh" "$dir" "$name" stop &

@@ -14,6 +14,7 @@ root="$(cd "$here/../.." && pwd)"
 dir="$1" name="$2" action="$3"
 line="$(grep "^$name " "$dir/replicas" 2>/dev/null)" || { echo "replica.sh: no replica $name in $dir" >&2; exit 2; }
 read -r _ prefix http_port ws_port <<<"$line"
+. "$here/tools.sh"
 
 stop() {
   local pid
@@ -34,7 +35,7 @@ start() {
   local pid=$!
   echo "$pid" >"$dir/$name.pid"
   for _ in $(seq 1 150); do
-    TENSEPOSE_PORT="$http_port" "$root/docker/healthcheck.sh" >/dev/null 2>&1 && { echo "$pid"; return 0; }
+    healthy "$http_port" && { echo "$pid"; return 0; }
     kill -0 "$pid" 2>/dev/null || { echo "replica.sh: $name exited at start (see $dir/$name.log)" >&2; return 1; }
     sleep 0.2
   done

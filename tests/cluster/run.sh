@@ -5,14 +5,12 @@
 # rolling restart under the load tool), then tests/cluster/down.sh. Skips with a message when
 # PostgreSQL 15, nginx or the server binary is not installed.
 #   tests/cluster/run.sh [TEST...]   spread kill stop rolling (default all)
-#   TENSEPOSE_SERVER   the server binary (default build/ci/bin/tensepose-server)
 #   TENSEPOSE_KEEP=1   keep the cluster's directory (logs) afterwards
+#   TENSEPOSE_SERVER, PG_BIN, NGINX: the programs (tests/cluster/tools.sh)
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
-server="${TENSEPOSE_SERVER:-build/ci/bin/tensepose-server}"
-pg_bin="${PG_BIN:-/usr/lib/postgresql/15/bin}"
-nginx="${NGINX:-/usr/sbin/nginx}"
-[ -x "$nginx" ] || nginx="$(command -v nginx || true)"
+root="$PWD"
+. tests/cluster/tools.sh
 if [ ! -x "$pg_bin/initdb" ]; then echo "SKIP  cluster tests: PostgreSQL 15 is not installed (Debian package postgresql-15)"; exit 0; fi
 if [ -z "$nginx" ] || [ ! -x "$nginx" ]; then echo "SKIP  cluster tests: nginx is not installed (Debian package nginx)"; exit 0; fi
 if [ ! -x "$server" ]; then echo "SKIP  cluster tests: no server binary at $server (cmake --build --preset ci)"; exit 0; fi

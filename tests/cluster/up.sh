@@ -9,11 +9,9 @@
 # tests/cluster/replica.sh DIR NAME restarts one replica with the same command line.
 #
 #   tests/cluster/up.sh DIR
-#   TENSEPOSE_SERVER        the server binary (default build/ci/bin/tensepose-server)
 #   TENSEPOSE_LEASE_SECONDS the replicas' --lease-seconds (default 3)
 #   TENSEPOSE_SERVER_ARGS   extra flags for every replica (split on spaces)
-#   NGINX                   the nginx binary (default /usr/sbin/nginx, else nginx on PATH)
-#   PG_BIN                  PostgreSQL's programs (default /usr/lib/postgresql/15/bin)
+#   TENSEPOSE_SERVER, PG_BIN, NGINX: the programs (tests/cluster/tools.sh)
 # Exits 2 with a message when PostgreSQL or nginx is not installed, 1 when something does not
 # start (the logs' last lines on stderr; what did start is stopped again).
 set -uo pipefail
@@ -23,10 +21,7 @@ root="$(cd "$here/../.." && pwd)"
 mkdir -p "$1" && dir="$(cd "$1" && pwd)" || exit 1
 [ -e "$dir/cluster.json" ] && { echo "up.sh: $dir already holds a cluster (tests/cluster/down.sh $dir)" >&2; exit 1; }
 
-server="${TENSEPOSE_SERVER:-$root/build/ci/bin/tensepose-server}"
-pg_bin="${PG_BIN:-/usr/lib/postgresql/15/bin}"
-nginx="${NGINX:-/usr/sbin/nginx}"
-[ -x "$nginx" ] || nginx="$(command -v nginx || true)"
+. "$here/tools.sh"
 lease="${TENSEPOSE_LEASE_SECONDS:-3}"
 [ -x "$pg_bin/initdb" ] && [ -x "$pg_bin/pg_ctl" ] ||
   { echo "up.sh: PostgreSQL 15 is not installed (Debian package postgresql-15; $pg_bin)" >&2; exit 2; }
@@ -47,11 +42,7 @@ as_postgres() {
   if [ "$(id -u)" -eq 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
 }
 
-read -r pg_port nginx_port p0 w0 p1 w1 p2 w2 < <(python3 -c '
-import socket
-socks = [socket.socket() for _ in range(8)]
-for s in socks: s.bind(("127.0.0.1", 0))
-print(*(s.getsockname()[1] for s in socks))')
+read -r pg_port nginx_port p0 w0 p1 w1 p2 w2 < <(free_ports 8)
 
 mkdir -p "$dir/pg" "$dir/nginx/tmp"
 chmod 755 "$dir" "$dir/nginx"  # nginx workers run as another user when started by root
@@ -94,11 +85,11 @@ setsid "$nginx" -p "$dir/nginx" -c "$dir/nginx/nginx.conf" -e "$dir/nginx/error.
 nginx_pid=$!
 echo "$nginx_pid" >"$dir/nginx.pid"
 for _ in $(seq 1 50); do
-  TENSEPOSE_PORT="$nginx_port" "$root/docker/healthcheck.sh" >/dev/null 2>&1 && break
+  healthy "$nginx_port" && break
   kill -0 "$nginx_pid" 2>/dev/null || fail "nginx exited"
   sleep 0.2
 done
-TENSEPOSE_PORT="$nginx_port" "$root/docker/healthcheck.sh" >/dev/null 2>&1 || fail "nginx does not answer /api/v1/health"
+healthy "$nginx_port" || fail "nginx does not answer /api/v1/health"
 
 python3 - "$dir" "$nginx_port" "$postgres_pid" "$nginx_pid" "$store" "$lease" <<'PY'
 import json, sys
