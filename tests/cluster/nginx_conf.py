@@ -48,7 +48,7 @@ def main():
     if left:
         sys.exit(f"nginx_conf: upstream servers still name compose hosts {sorted(set(left))}")
     conf = rewrite_listen(conf, proxy_port, source)
-    write_prefix(prefix, conf, "docker/nginx-cluster.conf")
+    write_prefix(prefix, conf, "docker/nginx-cluster.conf", source)
 
 
 if __name__ == "__main__":

@@ -15,14 +15,16 @@ server. No Docker engine needed (none runs on CI machines); Python 3 standard li
   - compose.yml: every relative path exists; build context and Dockerfile exist; the server
     command's flags exist; --public-stream-url points at the proxy's published port.
   - nginx.conf: upstreams name the compose service and the server's ports; the WebSocket
-    location matches the protocol's stream path.
+    location matches the protocol's stream path; it includes the edge limits
+    (nginx-limits.conf at http level, nginx-limits-server.conf in the server) as compose mounts
+    them, and every zone the server part uses is defined by the http part.
   - The cluster (compose profile "cluster", nginx-cluster.conf): each replica's command has the
     image's ports, a distinct --replica-id equal to its service name and a distinct one-digit
     --id-prefix, a --store at the postgres service and the cluster proxy's stream URL; the
     nginx map sends every first hex digit of a session id to exactly one replica and each
     replica's prefix to itself; per replica one HTTP and one WS upstream with that replica
     first and the others as backups in the same order; both locations proxy to the map's name.
-  - docker/nginx-limits.conf, when present, is included by both nginx configurations.
+    nginx-cluster.conf includes the same edge limits the same way, mounted for its service.
 
 Usage: tests/docker/check_static.py [REPO_ROOT]
 """
@@ -421,6 +423,24 @@ if check(loc is not None, "nginx has a regex location for the stream"):
 check(re.search(r"location\s+/\s*\{[^}]*proxy_pass http://tensepose_http;", nginx) is not None,
       "location / proxies to the HTTP upstream")
 
+# ---- the edge limits: included where compose mounts them, zones defined where used ---------
+includes = re.findall(r"^([ \t]*)include\s+tensepose/([\w.-]+)\s*;", nginx, re.M)
+check(("", "nginx-limits.conf") in includes, "nginx.conf includes tensepose/nginx-limits.conf at http level")
+check(any(name == "nginx-limits-server.conf" and indent for indent, name in includes),
+      "nginx.conf includes tensepose/nginx-limits-server.conf inside its server")
+for _, name in includes:
+    if check(exists(f"docker/{name}"), f"docker/{name} (included by nginx.conf) exists"):
+        check(re.search(rf"\./{re.escape(name)}:/etc/nginx/tensepose/{re.escape(name)}\b", compose_text)
+              is not None, f"compose mounts docker/{name} at /etc/nginx/tensepose/{name}")
+if exists("docker/nginx-limits.conf") and exists("docker/nginx-limits-server.conf"):
+    defined = set(re.findall(r"zone=(\w+):", read("docker/nginx-limits.conf")))
+    server_part = read("docker/nginx-limits-server.conf")
+    used = set(re.findall(r"limit_req\s+zone=(\w+)", server_part)) | \
+        set(re.findall(r"limit_conn\s+(\w+)\s+\d+", server_part))
+    check(used and used <= defined, f"limit zones used {sorted(used)} are defined {sorted(defined)}")
+    check(re.search(r"client_max_body_size\s+64m;", server_part) is not None,
+          "nginx's client_max_body_size is the server's default --max-body-bytes (64 MiB)")
+
 # ---- the cluster: compose profile "cluster" and nginx-cluster.conf --------------------------
 def service_blocks(text):
     """{service: its lines} of compose.yml's services section."""
@@ -521,10 +541,14 @@ cluster_listen = re.findall(r"^\s*listen\s+(\d+)\s*;", cluster_conf, re.M)
 check(cluster_ports and cluster_listen == [cluster_ports[0][1]],
       f"nginx-cluster.conf listens on {cluster_listen} = the cluster's published container port")
 
-if exists("docker/nginx-limits.conf"):
-    for conf_name, text in (("nginx.conf", nginx), ("nginx-cluster.conf", cluster_conf)):
-        check(re.search(r"^\s*include\s+\S*nginx-limits\.conf\s*;", text, re.M) is not None,
-              f"{conf_name} includes nginx-limits.conf")
+# The cluster's nginx: the same edge limits, included and mounted as for the single server.
+cluster_includes = re.findall(r"^([ \t]*)include\s+tensepose/([\w.-]+)\s*;", cluster_conf, re.M)
+check(sorted(cluster_includes) == sorted(includes),
+      f"nginx-cluster.conf includes the edge limits as nginx.conf does ({cluster_includes})")
+for _, name in cluster_includes:
+    check(nginx_cluster is not None and
+          f"./{name}:/etc/nginx/tensepose/{name}" in blocks.get(nginx_cluster, ""),
+          f"compose mounts docker/{name} at /etc/nginx/tensepose/{name} for {nginx_cluster}")
 
 print(f"check_static: {checks - len(failures)}/{checks} checks passed")
 sys.exit(1 if failures else 0)
