@@ -42,7 +42,9 @@ const byId = Object.fromEntries(cluster.replicas.map((r) => [r.id, r]));
 const names = cluster.replicas.map((r) => r.id);
 // The first backup of each replica's upstreams in docker/nginx-cluster.conf (fixed order).
 const nextOf = (name) => names[(names.indexOf(name) + 1) % names.length];
-const retrier = new Retrier(lease + 5);
+// nginx's edge limits count per client address (docker/nginx-limits.conf), so the test plays
+// its clients from distinct loopback addresses, as that many users would come from theirs.
+const clientAt = (i) => new Retrier(lease + 5, { localAddress: `127.0.${1 + Math.floor(i / 250)}.${1 + (i % 250)}` });
 let failures = 0;
 
 function check(ok, what) {
@@ -59,18 +61,16 @@ function replica(name, action) {
   execFileSync(path.join(here, 'replica.sh'), [dir, name, action], { stdio: ['ignore', 'ignore', 'inherit'] });
 }
 
-const call = (base, method, p, opts) => retrier.request(base, method, p, opts);
-
-async function createSession() {
-  const { json, replica: by } = await call(nginx, 'POST', '/sessions', { body: { sample: 'bar' } });
-  return { id: json.id, token: json.token, bbox: json.bbox, by };
+async function createSession(client) {
+  const { json, replica: by } = await client.request(nginx, 'POST', '/sessions', { body: { sample: 'bar' } });
+  return { id: json.id, token: json.token, bbox: json.bbox, by, client };
 }
 
 // A stream of one session, opened with a fresh ticket through `base`; remembers every frame's
 // edit seq with the time it arrived.
 class Stream {
   static async open(base, s) {
-    const { json } = await call(base, 'POST', `/sessions/${s.id}/stream-ticket`, { token: s.token });
+    const { json } = await s.client.request(base, 'POST', `/sessions/${s.id}/stream-ticket`, { token: s.token });
     const st = new Stream();
     st.url = json.stream;
     st.frames = [];
@@ -111,14 +111,14 @@ async function spread() {
   const sessions = [];
   const queue = Array.from({ length: spreadSessions }, (_, i) => i);
   await Promise.all(Array.from({ length: 6 }, async () => {
-    while (queue.shift() !== undefined) sessions.push(await createSession());
+    for (let i = queue.shift(); i !== undefined; i = queue.shift()) sessions.push(await createSession(clientAt(i % 40)));
   }));
   const counts = Object.fromEntries(names.map((n) => [n, 0]));
   let prefixed = 0, routed = 0;
   for (const s of sessions) {
     counts[s.by] = (counts[s.by] ?? 0) + 1;
     if (byId[s.by] && s.id[0] === byId[s.by].prefix) ++prefixed;
-    const { replica: again } = await call(nginx, 'GET', `/sessions/${s.id}`, { token: s.token });
+    const { replica: again } = await s.client.request(nginx, 'GET', `/sessions/${s.id}`, { token: s.token });
     if (again === s.by) ++routed;
   }
   check(prefixed === sessions.length,
@@ -128,13 +128,14 @@ async function spread() {
   const even = sessions.length / names.length;
   check(names.every((n) => counts[n] >= even / 2 && counts[n] <= even * 2),
     `new sessions spread over all replicas within 2x of even (${JSON.stringify(counts)}, even ${even.toFixed(1)})`);
-  for (const s of sessions) await call(nginx, 'DELETE', `/sessions/${s.id}`, { token: s.token });
+  for (const s of sessions) await s.client.request(nginx, 'DELETE', `/sessions/${s.id}`, { token: s.token });
 }
 
 // ---- kill -9 mid-drag --------------------------------------------------------------------------
 async function killMidDrag() {
   console.log('-- kill -9 of a session\'s owner in the middle of a drag');
-  const s = await createSession();
+  const s = await createSession(clientAt(100));
+  const call = (...a) => s.client.request(...a);
   const home = s.by;
   const diag = diagOf(s.bbox);
   const skeleton = (await call(nginx, 'GET', `/sessions/${s.id}/skeleton`, { token: s.token })).json;
@@ -184,7 +185,8 @@ async function killMidDrag() {
 // ---- SIGSTOP past the lease, fencing -------------------------------------------------------
 async function stopPastLease() {
   console.log('-- SIGSTOP of an owner past its lease, an edit elsewhere, SIGCONT');
-  const s = await createSession();
+  const s = await createSession(clientAt(101));
+  const call = (...a) => s.client.request(...a);
   const owner = s.by;
   const other = nextOf(owner);
   const diag = diagOf(s.bbox);

@@ -1,5 +1,5 @@
 // Retries and reconnects of the load tool, as clients of a replicated deployment do them
-// (protocol/README.md, "Replicas"): a request answered 503 with Retry-After (session_moving
+// (README.md "Cluster", protocol/README.md): a request answered 503 with Retry-After (session_moving
 // while another replica hands the session over, server_busy), 502 or 504 (nginx found no
 // replica), or failing to connect at all is tried again with backoff, the first time after
 // Retry-After (or 0.25 s), then doubling up to 2 s, for at most a budget of seconds (a lease
@@ -7,7 +7,8 @@
 // A stream closed with a code other than 1000 (normal) or 1008 (policy: bad token or ticket)
 // is reconnected by the caller with a fresh stream ticket through the same URL; both are counted
 // here, apart from errors. Plain Node 20, no dependencies.
-import { api, sleep } from './lib.mjs';
+import http from 'node:http';
+import { sleep } from './lib.mjs';
 
 // Close codes after which a client does not reconnect: a normal close and a policy refusal.
 const FINAL_CLOSE_CODES = new Set([1000, 1008]);
@@ -16,9 +17,38 @@ export function streamLost(code) {
   return !FINAL_CLOSE_CODES.has(code);
 }
 
+// One HTTP request (node:http, no keep-alive, so every attempt is a new connection nginx can
+// pass to another replica); resolves to {status, headers, text}.
+function send(base, method, p, token, body, localAddress) {
+  const headers = {};
+  if (token) headers.authorization = `Bearer ${token}`;
+  let payload;
+  if (body instanceof Uint8Array || typeof body === 'string') {
+    payload = body;
+    headers['content-type'] = 'application/octet-stream';
+  } else if (body !== undefined) {
+    payload = JSON.stringify(body);
+    headers['content-type'] = 'application/json';
+  }
+  if (payload !== undefined) headers['content-length'] = Buffer.byteLength(payload);
+  return new Promise((resolve, reject) => {
+    const req = http.request(`${base}/api/v1${p}`, { method, headers, localAddress, agent: false }, (res) => {
+      const chunks = [];
+      res.on('data', (c) => chunks.push(c));
+      res.on('end', () => resolve({ status: res.statusCode, headers: res.headers, text: Buffer.concat(chunks).toString() }));
+      res.on('error', reject);
+    });
+    req.on('error', reject);
+    req.end(payload);
+  });
+}
+
 export class Retrier {
-  constructor(budgetS) {
+  // localAddress: the loopback address requests come from (a test plays several clients, as
+  // nginx counts its limits per client address); default the system's choice.
+  constructor(budgetS, { localAddress } = {}) {
     this.budgetMs = budgetS * 1000;
+    this.localAddress = localAddress;
     this.retries = 0;
     this.reasons = {};   // reason -> retries for it (HTTP status or "connect")
     this.replicas = {};  // X-Tensepose-Replica -> responses
@@ -59,20 +89,20 @@ export class Retrier {
     return this.run(async () => {
       let r;
       try {
-        r = await api(base, method, p, { token, body, raw: true });
+        r = await send(base, method, p, token, body, this.localAddress);
       } catch (cause) {
-        throw Object.assign(new Error(`${method} ${p}: ${cause.cause?.code || cause.message}`),
+        throw Object.assign(new Error(`${method} ${p}: ${cause.code || cause.message}`),
           { retryable: true, reason: 'connect' });
       }
-      const replica = r.headers.get('x-tensepose-replica');
+      const replica = r.headers['x-tensepose-replica'];
       if (replica) this.replicas[replica] = (this.replicas[replica] || 0) + 1;
-      const text = await r.text();
-      if (r.ok) return { json: text ? JSON.parse(text) : null, replica };
+      const text = r.text;
+      if (r.status >= 200 && r.status < 300) return { json: text ? JSON.parse(text) : null, replica };
       const e = new Error(`${method} ${p}: HTTP ${r.status} ${text.slice(0, 300)}`);
       e.status = r.status;
       e.reason = String(r.status);
-      const after = Number(r.headers.get('retry-after'));
-      if (r.status === 503 && r.headers.has('retry-after')) {
+      const after = Number(r.headers['retry-after']);
+      if (r.status === 503 && r.headers['retry-after'] !== undefined) {
         e.retryable = true;
         if (after > 0) e.retryAfterMs = after * 1000;
       } else if (r.status === 502 || r.status === 504) {
