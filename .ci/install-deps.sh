@@ -12,12 +12,12 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
 RUNTIME_PACKAGES=(
-  libopenmesh1 libdraco7 libcpp-httplib0.11 libsqlite3-0 libssl3 zlib1g libbrotli1 ca-certificates
+  libopenmesh1 libdraco7 libcpp-httplib0.11 libsqlite3-0 libpq5 libssl3 zlib1g libbrotli1 ca-certificates
 )
 BUILD_PACKAGES=(
   build-essential cmake pkg-config git
   libopenmesh-dev libeigen3-dev libdraco-dev libcpp-httplib-dev nlohmann-json3-dev libboost-dev
-  libsqlite3-dev libssl-dev zlib1g-dev libbrotli-dev
+  libsqlite3-dev libpq-dev postgresql-15 libssl-dev zlib1g-dev libbrotli-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang clang-format libclang-rt-14-dev
   nodejs npm chromium firefox-esr libegl1 libgl1-mesa-dri nginx

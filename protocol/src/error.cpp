@@ -12,7 +12,7 @@ struct CodeName {
   const char* name;
 };
 
-constexpr std::array<CodeName, 20> kNames = {{
+constexpr std::array<CodeName, 21> kNames = {{
     {ErrorCode::kParseError, "parse_error"},
     {ErrorCode::kInvalidField, "invalid_field"},
     {ErrorCode::kUnknownId, "unknown_id"},
@@ -32,6 +32,7 @@ constexpr std::array<CodeName, 20> kNames = {{
     {ErrorCode::kServerBusy, "server_busy"},
     {ErrorCode::kRateLimited, "rate_limited"},
     {ErrorCode::kMemoryBudget, "memory_budget"},
+    {ErrorCode::kSessionMoving, "session_moving"},
     {ErrorCode::kInternal, "internal"},
 }};
 

@@ -9,6 +9,9 @@ find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenSSL REQUIRED)
+# libpq (libpq-dev) for the PostgreSQL session store; without it the server builds with SQLite
+# only and --store is refused.
+find_package(PostgreSQL)
 
 add_library(tensepose_service STATIC
   src/ids.cpp
@@ -19,12 +22,13 @@ add_library(tensepose_service STATIC
   src/process_stats.cpp
   src/samples.cpp
   src/service.cpp
+  src/service_leases.cpp
   src/service_restore.cpp
   src/frame_scheduler.cpp
   src/listener_set.cpp
   src/posing_model.cpp
   src/session.cpp
-  src/session_store.cpp
+  src/sqlite_store.cpp
   src/stream_tickets.cpp
   src/token_hash.cpp
   src/work_gate.cpp
@@ -33,6 +37,11 @@ target_include_directories(tensepose_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_link_libraries(tensepose_service
   PUBLIC tensepose::bridge tensepose::protocol tensepose::core Threads::Threads
   PRIVATE SQLite::SQLite3 OpenSSL::Crypto)
+if(PostgreSQL_FOUND)
+  target_sources(tensepose_service PRIVATE src/postgres_store.cpp)
+  target_link_libraries(tensepose_service PRIVATE PostgreSQL::PostgreSQL)
+  target_compile_definitions(tensepose_service PUBLIC TENSEPOSE_HAVE_POSTGRES=1)
+endif()
 tensepose_warnings(tensepose_service)
 tensepose_conversion_warnings(tensepose_service)
 

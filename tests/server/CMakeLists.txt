@@ -10,6 +10,13 @@ target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtes
 find_package(SQLite3 REQUIRED)
 target_sources(server_service_tests PRIVATE store_test.cpp)
 target_link_libraries(server_service_tests PRIVATE SQLite::SQLite3)
+# The store interface against both backends (issue 16), PostgreSQL on a throwaway server.
+find_package(PostgreSQL)
+target_sources(server_service_tests PRIVATE store_backends_test.cpp free_port.cpp)
+if(PostgreSQL_FOUND)
+  target_sources(server_service_tests PRIVATE postgres_server.cpp)
+  target_link_libraries(server_service_tests PRIVATE PostgreSQL::PostgreSQL)
+endif()
 # The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
 target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 tensepose_warnings(server_service_tests)
@@ -17,6 +24,7 @@ gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 
 find_package(ZLIB REQUIRED)
 add_executable(server_integration_tests integration_test.cpp streaming_test.cpp server_process.cpp
+  free_port.cpp
   durability_test.cpp liveness_test.cpp overload_test.cpp transport_limits_test.cpp ws_client.cpp)
 target_link_libraries(server_integration_tests PRIVATE
   tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads ZLIB::ZLIB SQLite::SQLite3

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "free_port.h"
+
 namespace tp::test {
 
 class ServerProcess {
@@ -41,8 +43,6 @@ class ServerProcess {
   bool own_dir_ = false;
 };
 
-// A loopback TCP port nobody listens on right now.
-int free_port();
 // A TCP connection to 127.0.0.1:port with a 2 s receive timeout; -1 when refused.
 int connect_to(int port);
 // Polls `check` every 20 ms until it holds or `within` passed; returns its last answer. For

@@ -45,7 +45,10 @@ struct Routes {
   void send_error(Response& res, const protocol::Error& error) const {
     metrics.count_error(error.code);
     res.status = http_status(error.code);
-    if (error.code == protocol::ErrorCode::kServerBusy) res.set_header("Retry-After", "1");
+    if (error.code == protocol::ErrorCode::kServerBusy ||
+        error.code == protocol::ErrorCode::kSessionMoving) {
+      res.set_header("Retry-After", "1");
+    }
     res.set_content(protocol::to_json(error).dump(), "application/json");
   }
 

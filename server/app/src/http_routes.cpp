@@ -47,6 +47,7 @@ int http_status(ErrorCode code) {
     case ErrorCode::kStoreUnavailable:
     case ErrorCode::kServerBusy:
     case ErrorCode::kMemoryBudget:
+    case ErrorCode::kSessionMoving:
       return 503;
     case ErrorCode::kInternal:
       return 500;
@@ -137,7 +138,9 @@ void configure_http(httplib::Server& http, Service& service, Metrics& metrics,
   http.set_keep_alive_timeout(5);
   http.set_keep_alive_max_count(1000);
   // Sessions, tokens and frames are private: no cache (browser or proxy) may keep a response.
-  http.set_default_headers({{"Cache-Control", "no-store"}});
+  // Every response names the replica that gave it (a cluster's routing is visible).
+  http.set_default_headers(
+      {{"Cache-Control", "no-store"}, {"X-Tensepose-Replica", options.service.replica_id}});
 
   const Routes& r = *routes;
   add_health_routes(http, service, metrics, state);

@@ -29,13 +29,14 @@ std::array<std::uint8_t, N> random_bytes() {
 
 }  // namespace
 
-std::string new_session_id() {
+std::string new_session_id(std::optional<char> prefix) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string id;
   for (std::uint8_t b : random_bytes<16>()) {
     id += kHex[b >> 4];
     id += kHex[b & 15];
   }
+  if (prefix) id[0] = *prefix;
   return id;
 }
 

@@ -42,8 +42,8 @@ void ListenerSet::send_text(std::shared_ptr<const std::string> text) {
   for (auto& l : live()) l->on_text(text);
 }
 
-void ListenerSet::close(const char* reason) {
-  for (auto& l : live(true)) l->on_session_closed(reason);
+void ListenerSet::close(const char* reason, bool going_away) {
+  for (auto& l : live(true)) l->on_session_closed(reason, going_away);
 }
 
 }  // namespace tp::server

@@ -32,7 +32,8 @@ class SessionListener {
   virtual ~SessionListener() = default;
   virtual void on_frame(FramePtr frame) = 0;
   virtual void on_text(std::shared_ptr<const std::string> message) = 0;
-  virtual void on_session_closed(const char* reason) = 0;
+  // going_away: the session moved to another replica (close 1001: reconnect), else it is gone.
+  virtual void on_session_closed(const char* reason, bool going_away) = 0;
 };
 
 class ListenerSet {
@@ -45,7 +46,7 @@ class ListenerSet {
   void send_frame(const FramePtr& frame);
   void send_text(std::shared_ptr<const std::string> text);
   // Tells every listener the session is closed and forgets them all.
-  void close(const char* reason);
+  void close(const char* reason, bool going_away);
 
  private:
   // The live listeners, copied under the lock (emptying the set when `clear`).

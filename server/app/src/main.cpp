@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
                {"port", options->port},
                {"ws_port", options->ws_port},
                {"data", options->service.data_dir},
+               {"store", options->service.store_url.empty() ? "sqlite" : "postgresql"},
+               {"replica", options->service.replica_id},
                {"stored_sessions", stored}});
 
     int received = 0;

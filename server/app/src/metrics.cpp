@@ -54,7 +54,11 @@ std::string Metrics::render() const {
        "frames replaced in a connection's slot before being sent (slow reader)"},
       {"tensepose_frame_bytes_total", "bytes of frames computed (header + payload)"},
       {"tensepose_store_errors_total", "session store writes that failed"},
-      {"tensepose_restore_failures_total", "stored sessions that could not be restored"}};
+      {"tensepose_restore_failures_total", "stored sessions that could not be restored"},
+      {"tensepose_store_fenced_writes_total",
+       "store writes refused because another replica took the session's lease over (fencing)"},
+      {"tensepose_leases_lost_total",
+       "sessions dropped because their lease was found taken over at renewal"}};
   static constexpr Named kHistograms[] = {
       {"tensepose_edit_to_frame_seconds", "from receiving an edit to its frame being ready"},
       {"tensepose_solve_seconds", "joint solve per frame"},

@@ -25,6 +25,8 @@ class Metrics {
     kFrameBytes,
     kStoreErrors,
     kRestoreFailures,
+    kFencedWrites,
+    kLeasesLost,
     kCount
   };
   enum class Histogram { kEditToFrame, kSolve, kBlend, kEncode, kWeights, kCount };

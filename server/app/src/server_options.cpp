@@ -2,10 +2,14 @@
 #include "server_options.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <functional>
+#include <regex>
 #include <sstream>
 #include <vector>
+
+#include <unistd.h>
 
 namespace tp::server {
 namespace {
@@ -44,6 +48,18 @@ std::string str(T v) {
   return out.str();
 }
 
+// The host name up to its first dot, as a replica id ([A-Za-z0-9_-], at most 32 characters).
+std::string default_replica_id() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0) return "replica";
+  std::string id;
+  for (const char* c = name; *c != '\0' && *c != '.' && id.size() < 32; ++c) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(*c)) || *c == '-' || *c == '_';
+    id += ok ? *c : '-';
+  }
+  return id.empty() ? "replica" : id;
+}
+
 }  // namespace
 
 std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::string& message,
@@ -54,6 +70,9 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
   std::int64_t idle = o.service.idle_timeout.count();
   int bits = o.service.session.quantization_bits;
   std::size_t budget_mb = o.service.memory_budget_bytes >> 20;
+  o.service.replica_id = default_replica_id();
+  std::int64_t lease_s = o.service.lease.count();
+  std::string id_prefix;
   std::vector<Flag> flags = {
       {"host", "address to listen on", text(o.host), o.host},
       {"port", "HTTP port (JSON API under /api/v1 and the UI at /)", number(o.port, 0, 65535),
@@ -62,6 +81,36 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"web", "directory of the UI's static files", text(o.web_dir), o.web_dir},
       {"data", "directory of the session database (sessions.db); empty: no persistence",
        text(o.service.data_dir), o.service.data_dir},
+      {"store",
+       "postgresql://user@host:port/db: the PostgreSQL session store shared by replicas (a "
+       "libpq URI) instead of the SQLite one in --data",
+       text(o.service.store_url), ""},
+      {"replica-id",
+       "this replica's name ([A-Za-z0-9_-], 1 to 32): session owner in the store, sent as "
+       "X-Tensepose-Replica on every response",
+       [&o](const std::string& v) {
+         static const std::regex kId("[A-Za-z0-9_-]{1,32}");
+         if (!std::regex_match(v, kId)) return false;
+         o.service.replica_id = v;
+         return true;
+       },
+       "the host name"},
+      {"lease-seconds",
+       "a session's ownership lease in the shared store, renewed every third of it: a dead "
+       "replica's sessions move this long after its last renewal",
+       number<std::int64_t>(lease_s, 1, 3600), str(lease_s)},
+      {"id-prefix",
+       "one lowercase hex digit that starts every new session id (the routing key of a "
+       "cluster); empty: random",
+       [&id_prefix](const std::string& v) {
+         if (!v.empty() && !(v.size() == 1 && std::isxdigit(static_cast<unsigned char>(v[0])) &&
+                             !std::isupper(static_cast<unsigned char>(v[0])))) {
+           return false;
+         }
+         id_prefix = v;
+         return true;
+       },
+       ""},
       {"allowed-origins",
        "WebSocket Origins allowed to open a stream: empty = the connected host's, * = any, or a "
        "comma-separated list",
@@ -177,6 +226,11 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
   o.heavy_workers = std::max(1, std::min(o.heavy_workers, o.http_threads - 1));
   o.heavy_queue = std::max(0, std::min(o.heavy_queue, o.http_threads - 1 - o.heavy_workers));
   o.service.idle_timeout = std::chrono::seconds(idle);
+  o.service.lease = std::chrono::seconds(lease_s);
+  if (!id_prefix.empty()) o.service.id_prefix = id_prefix[0];
+  // A shared store: poses are saved every 250 ms, so an edit reaches it within 0.5 s (the
+  // write included), the loss window of a replica killed with -9.
+  if (!o.service.store_url.empty()) o.service.save_interval = std::chrono::milliseconds(250);
   o.service.memory_budget_bytes = budget_mb << 20;
   o.service.session.quantization_bits = bits;
   return o;

@@ -3,9 +3,14 @@
 
 #include <algorithm>
 
+#ifdef TENSEPOSE_HAVE_POSTGRES
+#include "postgres_store.h"
+#endif
+
 #include "activity_clock.h"
 #include "ids.h"
 #include "log.h"
+#include "sqlite_store.h"
 #include "tensepose/bridge/error_convert.h"
 #include "token_hash.h"
 
@@ -15,14 +20,25 @@ namespace {
 using protocol::Error;
 using protocol::ErrorCode;
 using SteadyClock = std::chrono::steady_clock;
+
+std::unique_ptr<SessionStore> open_store(const ServiceOptions& options) {
+  if (!options.store_url.empty()) {
+#ifdef TENSEPOSE_HAVE_POSTGRES
+    return std::make_unique<PostgresStore>(options.store_url, options.lease);
+#else
+    throw std::runtime_error("this build has no PostgreSQL store (libpq was not found)");
+#endif
+  }
+  if (!options.data_dir.empty()) return std::make_unique<SqliteStore>(options.data_dir);
+  return nullptr;
+}
+
 }  // namespace
 
 Service::Service(ServiceOptions options, Metrics& metrics)
     : options_(std::move(options)), metrics_(metrics), workers_(options_.workers) {
-  if (!options_.data_dir.empty()) {
-    store_ = std::make_unique<SessionStore>(options_.data_dir);
-    write_version_ = store_->max_version();
-  }
+  store_ = open_store(options_);
+  if (store_) write_version_ = store_->max_version();
   background_ = std::thread([this] { background(); });
 }
 
@@ -39,10 +55,12 @@ void Service::shutdown() {
   if (restorer_.joinable()) restorer_.join();
   workers_.stop();
   save_poses();
+  release_all();
 }
 
 void Service::background() {
   auto last_expiry = SteadyClock::now();
+  auto last_renewal = last_expiry;
   std::unique_lock lock(background_mutex_);
   while (!stopping_) {
     background_wake_.wait_for(lock, options_.save_interval);
@@ -51,6 +69,12 @@ void Service::background() {
     try {
       save_poses();
       auto now = SteadyClock::now();
+      if (shared() && now - last_renewal >= options_.lease / 3) {
+        renew_leases();
+        last_renewal = now;
+      } else {
+        hand_over_requested();
+      }
       if (now - last_expiry > std::chrono::seconds(5)) {
         expire_idle(now);
         last_expiry = now;
@@ -128,15 +152,20 @@ void Service::insert(const std::shared_ptr<Session>& session) {
   sessions_[session->id()] = session;
 }
 
+void Service::forget_locked(const std::string& id) {
+  sessions_.erase(id);
+  saved_pose_version_.erase(id);
+  saved_activity_.erase(id);
+  unsaved_.erase(id);
+  leases_.erase(id);
+}
+
 // A new session whose first save failed: it was never acknowledged, so it goes.
 void Service::discard(const std::shared_ptr<Session>& session) {
   {
     std::lock_guard lock(mutex_);
     auto it = sessions_.find(session->id());
-    if (it != sessions_.end() && it->second == session) sessions_.erase(it);
-    unsaved_.erase(session->id());
-    saved_pose_version_.erase(session->id());
-    saved_activity_.erase(session->id());
+    if (it != sessions_.end() && it->second == session) forget_locked(session->id());
   }
   session->close_listeners("deleted");
 }
@@ -152,10 +181,10 @@ Expected<std::shared_ptr<Session>> Service::create_from_bytes(std::span<const st
                                                               std::string* token) {
   if (auto error = admit()) return *error;
   const std::string clear = new_token();
-  auto session = build(new_session_id(), token_hash(clear), bytes, format);
+  auto session = build(new_session_id(options_.id_prefix), token_hash(clear), bytes, format);
   if (!session) return session;
   insert(session.value());
-  if (auto error = persist(*session.value())) {
+  if (auto error = persist_new(*session.value())) {
     discard(session.value());
     return *error;
   }
@@ -179,7 +208,8 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   loaded.report.input_faces = loaded.mesh.num_faces();
   loaded.report.components = 1;
   const std::string clear = new_token();
-  auto made = make_session(new_session_id(), token_hash(clear), std::move(loaded));
+  auto made =
+      make_session(new_session_id(options_.id_prefix), token_hash(clear), std::move(loaded));
   if (!made) return made;
   auto session = made.value();
   auto skeleton = session->set_skeleton(sample->skeleton);
@@ -187,7 +217,7 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   auto weights = session->compute_weights({});
   if (!weights) return weights.error();
   insert(session);
-  if (auto error = persist(*session)) {
+  if (auto error = persist_new(*session)) {
     discard(session);
     return *error;
   }
@@ -225,17 +255,24 @@ Expected<std::shared_ptr<Session>> Service::replace_with_document(
 
 Expected<std::shared_ptr<Session>> Service::lookup(const std::string& id,
                                                    const std::string& token) {
-  std::shared_ptr<Session> session;
-  {
-    std::lock_guard lock(mutex_);
-    auto it = sessions_.find(id);
-    if (it != sessions_.end()) session = it->second;
-  }
+  std::shared_ptr<Session> session = in_memory(id);
   // Compare even for unknown ids, so both cases take the same time.
   static const std::string kNobody(64, '\0');
   const bool match =
       constant_time_equal(session ? session->token_hash() : kNobody, token_hash(token));
-  if (!session && pending_token_matches(id, token)) {
+  if (session && match && lease_lapsed(id)) {
+    renew_leases();  // drops it when another replica took it over meanwhile
+    session = in_memory(id);
+    if (session && lease_lapsed(id)) {
+      return Error{ErrorCode::kStoreUnavailable,
+                   "the session store cannot confirm this replica still holds the session", ""};
+    }
+  }
+  if (!session && shared()) {
+    auto loaded = load_claimed(id, token);
+    if (!loaded) return loaded;
+    session = loaded.value();
+  } else if (!session && pending_token_matches(id, token)) {
     auto loaded = load_pending(id);
     if (!loaded) return loaded;
     session = loaded.value();
@@ -258,12 +295,7 @@ std::string Service::issue_stream_ticket(const Session& session) {
 std::shared_ptr<Session> Service::redeem_stream_ticket(const std::string& id,
                                                        const std::string& ticket) {
   if (!tickets_.redeem(id, ticket, SteadyClock::now())) return nullptr;
-  std::shared_ptr<Session> session;
-  {
-    std::lock_guard lock(mutex_);
-    auto it = sessions_.find(id);
-    if (it != sessions_.end()) session = it->second;
-  }
+  std::shared_ptr<Session> session = in_memory(id);
   if (session) session->touch();
   return session;
 }
@@ -274,17 +306,16 @@ MaybeError Service::remove(const std::shared_ptr<Session>& session) {
     if (!is_current(*session)) return std::nullopt;
     if (store_) {
       try {
-        store_->remove(session->id());
+        if (!store_->remove(session->id(), lease_of(session->id())) && shared()) {
+          return fenced(*session);
+        }
         store_failed_ = false;
       } catch (const std::exception& e) {
         return store_error(session->id(), e);
       }
     }
     std::lock_guard lock(mutex_);
-    sessions_.erase(session->id());
-    saved_pose_version_.erase(session->id());
-    saved_activity_.erase(session->id());
-    unsaved_.erase(session->id());
+    forget_locked(session->id());
   }
   session->cancel();  // a weights computation of it stops now instead of running to its end
   session->close_listeners("deleted");
@@ -305,12 +336,22 @@ MaybeError Service::persist(const Session& session) {
   if (!store_) return std::nullopt;
   std::lock_guard order(persist_mutex_);
   if (!is_current(session)) {
+    if (shared() && !in_memory(session.id())) {
+      return Error{ErrorCode::kSessionMoving,
+                   "the session moved to another replica meanwhile: retry there", ""};
+    }
     return Error{ErrorCode::kNotFound, "the session was deleted or replaced meanwhile", ""};
   }
   return write_locked(session);
 }
 
-MaybeError Service::write_locked(const Session& session) {
+MaybeError Service::persist_new(const Session& session) {
+  if (!store_) return std::nullopt;
+  std::lock_guard order(persist_mutex_);
+  return write_locked(session, true);
+}
+
+MaybeError Service::write_locked(const Session& session, bool fresh) {
   const std::uint64_t pose_version = session.pose_version();  // before the snapshot
   protocol::SessionDoc doc = session.document();
   StoredSession stored;
@@ -322,16 +363,22 @@ MaybeError Service::write_locked(const Session& session) {
   stored.pose = protocol::to_json(doc.pose).dump();
   stored.version = write_version_ + 1;
   stored.last_active = wall_seconds(session.last_active());
+  // A new row is held from its first write: epoch 1 (claims bump it), renewed from then on.
+  const Lease lease = fresh ? Lease{options_.replica_id, shared() ? 1 : 0} : lease_of(session.id());
+  const auto start = SteadyClock::now();
+  bool written = false;
   try {
-    store_->save(stored);
+    written = fresh ? store_->insert(stored, lease) : store_->update(stored, lease);
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
     unsaved_.insert(session.id());
     return store_error(session.id(), e);
   }
+  if (!written && shared()) return fenced(session);
   write_version_ = stored.version;
   store_failed_ = false;
   std::lock_guard lock(mutex_);
+  if (fresh) leases_[session.id()] = Held{lease, start + options_.lease};
   saved_pose_version_[session.id()] = pose_version;
   saved_activity_[session.id()] = stored.last_active;
   unsaved_.erase(session.id());
@@ -359,13 +406,22 @@ void Service::save_light(const std::shared_ptr<Session>& session) {
     saved_active = saved_activity_[session->id()];
   }
   try {
+    const Lease lease = lease_of(session->id());
     if (saved_version != version) {
-      store_->save_pose(session->id(), protocol::to_json(session->pose().pose).dump());
+      if (!store_->save_pose(session->id(), protocol::to_json(session->pose().pose).dump(),
+                             lease) &&
+          shared()) {
+        fenced(*session);
+        return;
+      }
       std::lock_guard lock(mutex_);
       saved_pose_version_[session->id()] = version;
     }
     if (active - saved_active >= step) {
-      store_->save_activity(session->id(), active);
+      if (!store_->save_activity(session->id(), active, lease) && shared()) {
+        fenced(*session);
+        return;
+      }
       std::lock_guard lock(mutex_);
       saved_activity_[session->id()] = active;
     }

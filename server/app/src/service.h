@@ -10,6 +10,16 @@
 // leaves memory. Writes of one session are ordered (one writer at a time, a version per row),
 // and a session that was deleted or replaced is never written again: no write brings an old
 // session back after a restart.
+// Ownership (issue 16, session_store.h): with a shared store (PostgreSQL) the service holds a
+// lease per session in memory. A session not in memory is loaded on its first authenticated
+// request when its lease can be claimed; when another replica holds it, the service asks for a
+// handoff and answers session_moving (503, retry). The background pass saves poses every
+// save_interval (an edit reaches the store within 0.5 s), renews the leases every lease/3, and
+// hands over the sessions other replicas asked for (flush, streams closed with 1001, lease
+// released). A write refused by the store (fenced: the lease was taken over, e.g. after this
+// process was paused past its lease) or a lease found lost at renewal drops the session from
+// memory and closes its streams (1001): this replica never serves or writes it again until it
+// claims it anew. shutdown() releases every lease after the last saves.
 // Tests drive it directly; the transports (http_routes, ws_*) only translate.
 #pragma once
 
@@ -40,7 +50,11 @@ struct ServiceOptions {
   std::chrono::seconds idle_timeout{86400};
   std::chrono::milliseconds save_interval{500};
   int workers = 2;
-  std::string data_dir;  // empty: no persistence
+  std::string data_dir;   // empty: no persistence
+  std::string store_url;  // postgresql://...: the shared PostgreSQL store instead of data_dir
+  std::string replica_id = "local";  // this replica's name in the store's `owner` column
+  std::chrono::seconds lease{10};    // a session's ownership lease in a shared store
+  std::optional<char> id_prefix;     // the first hex digit of new session ids (routing key)
   // Estimated bytes of all sessions in memory (Service::estimated_bytes); a session that would
   // pass it is refused with memory_budget before it is built. 0: no budget.
   std::size_t memory_budget_bytes = std::size_t{4} << 30;
@@ -93,6 +107,12 @@ class Service {
   MaybeError persist(const Session& session);
   // For /ready: no store, or the store takes a write now and the last write succeeded.
   bool store_ready();
+  // Shared store: extends the leases of the sessions in memory; those found taken over are
+  // dropped. Then hands over the sessions other replicas asked for.
+  void renew_leases();
+  void hand_over_requested();
+  // Flushes and releases every lease (shutdown; SIGTERM).
+  void release_all();
 
   std::size_t session_count() const;
   // The memory budget: a session's estimated bytes from its mesh, with weights of up to 8
@@ -121,14 +141,37 @@ class Service {
   Expected<std::shared_ptr<Session>> make_session(std::string id, std::string token_hash,
                                                   LoadedMesh loaded);
   bool pending_token_matches(const std::string& id, const std::string& token) const;
+  // Shared store: loads a session that is not in memory once its lease is claimed.
+  Expected<std::shared_ptr<Session>> load_claimed(const std::string& id, const std::string& token);
+  Expected<std::shared_ptr<Session>> claim_and_load(const StoredEntry& entry);
+  bool shared() const { return store_ && store_->shared(); }
+  Lease lease_of(const std::string& id) const;
+  // The session's lease ran out locally without a renewal (shared store): it may be anyone's.
+  bool lease_lapsed(const std::string& id) const;
+  // Forgets a session that moved (fenced, lease lost or handed over) and closes its streams.
+  void drop_moved(const Session& session, const char* why);
+  // A write the store refused: counted, the session dropped; the answer to give.
+  protocol::Error fenced(const Session& session);
+  void hand_over(const std::string& id);
+  void forget_locked(const std::string& id);  // mutex_ held
   // Loads one pending session (waits if another thread is loading it).
   Expected<std::shared_ptr<Session>> load_pending(const std::string& id);
-  Expected<std::shared_ptr<Session>> load_stored(const StoredEntry& entry);
+  struct Held {
+    Lease lease;
+    std::chrono::steady_clock::time_point until;  // valid here until (renewal start + lease)
+  };
+  // Loads a stored session into memory, holding `held` (a claimed lease; none: this replica's
+  // trivial one, for a store that is not shared).
+  Expected<std::shared_ptr<Session>> load_stored(const StoredEntry& entry,
+                                                 const std::optional<Held>& held = std::nullopt);
   std::size_t expire_pending();  // pending sessions idle for longer than the timeout
   void insert(const std::shared_ptr<Session>& session);
   void discard(const std::shared_ptr<Session>& session);
   bool is_current(const Session& session) const;
-  MaybeError write_locked(const Session& session);  // persist_mutex_ held
+  MaybeError persist_new(const Session& session);  // a new session's first write
+  std::shared_ptr<Session> in_memory(const std::string& id) const;
+  // persist_mutex_ held; `fresh`: the session's first write (a new row).
+  MaybeError write_locked(const Session& session, bool fresh = false);
   protocol::Error store_error(const std::string& id, const std::exception& e);
   void save_light(const std::shared_ptr<Session>& session);
   void background();
@@ -157,6 +200,7 @@ class Service {
   std::map<std::string, StoredEntry> pending_;  // stored, not loaded yet (also while loading)
   std::vector<std::string> pending_order_;      // most recently active first
   std::set<std::string> loading_;               // pending ones being loaded by some thread
+  std::map<std::string, Held> leases_;          // the sessions in memory
   std::condition_variable loaded_;              // with mutex_: an id left loading_
 
   std::mutex background_mutex_;

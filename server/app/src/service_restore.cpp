@@ -45,7 +45,7 @@ Expected<protocol::SessionDoc> document_of(StoredSession& stored) {
 }  // namespace
 
 std::size_t Service::index_stored() {
-  if (!store_) return 0;
+  if (!store_ || store_->shared()) return 0;  // a shared store's sessions load on demand
   const std::int64_t now = static_cast<std::int64_t>(std::time(nullptr));
   std::vector<StoredEntry> entries;
   try {
@@ -58,7 +58,7 @@ std::size_t Service::index_stored() {
   for (StoredEntry& entry : entries) {
     if (entry.last_active > 0 && now - entry.last_active > options_.idle_timeout.count()) {
       try {
-        store_->remove(entry.id);
+        store_->remove(entry.id, lease_of(entry.id));
         log_event("info", "session_expired", {{"session", entry.id}, {"at", "restore"}});
       } catch (const std::exception& e) {
         store_error(entry.id, e);
@@ -137,7 +137,7 @@ std::size_t Service::expire_pending() {
       pending_.erase(it);
     }
     try {
-      store_->remove(id);
+      store_->remove(id, lease_of(id));
     } catch (const std::exception& e) {
       store_error(id, e);
       std::lock_guard lock(mutex_);
@@ -191,7 +191,8 @@ Expected<std::shared_ptr<Session>> Service::load_pending(const std::string& id) 
   return result;
 }
 
-Expected<std::shared_ptr<Session>> Service::load_stored(const StoredEntry& entry) {
+Expected<std::shared_ptr<Session>> Service::load_stored(const StoredEntry& entry,
+                                                        const std::optional<Held>& held) {
   auto stored = store_->load(entry.id);
   if (!stored) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   auto doc = document_of(*stored);
@@ -200,9 +201,16 @@ Expected<std::shared_ptr<Session>> Service::load_stored(const StoredEntry& entry
   if (!session) return session.error();
   if (auto error = session.value()->load_document_state(doc.value())) return *error;
   session.value()->touch_at(steady_of(entry.last_active));
+  {
+    // Another replica may have counted further: this one's next write must not look older.
+    std::lock_guard order(persist_mutex_);
+    write_version_ = std::max(write_version_, stored->version);
+  }
   std::lock_guard lock(mutex_);
   pending_.erase(entry.id);
   sessions_[entry.id] = session.value();
+  leases_[entry.id] = held.value_or(
+      Held{Lease{options_.replica_id, 0}, std::chrono::steady_clock::time_point::max()});
   saved_pose_version_[entry.id] = session.value()->pose_version();
   saved_activity_[entry.id] = entry.last_active;
   return session;

@@ -80,7 +80,9 @@ class Session {
   void remove_listener(const SessionListener* listener);
   std::size_t listener_count() const { return listeners_->count(); }
   void broadcast_text(const nlohmann::json& message);
-  void close_listeners(const char* reason) { listeners_->close(reason); }
+  void close_listeners(const char* reason, bool going_away = false) const {
+    listeners_->close(reason, going_away);
+  }
   // Abandons a running weights computation for good (the session was deleted): it answers
   // not_found and changes nothing.
   void cancel() { model_->cancel(); }

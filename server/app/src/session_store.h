@@ -1,21 +1,26 @@
-// Persistence: sessions in one SQLite database (`--data DIR`/sessions.db), so they survive a
-// restart. Each write is one transaction (atomic: a crash leaves the old or the new row, never a
-// mix); WAL journal. Structural writes (a new session, skeleton, weights, document, delete) are
-// synchronous=FULL: acknowledged means on disk, also across a power loss. Poses and last
-// activity are saved apart (small, frequent) with synchronous=NORMAL: a power loss (not a
-// kill -9) can roll back the last ones. Rows carry a version; a save never replaces a newer
-// row. Tokens are stored as their hash (token_hash.h). Every failure throws
-// std::runtime_error. Schema version 1 (PRAGMA user_version; version 0 databases, with tokens
-// in clear and no version or activity columns, are migrated on open).
+// The session store interface: the durable rows the service saves and loads sessions from, with
+// two backends: SQLite (sqlite_store.h, embedded, one replica: `--data DIR`) and PostgreSQL
+// (postgres_store.h, shared by replicas: `--store postgresql://...`).
+//
+// Ownership (issue 16): in a shared store a replica serves a session only while it holds the
+// session's lease (owner, lease_epoch, lease_until). claim() takes a free or expired lease and
+// bumps the epoch; every write is conditional on the writer's Lease (owner and epoch), so a
+// paused or partitioned replica whose lease was taken over can never overwrite its successor
+// (the epoch is a fencing token): its writes return false ("fenced"). A replica that wants a
+// session held elsewhere records itself in handoff_to; the holder sees it in renew(), flushes
+// and release()s. In a store that is not shared (SQLite) this replica trivially owns every
+// session: claims always succeed and writes are never fenced.
+//
+// Rows: id, token hash (token_hash.h), Draco mesh, skeleton and pose JSON, weights flag, a
+// version (the service's write counter: a write never replaces a newer row), last activity.
+// Every failure of the store itself throws std::runtime_error.
 #pragma once
 
 #include <cstdint>
-#include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
-
-struct sqlite3;
 
 namespace tp::server {
 
@@ -37,37 +42,61 @@ struct StoredEntry {
   std::int64_t last_active = 0;
 };
 
+// The writer's hold on a session: the fencing token every write carries.
+struct Lease {
+  std::string owner;
+  std::int64_t epoch = 0;
+};
+
+// A held session as renew() found it.
+struct RenewedLease {
+  std::string id;
+  bool handoff_requested = false;  // another replica asked for it (handoff_to)
+};
+
 class SessionStore {
  public:
-  // Opens (creating) DIR/sessions.db; throws std::runtime_error when it cannot.
-  explicit SessionStore(const std::string& directory);
-  ~SessionStore();
-  SessionStore(const SessionStore&) = delete;
-  SessionStore& operator=(const SessionStore&) = delete;
+  virtual ~SessionStore() = default;
 
-  // Inserts the row, or replaces it unless the stored one has a larger version.
-  void save(const StoredSession& session);
-  // Updates an existing row only (never brings a deleted session back).
-  void save_pose(const std::string& id, const std::string& pose);
-  void save_activity(const std::string& id, std::int64_t last_active);
-  void remove(const std::string& id);
+  // Whether several replicas share this store, so that leases matter.
+  virtual bool shared() const = 0;
+
+  // A new row, held by `lease` (lease_until = now + the store's lease time); false when the id
+  // exists already (nothing written).
+  virtual bool insert(const StoredSession& session, const Lease& lease) = 0;
+  // Replaces an existing row's contents; false when there is no such row, the row is newer, or
+  // (shared store) it is not held by `lease`: nothing written.
+  virtual bool update(const StoredSession& session, const Lease& lease) = 0;
+  // Existing rows only, with the same conditions as update() (version aside).
+  virtual bool save_pose(const std::string& id, const std::string& pose, const Lease& lease) = 0;
+  virtual bool save_activity(const std::string& id, std::int64_t last_active,
+                             const Lease& lease) = 0;
+  virtual bool remove(const std::string& id, const Lease& lease) = 0;
+
   // Every stored session, most recently active first: cheap (no blobs), for the index at start.
-  std::vector<StoredEntry> index();
+  virtual std::vector<StoredEntry> index() = 0;
+  // One stored session's entry; nullopt when there is no such row.
+  virtual std::optional<StoredEntry> entry(const std::string& id) = 0;
   // One stored session in full; nullopt when there is no such row.
-  std::optional<StoredSession> load(const std::string& id);
+  virtual std::optional<StoredSession> load(const std::string& id) = 0;
   // The largest version stored (the service continues its counter from it).
-  std::uint64_t max_version();
-  // Whether a write could start now (takes and releases the write lock).
-  bool writable();
+  virtual std::uint64_t max_version() = 0;
+  // Whether a write could start now.
+  virtual bool writable() = 0;
 
- private:
-  void exec(const char* sql);
-  void migrate();
-  void synchronous(bool full);
-
-  std::mutex mutex_;
-  sqlite3* db_ = nullptr;
-  bool full_ = false;
+  // Takes the session's lease for `replica` when it is free or expired (bumping the epoch);
+  // nullopt when there is no such row or another replica holds the lease.
+  virtual std::optional<Lease> claim(const std::string& id, const std::string& replica) = 0;
+  // Extends the leases `replica` still holds among `held`; returns those (the others were taken
+  // over or deleted: fenced).
+  virtual std::vector<RenewedLease> renew(
+      const std::string& replica, const std::vector<std::pair<std::string, Lease>>& held) = 0;
+  // The sessions `replica` holds that another replica asked for (cheap: no renewal).
+  virtual std::vector<std::string> handoff_requests(const std::string& replica) = 0;
+  // Asks the holder of the session (if another replica) to hand it to `replica`.
+  virtual void request_handoff(const std::string& id, const std::string& replica) = 0;
+  // Gives the lease up (it is claimable at once); nothing when `lease` no longer holds it.
+  virtual void release(const std::string& id, const Lease& lease) = 0;
 };
 
 }  // namespace tp::server

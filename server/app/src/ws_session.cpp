@@ -90,10 +90,26 @@ void WsConnection::on_request(beast::error_code ec) {
     return reject(http::status::unauthorized,
                   {ErrorCode::kUnauthorized, "a ?ticket= or ?token= is required", "?ticket"});
   }
-  session_ = ticket ? context_.service.redeem_stream_ticket(id, *ticket)
-                    : context_.service.find(id, *token);
-  if (!session_)
-    return reject(http::status::not_found, {ErrorCode::kNotFound, "no such session", ""});
+  if (ticket) {
+    session_ = context_.service.redeem_stream_ticket(id, *ticket);
+    if (!session_)
+      return reject(http::status::not_found, {ErrorCode::kNotFound, "no such session", ""});
+  } else {
+    auto found = context_.service.lookup(id, *token);
+    if (!found) {
+      const ErrorCode code = found.error().code;
+      const bool retry = code == ErrorCode::kSessionMoving ||
+                         code == ErrorCode::kStoreUnavailable ||
+                         code == ErrorCode::kTooManySessions || code == ErrorCode::kMemoryBudget;
+      return reject(retry ? http::status::service_unavailable : http::status::not_found,
+                    retry ? found.error() : Error{ErrorCode::kNotFound, "no such session", ""});
+    }
+    session_ = found.value();
+  }
+  ws_.set_option(websocket::stream_base::decorator(
+      [replica = context_.options.service.replica_id](websocket::response_type& response) {
+        response.set("X-Tensepose-Replica", replica);
+      }));
   beast::get_lowest_layer(ws_).expires_never();
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.read_message_max(context_.options.max_ws_message_bytes);
@@ -106,6 +122,8 @@ void WsConnection::reject(http::status status, const Error& error) {
   auto response = std::make_shared<http::response<http::string_body>>(status, request_.version());
   response->set(http::field::content_type, "application/json");
   response->set(http::field::cache_control, "no-store");
+  response->set("X-Tensepose-Replica", context_.options.service.replica_id);
+  if (error.code == ErrorCode::kSessionMoving) response->set(http::field::retry_after, "1");
   response->keep_alive(false);
   response->body() = protocol::to_json(error).dump();
   response->prepare_payload();
@@ -205,10 +223,12 @@ void WsConnection::on_text(std::shared_ptr<const std::string> message) {
             });
 }
 
-void WsConnection::on_session_closed(const char* reason) {
-  net::post(ws_.get_executor(), [self = shared_from_this(), reason = std::string(reason)] {
-    self->close(websocket::close_code::normal, reason);
-  });
+void WsConnection::on_session_closed(const char* reason, bool going_away) {
+  net::post(
+      ws_.get_executor(), [self = shared_from_this(), reason = std::string(reason), going_away] {
+        self->close(going_away ? websocket::close_code::going_away : websocket::close_code::normal,
+                    reason);
+      });
 }
 
 void WsConnection::enqueue_text(std::shared_ptr<const std::string> text) {

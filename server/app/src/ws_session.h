@@ -45,7 +45,7 @@ class WsConnection : public SessionListener, public std::enable_shared_from_this
 
   void on_frame(FramePtr frame) override;
   void on_text(std::shared_ptr<const std::string> message) override;
-  void on_session_closed(const char* reason) override;
+  void on_session_closed(const char* reason, bool going_away) override;
 
  private:
   void on_request(beast::error_code ec);

@@ -34,6 +34,7 @@ enum class ErrorCode {
   kServerBusy,        // every heavy-work slot and its queue are taken: retry later
   kRateLimited,       // this client created sessions faster than allowed: retry later
   kMemoryBudget,      // the session would not fit in the server's memory budget
+  kSessionMoving,     // another replica holds the session: it is being handed over, retry
   kInternal,
 };
 

@@ -1,5 +1,5 @@
 // SQLite session store.
-#include "session_store.h"
+#include "sqlite_store.h"
 
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -58,7 +58,7 @@ class Statement {
 
 }  // namespace
 
-SessionStore::SessionStore(const std::string& directory) {
+SqliteStore::SqliteStore(const std::string& directory) {
   std::filesystem::create_directories(directory);
   const std::string path = (std::filesystem::path(directory) / "sessions.db").string();
   if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
@@ -77,9 +77,9 @@ SessionStore::SessionStore(const std::string& directory) {
   migrate();
 }
 
-SessionStore::~SessionStore() { sqlite3_close(db_); }
+SqliteStore::~SqliteStore() { sqlite3_close(db_); }
 
-void SessionStore::exec(const char* sql) {
+void SqliteStore::exec(const char* sql) {
   char* error = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &error) != SQLITE_OK) {
     std::string message = error ? error : "unknown error";
@@ -88,7 +88,7 @@ void SessionStore::exec(const char* sql) {
   }
 }
 
-void SessionStore::synchronous(bool full) {
+void SqliteStore::synchronous(bool full) {
   if (full == full_) return;
   exec(full ? "PRAGMA synchronous=FULL" : "PRAGMA synchronous=NORMAL");
   full_ = full;
@@ -96,7 +96,7 @@ void SessionStore::synchronous(bool full) {
 
 // Version 0 -> 1: tokens hashed, `version` and `last_active` columns (0: unknown; restore
 // counts an unknown activity as now).
-void SessionStore::migrate() {
+void SqliteStore::migrate() {
   Statement get(db_, "PRAGMA user_version");
   get.step();
   if (get.column_int(0) >= 1) return;
@@ -123,16 +123,9 @@ void SessionStore::migrate() {
   }
 }
 
-void SessionStore::save(const StoredSession& s) {
-  std::lock_guard lock(mutex_);
-  synchronous(true);
-  Statement st(db_,
-               "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
-               " last_active) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"
-               " ON CONFLICT(id) DO UPDATE SET token = excluded.token, mesh = excluded.mesh,"
-               " skeleton = excluded.skeleton, weights = excluded.weights, pose = excluded.pose,"
-               " version = excluded.version, last_active = excluded.last_active"
-               " WHERE excluded.version >= sessions.version");
+namespace {
+
+void bind_contents(Statement& st, const StoredSession& s) {
   st.text(1, s.id);
   st.text(2, s.token_hash);
   st.blob(3, s.mesh_drc);
@@ -145,36 +138,66 @@ void SessionStore::save(const StoredSession& s) {
   st.text(6, s.pose);
   st.integer(7, static_cast<std::int64_t>(s.version));
   st.integer(8, s.last_active);
-  st.step();
 }
 
-void SessionStore::save_pose(const std::string& id, const std::string& pose) {
+}  // namespace
+
+bool SqliteStore::changed() { return sqlite3_changes(db_) > 0; }
+
+bool SqliteStore::insert(const StoredSession& s, const Lease&) {
+  std::lock_guard lock(mutex_);
+  synchronous(true);
+  Statement st(db_,
+               "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
+               " last_active) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"
+               " ON CONFLICT(id) DO NOTHING");
+  bind_contents(st, s);
+  st.step();
+  return changed();
+}
+
+bool SqliteStore::update(const StoredSession& s, const Lease&) {
+  std::lock_guard lock(mutex_);
+  synchronous(true);
+  Statement st(db_,
+               "UPDATE sessions SET token = ?2, mesh = ?3, skeleton = ?4, weights = ?5,"
+               " pose = ?6, version = ?7, last_active = ?8 WHERE id = ?1 AND version <= ?7");
+  bind_contents(st, s);
+  st.step();
+  return changed();
+}
+
+template <typename Bind>
+bool SqliteStore::light_update(const char* sql, const std::string& id, Bind bind) {
   std::lock_guard lock(mutex_);
   synchronous(false);
-  Statement st(db_, "UPDATE sessions SET pose = ?2 WHERE id = ?1");
+  Statement st(db_, sql);
   st.text(1, id);
-  st.text(2, pose);
+  bind(st);
   st.step();
+  return changed();
 }
 
-void SessionStore::save_activity(const std::string& id, std::int64_t last_active) {
-  std::lock_guard lock(mutex_);
-  synchronous(false);
-  Statement st(db_, "UPDATE sessions SET last_active = ?2 WHERE id = ?1");
-  st.text(1, id);
-  st.integer(2, last_active);
-  st.step();
+bool SqliteStore::save_pose(const std::string& id, const std::string& pose, const Lease&) {
+  return light_update("UPDATE sessions SET pose = ?2 WHERE id = ?1", id,
+                      [&](Statement& st) { st.text(2, pose); });
 }
 
-void SessionStore::remove(const std::string& id) {
+bool SqliteStore::save_activity(const std::string& id, std::int64_t last_active, const Lease&) {
+  return light_update("UPDATE sessions SET last_active = ?2 WHERE id = ?1", id,
+                      [&](Statement& st) { st.integer(2, last_active); });
+}
+
+bool SqliteStore::remove(const std::string& id, const Lease&) {
   std::lock_guard lock(mutex_);
   synchronous(true);
   Statement st(db_, "DELETE FROM sessions WHERE id = ?1");
   st.text(1, id);
   st.step();
+  return changed();
 }
 
-std::vector<StoredEntry> SessionStore::index() {
+std::vector<StoredEntry> SqliteStore::index() {
   std::lock_guard lock(mutex_);
   Statement st(db_, "SELECT id, token, last_active FROM sessions ORDER BY last_active DESC");
   std::vector<StoredEntry> out;
@@ -182,7 +205,15 @@ std::vector<StoredEntry> SessionStore::index() {
   return out;
 }
 
-std::optional<StoredSession> SessionStore::load(const std::string& id) {
+std::optional<StoredEntry> SqliteStore::entry(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  Statement st(db_, "SELECT id, token, last_active FROM sessions WHERE id = ?1");
+  st.text(1, id);
+  if (!st.step()) return std::nullopt;
+  return StoredEntry{st.column_text(0), st.column_text(1), st.column_int(2)};
+}
+
+std::optional<StoredSession> SqliteStore::load(const std::string& id) {
   std::lock_guard lock(mutex_);
   Statement st(db_,
                "SELECT id, token, mesh, skeleton, weights, pose, version, last_active"
@@ -201,14 +232,14 @@ std::optional<StoredSession> SessionStore::load(const std::string& id) {
   return s;
 }
 
-std::uint64_t SessionStore::max_version() {
+std::uint64_t SqliteStore::max_version() {
   std::lock_guard lock(mutex_);
   Statement st(db_, "SELECT COALESCE(MAX(version), 0) FROM sessions");
   st.step();
   return static_cast<std::uint64_t>(st.column_int(0));
 }
 
-bool SessionStore::writable() {
+bool SqliteStore::writable() {
   // A write in progress holds the mutex, and says itself whether it worked.
   std::unique_lock lock(mutex_, std::try_to_lock);
   if (!lock.owns_lock()) return true;
@@ -217,6 +248,19 @@ bool SessionStore::writable() {
   if (ok) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_busy_timeout(db_, 5000);
   return ok;
+}
+
+// One replica: every existing session is its own, at epoch 0, for ever.
+std::optional<Lease> SqliteStore::claim(const std::string& id, const std::string& replica) {
+  if (!entry(id)) return std::nullopt;
+  return Lease{replica, 0};
+}
+
+std::vector<RenewedLease> SqliteStore::renew(
+    const std::string&, const std::vector<std::pair<std::string, Lease>>& held) {
+  std::vector<RenewedLease> out;
+  for (const auto& [id, lease] : held) out.push_back({id, false});
+  return out;
 }
 
 }  // namespace tp::server
