@@ -227,17 +227,19 @@ async function rollingRestart() {
   const sessions = 10;
   console.log(`-- rolling restart of ${names.join(', ')} under the load tool (${sessions} sessions)`);
   const report = path.join(dir, 'rolling.json');
+  // nginx logs a request when it ends (a stream when it closes): the load tool's setup is done
+  // when its sessions' skeletons were fetched, its streams open right after.
   const accessLog = path.join(dir, 'nginx', 'access.log');
-  const streamsBefore = () => (fs.readFileSync(accessLog, 'utf8').match(/\/stream\?\S+ HTTP\/1\.1" 101 /g) || []).length;
-  const opened = streamsBefore();
+  const skeletonsFetched = () => (fs.readFileSync(accessLog, 'utf8').match(/"GET \/api\/v1\/sessions\/\w+\/skeleton HTTP\/1\.1" 200 /g) || []).length;
+  const before = skeletonsFetched();
   const load = spawn(process.execPath, ['--experimental-websocket', '--no-warnings',
     path.join(here, '..', 'load', 'tensepose-load.mjs'), '--url', nginx, '--sessions', String(sessions),
-    '--rate', '15', '--duration', '40', '--window', '5', '--retry-for', String(lease + 5), '--json-file', report],
+    '--rate', '15', '--duration', '45', '--window', '5', '--retry-for', String(lease + 5), '--json-file', report],
   { stdio: ['ignore', 'ignore', 'inherit'] });
   const exited = new Promise((resolve) => load.on('exit', (code) => resolve(code)));
   const setupDeadline = performance.now() + 60000;
-  while (streamsBefore() - opened < sessions && performance.now() < setupDeadline) await sleep(200);
-  check(streamsBefore() - opened >= sessions, `the load tool's ${sessions} streams are open through nginx`);
+  while (skeletonsFetched() - before < sessions && performance.now() < setupDeadline) await sleep(200);
+  check(skeletonsFetched() - before >= sessions, `the load tool set up its ${sessions} sessions through nginx`);
   await sleep(3000);
   for (const name of names) {
     replica(name, 'restart');
