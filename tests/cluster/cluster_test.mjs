@@ -40,7 +40,7 @@ const lease = cluster.lease_seconds;
 const nginx = cluster.url;
 const byId = Object.fromEntries(cluster.replicas.map((r) => [r.id, r]));
 const names = cluster.replicas.map((r) => r.id);
-// The first backup of each replica's upstreams in docker/nginx-cluster.conf (fixed order).
+// Each replica's one backup in docker/nginx-cluster.conf (the next one of the ring).
 const nextOf = (name) => names[(names.indexOf(name) + 1) % names.length];
 // nginx's edge limits count per client address (docker/nginx-limits.conf), so the test plays
 // its clients from distinct loopback addresses, as that many users would come from theirs.

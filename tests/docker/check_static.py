@@ -23,7 +23,8 @@ server. No Docker engine needed (none runs on CI machines); Python 3 standard li
     --id-prefix, a --store at the postgres service and the cluster proxy's stream URL; the
     nginx map sends every first hex digit of a session id to exactly one replica and each
     replica's prefix to itself; per replica one HTTP and one WS upstream with that replica
-    first and the others as backups in the same order; both locations proxy to the map's name.
+    first and the next replica of the ring as its one backup (each replica is one other's
+    backup); both locations proxy to the map's name.
     nginx-cluster.conf includes the same edge limits the same way, mounted for its service.
 
 Usage: tests/docker/check_static.py [REPO_ROOT]
@@ -509,17 +510,18 @@ if check(home_map is not None, "nginx-cluster.conf maps $uri to a replica name")
         spread = cluster_upstreams.get(f"{home_of('/')}_{kind}", [])
         check(sorted(h for h, _, _ in spread) == replicas and not any("backup" in o for _, _, o in spread),
               f"upstream {home_of('/')}_{kind} spreads over all replicas")
-        orders = set()
+        backups = []
         for name in replicas:
             servers = cluster_upstreams.get(f"{name}_{kind}", [])
             hosts = [h for h, _, _ in servers]
-            check(sorted(hosts) == replicas and hosts[0] == name,
-                  f"upstream {name}_{kind} has {name} first and every other replica ({hosts})")
+            # nginx spreads over several backups round robin: one backup keeps the order fixed.
+            check(len(hosts) == 2 and hosts[0] == name and hosts[1] in replicas and hosts[1] != name,
+                  f"upstream {name}_{kind} has {name} first and one other replica ({hosts})")
             check(all(p == image_cmd.get(flag) for _, p, _ in servers), f"upstream {name}_{kind} uses --{flag}")
-            check(servers and "backup" not in servers[0][2] and all("backup" in o for _, _, o in servers[1:]),
-                  f"upstream {name}_{kind}: the others are backups")
-            orders.add((kind, name, tuple(hosts)))
-        check(len(orders) == len(replicas), f"{kind} upstreams: one per replica")
+            check(len(servers) == 2 and "backup" not in servers[0][2] and "backup" in servers[1][2],
+                  f"upstream {name}_{kind}: the other one is its backup")
+            backups += hosts[1:2]
+        check(sorted(backups) == replicas, f"{kind} upstreams: every replica is one other's backup ({backups})")
     for name in replicas:
         http = [h for h, _, _ in cluster_upstreams.get(f"{name}_http", [])]
         ws = [h for h, _, _ in cluster_upstreams.get(f"{name}_ws", [])]

@@ -148,13 +148,16 @@ class Client {
 
   // Opens the stream at `url`; resolves on the welcome and the first frame (while running, on
   // the welcome: frames then count). A stream lost while running is reopened (reconnect).
-  connect(url = this.stream) {
+  connect(url = this.stream, timeoutMs = 10000) {
     return new Promise((resolve, reject) => {
       const ws = new WebSocket(url);
       ws.binaryType = 'arraybuffer';
       this.ws = ws;
       let welcomed = false;
-      const timer = setTimeout(() => reject(new Error(`session ${this.index}: no welcome + frame in 10 s`)), 10000);
+      const timer = setTimeout(() => {
+        reject(new Error(`session ${this.index}: no welcome + frame in ${timeoutMs / 1000} s`));
+        ws.close();
+      }, timeoutMs);
       ws.onopen = () => ws.send(JSON.stringify({ type: 'hello', protocol: PROTOCOL }));
       ws.onmessage = (ev) => {
         const now = performance.now();
@@ -214,7 +217,7 @@ class Client {
         const t = await this.retrier.api(this.base, 'POST', `/sessions/${this.id}/stream-ticket`, { token: this.token });
         if (this.stopping) return;
         try {
-          await this.connect(t.stream);
+          await this.connect(t.stream, 3000);
         } catch (e) {
           throw Object.assign(e, { retryable: true, reason: 'stream' });
         }
