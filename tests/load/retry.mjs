@@ -5,7 +5,7 @@
 // Retry-After (or 0.25 s), then doubling up to 2 s, for at most a budget of seconds (a lease
 // plus a few seconds: the time a dead replica's sessions take to become claimable elsewhere).
 // A stream closed with a code other than 1000 (normal) or 1008 (policy: bad token or ticket)
-// is reconnected by the caller with a fresh stream ticket through the same URL; both are counted
+// is reconnected by the caller (with the session's token) through the same URL; both are counted
 // here, apart from errors. Plain Node 20, no dependencies.
 import http from 'node:http';
 import { sleep } from './lib.mjs';

@@ -18,7 +18,7 @@
 // Against replicas behind nginx (README.md "Cluster") the tool behaves as the contract's clients
 // (tests/load/retry.mjs): HTTP calls answered 503 + Retry-After, 502 or 504, or failing to
 // connect are retried with backoff for up to --retry-for seconds, and a stream closed with a code
-// other than 1000 or 1008 is reopened with a fresh stream ticket through the same URL. These are
+// other than 1000 or 1008 is reopened with the session's token through the same URL. These are
 // reported as `retries` and `reconnects` (with the time from the close to the reopened stream,
 // `reconnect_ms`, and the edits in flight on the lost stream, `edits_lost_in_reconnects`), not
 // as errors; a session whose stream cannot be reopened within the budget is an error and counts
@@ -203,9 +203,11 @@ class Client {
     });
   }
 
-  // A new stream ticket (POST /stream-ticket, through the same URL) and a new stream, retried
-  // within the budget. The edits in flight on the lost stream are given up: a frame of the new
-  // stream reflects the session's state, not those seqs.
+  // The stream again, with the session's token (valid on every replica: a ticket lives in the
+  // memory of the replica that issued it, and nginx may pass the ticket request and the stream
+  // to different replicas while one restarts), through the same URL, retried within the
+  // budget. The edits in flight on the lost stream are given up: a frame of the new stream
+  // reflects the session's state, not those seqs.
   async reconnect(code) {
     const lostAt = performance.now();
     this.reconnecting = true;
@@ -214,10 +216,9 @@ class Client {
     this.matchedUpTo = this.nextSeq - 1;
     try {
       await this.retrier.run(async () => {
-        const t = await this.retrier.api(this.base, 'POST', `/sessions/${this.id}/stream-ticket`, { token: this.token });
         if (this.stopping) return;
         try {
-          await this.connect(t.stream, 3000);
+          await this.connect(this.stream, 3000);
         } catch (e) {
           throw Object.assign(e, { retryable: true, reason: 'stream' });
         }
