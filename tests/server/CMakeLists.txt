@@ -32,6 +32,11 @@ target_link_libraries(server_integration_tests PRIVATE
 target_compile_definitions(server_integration_tests PRIVATE
   TENSEPOSE_SERVER_BINARY="$<TARGET_FILE:tensepose-server>")
 add_dependencies(server_integration_tests tensepose-server)
+# Replicas on one PostgreSQL (issue 16).
+if(PostgreSQL_FOUND)
+  target_sources(server_integration_tests PRIVATE replicas_test.cpp postgres_server.cpp)
+  target_link_libraries(server_integration_tests PRIVATE PostgreSQL::PostgreSQL)
+endif()
 tensepose_warnings(server_integration_tests)
 gtest_discover_tests(server_integration_tests DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS "server;integration" TIMEOUT 300)
