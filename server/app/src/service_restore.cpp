@@ -58,7 +58,7 @@ std::size_t Service::index_stored() {
   for (StoredEntry& entry : entries) {
     if (entry.last_active > 0 && now - entry.last_active > options_.idle_timeout.count()) {
       try {
-        store_->remove(entry.id, lease_of(entry.id));
+        store_->remove(entry.id, Lease{options_.replica_id, 0});  // mutex_ held: not lease_of
         log_event("info", "session_expired", {{"session", entry.id}, {"at", "restore"}});
       } catch (const std::exception& e) {
         store_error(entry.id, e);
