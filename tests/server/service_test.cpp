@@ -8,6 +8,7 @@
 #include <random>
 #include <thread>
 
+#include "ids.h"
 #include "service.h"
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
@@ -273,6 +274,19 @@ TEST_F(ServiceTest, SessionLimitIsEnforced) {
   auto second = service.create_from_sample("bar");
   ASSERT_FALSE(second.is_ok());
   EXPECT_EQ(second.error().code, protocol::ErrorCode::kTooManySessions);
+}
+
+// --id-prefix: the routing key of a cluster is the first hex digit; the id keeps its form.
+TEST_F(ServiceTest, NewSessionIdsStartWithTheIdPrefixAndStaySessionIds) {
+  ServiceOptions o = options();
+  o.id_prefix = 'c';
+  Service service(o, metrics);
+  for (int i = 0; i < 4; ++i) {
+    auto session = service.create_from_sample("bar");
+    ASSERT_TRUE(session.is_ok());
+    EXPECT_EQ(session.value()->id()[0], 'c');
+    EXPECT_TRUE(is_session_id(session.value()->id())) << session.value()->id();
+  }
 }
 
 TEST_F(ServiceTest, IdleSessionsExpireAndBusyOnesStay) {
