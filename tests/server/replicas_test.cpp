@@ -6,7 +6,8 @@
 // session with the skeleton and the last pose older than the loss window. A replica paused
 // (SIGSTOP) past its lease: the other takes the session over and edits it; resumed (SIGCONT),
 // the paused one finds its lease lost, does not serve its stale copy, and the successor's pose
-// stays. Every response names its replica (X-Tensepose-Replica).
+// stays. A replica stopped with SIGTERM releases its leases: the other serves at once. Every
+// response names its replica (X-Tensepose-Replica).
 #include <signal.h>
 
 #include <chrono>
@@ -34,9 +35,9 @@ class Replicas : public ::testing::Test {
     a = start("a");
     b = start("b");
   }
-  std::unique_ptr<ServerProcess> start(const std::string& id) {
+  std::unique_ptr<ServerProcess> start(const std::string& id, int lease = kLeaseSeconds) {
     return std::make_unique<ServerProcess>(std::vector<std::string>{
-        "--store", url, "--replica-id", id, "--lease-seconds", std::to_string(kLeaseSeconds)});
+        "--store", url, "--replica-id", id, "--lease-seconds", std::to_string(lease)});
   }
   // GET of the session's path at `api` until it answers 200, within the lease and 5 s.
   static bool served_by(Api& api, const Created& s, const std::string& path = "") {
@@ -104,6 +105,15 @@ TEST_F(Replicas, AKilledReplicasSessionIsServedByAnotherOnceItsLeaseRanOut) {
   a->kill9();
   ASSERT_TRUE(served_by(at_b, s, "/skeleton")) << "b never took the session over";
   EXPECT_EQ(pose_of(at_b, s), pose);
+}
+
+TEST_F(Replicas, ASigtermReleasesTheLeasesSoAnotherReplicaServesAtOnce) {
+  // A lease far longer than the wait below: only the release lets b serve in time.
+  a = start("long-a", 3600);
+  Api at_a(a->port()), at_b(b->port());
+  const Created s = at_a.create_sample("bar");
+  ASSERT_EQ(a->stop(), 0);
+  EXPECT_TRUE(served_by(at_b, s, "/skeleton")) << "the stopped replica kept its lease";
 }
 
 TEST_F(Replicas, APausedReplicaFindsItsLeaseLostAndDoesNotServeItsStaleCopy) {
