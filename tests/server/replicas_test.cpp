@@ -5,9 +5,9 @@
 // its skeleton and pose. A replica killed with -9: once its lease ran out, the other serves its
 // session with the skeleton and the last pose older than the loss window. A replica paused
 // (SIGSTOP) past its lease: the other takes the session over and edits it; resumed (SIGCONT),
-// the paused one finds its lease lost, does not serve its stale copy, and the successor's pose
-// stays. A replica stopped with SIGTERM releases its leases: the other serves at once. Every
-// response names its replica (X-Tensepose-Replica).
+// the paused one finds its lease lost (or its late write fenced), does not serve its stale
+// copy, and the successor's pose stays. A replica stopped with SIGTERM releases its leases: the
+// other serves at once. Every response names its replica (X-Tensepose-Replica).
 #include <signal.h>
 
 #include <chrono>
@@ -131,7 +131,11 @@ TEST_F(Replicas, APausedReplicaFindsItsLeaseLostAndDoesNotServeItsStaleCopy) {
   auto stale =
       at_a.call("PUT", "/api/v1/sessions/" + s.id + "/pose", s.token, pose_for(ids, -1.1).dump());
   expect_error(stale, 503, "session_moving");
-  EXPECT_EQ(metric(at_a, "tensepose_leases_lost_total"), 1.0);
+  // Dropped by whichever came first after SIGCONT: its renewal (lease lost) or one of its own
+  // late writes (activity, pose) that the store refused (fenced; both may count).
+  EXPECT_GE(metric(at_a, "tensepose_leases_lost_total") +
+                metric(at_a, "tensepose_store_fenced_writes_total"),
+            1.0);
   EXPECT_EQ(pose_of(at_b, s), successor);
 }
 
