@@ -72,10 +72,8 @@ TEST_F(Replicas, ARequestElsewhereIsSessionMovingThenTheHolderHandsTheSessionOve
   stream.send_text(R"({"type":"hello","protocol":3})");
   ASSERT_TRUE(stream.read_until([](const WsMessage& m) { return !m.binary; }));  // welcome
 
-  WsClient refused;
-  EXPECT_EQ(refused.connect(b->ws_port(), stream_target(s)), 503);
-  EXPECT_NE(refused.refusal_body().find("session_moving"), std::string::npos)
-      << refused.refusal_body();
+  // Each refusal below asks the holder for a handoff, which follows within a quarter second:
+  // one refusal per holder.
   auto moving = at_b.call("GET", "/api/v1/sessions/" + s.id, s.token);
   expect_error(moving, 503, "session_moving");
   EXPECT_EQ(moving->get_header_value("Retry-After"), "1");
@@ -87,8 +85,11 @@ TEST_F(Replicas, ARequestElsewhereIsSessionMovingThenTheHolderHandsTheSessionOve
   (void)stream.read_until([](const WsMessage&) { return false; }, 10s);
   ASSERT_TRUE(stream.closed());
   EXPECT_EQ(stream.close_code(), 1001);
-  // And back: a asks, b hands over.
-  expect_error(at_a.call("GET", "/api/v1/sessions/" + s.id, s.token), 503, "session_moving");
+  // And back: a's WebSocket handshake is refused while b holds it, then b hands over.
+  WsClient refused;
+  EXPECT_EQ(refused.connect(a->ws_port(), stream_target(s)), 503);
+  EXPECT_NE(refused.refusal_body().find("session_moving"), std::string::npos)
+      << refused.refusal_body();
   EXPECT_TRUE(served_by(at_a, s));
 }
 
