@@ -18,6 +18,7 @@ add_library(tensepose_service STATIC
   src/log.cpp
   src/metrics.cpp
   src/origin_check.cpp
+  src/painted_regions.cpp
   src/pose_history.cpp
   src/process_stats.cpp
   src/samples.cpp
@@ -31,6 +32,7 @@ add_library(tensepose_service STATIC
   src/sqlite_store.cpp
   src/stream_tickets.cpp
   src/token_hash.cpp
+  src/thread_priority.cpp
   src/work_gate.cpp
   src/worker_pool.cpp)
 target_include_directories(tensepose_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)

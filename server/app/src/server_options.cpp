@@ -141,8 +141,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
        number(o.session_rate_per_minute, 0, 1'000'000), str(o.session_rate_per_minute)},
       {"idle-timeout", "seconds after which an untouched session is deleted",
        number<std::int64_t>(idle, 1, std::int64_t{1} << 40), str(idle)},
-      {"http-threads", "HTTP worker pool size", number(o.http_threads, 1, 1024),
-       str(o.http_threads)},
+      {"http-threads",
+       "HTTP threads kept ready (a connection past them gets a thread of its own, up to "
+       "--max-http-connections)",
+       number(o.http_threads, 1, 1024), str(o.http_threads)},
       {"heavy-workers",
        "HTTP requests doing heavy work at once (uploads, skeletons, weights, documents, exports, "
        "PUT /pose); at most --http-threads - 1",
@@ -157,6 +159,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"ws-threads", "WebSocket I/O threads", number(o.ws_threads, 1, 64), str(o.ws_threads)},
       {"workers", "frame workers (solve + blend + encode)", number(o.service.workers, 1, 256),
        str(o.service.workers)},
+      {"worker-nice",
+       "nice value of the frame workers and heavy-work threads, so request threads win the "
+       "cores (0..19; 0: as the process)",
+       number(o.service.worker_nice, 0, 19), str(o.service.worker_nice)},
       {"weight-threads", "threads of one weights computation",
        number(o.service.session.weight_threads, 1, 256), str(o.service.session.weight_threads)},
       {"read-timeout", "HTTP read timeout, seconds", number(o.read_timeout_s, 1, 3600),

@@ -36,7 +36,9 @@ std::unique_ptr<SessionStore> open_store(const ServiceOptions& options) {
 }  // namespace
 
 Service::Service(ServiceOptions options, Metrics& metrics)
-    : options_(std::move(options)), metrics_(metrics), workers_(options_.workers) {
+    : options_(std::move(options)),
+      metrics_(metrics),
+      workers_(options_.workers, options_.worker_nice) {
   store_ = open_store(options_);
   if (store_) write_version_ = store_->max_version();
   background_ = std::thread([this] { background(); });

@@ -3,7 +3,7 @@
 // Nothing here touches the network or three.js, so node tests the whole module. A bad server
 // message is refused with the JSON pointer of the bad field, like the server does for ours.
 
-export const PROTOCOL_VERSION = 3;
+export const PROTOCOL_VERSION = 4;
 export const API_BASE = '/api/v1';
 
 // Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its
@@ -19,15 +19,42 @@ export class ProtocolError extends Error {
   }
 }
 
-// An error the server (or the network) reported: {status, code, message, path}.
+// An error the server (or the network) reported: {status, code, message, path}, and the
+// response's Retry-After in milliseconds (null without one).
 export class ApiError extends Error {
-  constructor({ status = 0, code, message, path = '' }) {
+  constructor({ status = 0, code, message, path = '', retryAfterMs = null }) {
     super(message);
     this.name = 'ApiError';
     this.status = status;
     this.code = code;
     this.path = path;
+    this.retryAfterMs = retryAfterMs;
   }
+}
+
+// Whether asking again later can succeed (the cluster contract, contract-16): the network
+// failed, the server is busy or its session is moving to another replica (503, with
+// Retry-After), or a proxy found no server (502, 504); a limit with Retry-After (429).
+export function isRetryable(error) {
+  if (!(error instanceof ApiError)) return false;
+  if (error.code === 'network') return true;
+  if ([502, 503, 504].includes(error.status)) return true;
+  return error.status === 429 && error.retryAfterMs !== null;
+}
+
+// A Retry-After header's delay in milliseconds (seconds, or an HTTP date), null if absent.
+export function retryAfterMs(header, now = Date.now()) {
+  if (header === null || header === undefined || header === '') return null;
+  if (/^\d+$/.test(header.trim())) return Number(header.trim()) * 1000;
+  const at = Date.parse(header);
+  return Number.isNaN(at) ? null : Math.max(0, at - now);
+}
+
+// The stream URL for a stream ticket: `stream` (from GET /sessions/{id} or POST /sessions)
+// with its query replaced by ?ticket=, so the bearer token is never in a URL.
+export function ticketStreamUrl(stream, ticket) {
+  const base = stream.split('?')[0];
+  return `${base}?ticket=${encodeURIComponent(ticket)}`;
 }
 
 export function formatFromFileName(name) {
@@ -37,7 +64,7 @@ export function formatFromFileName(name) {
 }
 
 // Builds the ApiError of a failed HTTP response from its status and body text.
-export function errorFromResponse(status, bodyText) {
+export function errorFromResponse(status, bodyText, retryAfter = null) {
   let body = null;
   try {
     body = JSON.parse(bodyText);
@@ -47,10 +74,10 @@ export function errorFromResponse(status, bodyText) {
   const error = body && typeof body === 'object' ? body.error : null;
   if (error && typeof error.code === 'string' && typeof error.message === 'string') {
     return new ApiError({ status, code: error.code, message: error.message,
-      path: typeof error.path === 'string' ? error.path : '' });
+      path: typeof error.path === 'string' ? error.path : '', retryAfterMs: retryAfter });
   }
   return new ApiError({ status, code: status >= 500 ? 'internal' : 'http_error',
-    message: `the server answered HTTP ${status}` });
+    message: `the server answered HTTP ${status}`, retryAfterMs: retryAfter });
 }
 
 // What a person should read for an error: the server's sentence, with what to do about it for
@@ -178,10 +205,11 @@ export function parseBranchChains(value, path) {
   });
 }
 
-// The WebSocket URL with the token, as the server gave it (it already carries ?token=).
-export function streamUrl(stream, token) {
-  return /[?&]token=/.test(stream) ? stream
-    : `${stream}${stream.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
+// POST /sessions/{id}/stream-ticket: the single-use ticket (the stream URL is made from the
+// session's `stream`, ticketStreamUrl).
+export function parseStreamTicket(body) {
+  object(body, '');
+  return { ticket: string(body.ticket, '/ticket') };
 }
 
 export function parseSamples(body) {
@@ -203,6 +231,7 @@ export function parseSamples(body) {
 // stiffness, gamma}; a joint not placed yet has `ray: {origin, direction}` instead of a
 // position, and the server places it. Wire: the skeleton document of protocol section 3.1.
 export function skeletonDocument(skeleton) {
+  const regions = paintedRegionsDocument(skeleton);
   return {
     joints: skeleton.joints.map((joint) => {
       const wire = { id: joint.id };
@@ -219,7 +248,31 @@ export function skeletonDocument(skeleton) {
     segments: skeleton.segments.map(([a, b]) => [a, b]),
     stiffness: skeleton.stiffness,
     gamma: skeleton.gamma,
+    ...(regions.length > 0 ? { regions } : {}),
   };
+}
+
+// The painted regions (section 3.1 `regions`) of the joints the skeleton still has: a paint of
+// a deleted joint goes with it.
+export function paintedRegionsDocument(skeleton) {
+  const ids = new Set(skeleton.joints.map((joint) => joint.id));
+  return (skeleton.regions ?? []).filter((region) => ids.has(region.joint))
+    .map(({ joint, vertices }) => ({ joint, vertices: [...vertices] }));
+}
+
+// The painted regions after painting `vertices` into `joint` (null: erased back to automatic).
+export function paintedRegionsAfter(regions, joint, vertices) {
+  const moved = new Set(vertices);
+  const out = [];
+  for (const region of regions) {
+    const kept = region.vertices.filter((v) => !moved.has(v));
+    if (region.joint === joint) kept.push(...moved);
+    if (kept.length > 0) out.push({ joint: region.joint, vertices: kept.sort((a, b) => a - b) });
+  }
+  if (joint !== null && !regions.some((region) => region.joint === joint) && moved.size > 0) {
+    out.push({ joint, vertices: [...moved].sort((a, b) => a - b) });
+  }
+  return out;
 }
 
 // The bound skeleton document the server returns (GET /skeleton, PUT /skeleton's `skeleton`,
@@ -249,11 +302,21 @@ export function parseSkeleton(doc, path = '') {
     });
     return [segment[0], segment[1]];
   });
+  const regions = doc.regions === undefined ? [] : array(doc.regions, `${path}/regions`)
+    .map((region, i) => {
+      const at = `${path}/regions/${i}`;
+      object(region, at);
+      const joint = string(region.joint, `${at}/joint`);
+      if (!ids.has(joint)) fail(`no joint "${joint}"`, `${at}/joint`);
+      return { joint, vertices: array(region.vertices, `${at}/vertices`)
+        .map((v, k) => integer(v, `${at}/vertices/${k}`)) };
+    });
   return {
     joints,
     segments,
     stiffness: doc.stiffness === undefined ? 1 : number(doc.stiffness, `${path}/stiffness`),
     gamma: doc.gamma === undefined ? 1.5 : number(doc.gamma, `${path}/gamma`),
+    regions,
   };
 }
 
