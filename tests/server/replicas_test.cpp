@@ -16,6 +16,7 @@
 #include "http_api.h"
 #include "postgres_server.h"
 #include "server_process.h"
+#include "tensepose/protocol/version.h"
 #include "ws_client.h"
 
 namespace tp::test {
@@ -69,7 +70,7 @@ TEST_F(Replicas, ARequestElsewhereIsSessionMovingThenTheHolderHandsTheSessionOve
   const json pose = pose_of(at_a, s);
   WsClient stream;
   ASSERT_EQ(stream.connect(a->ws_port(), stream_target(s)), 101);
-  stream.send_text(R"({"type":"hello","protocol":3})");
+  stream.send_text(json{{"type", "hello"}, {"protocol", protocol::kProtocolVersion}}.dump());
   ASSERT_TRUE(stream.read_until([](const WsMessage& m) { return !m.binary; }));  // welcome
 
   // Each refusal below asks the holder for a handoff, which follows within a quarter second:

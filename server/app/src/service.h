@@ -50,7 +50,7 @@ struct ServiceOptions {
   std::chrono::seconds idle_timeout{86400};
   std::chrono::milliseconds save_interval{500};
   int workers = 2;
-  int worker_nice = 10;  // the frame workers' nice value (thread_priority.h)
+  int worker_nice = 10;   // the frame workers' nice value (thread_priority.h)
   std::string data_dir;   // empty: no persistence
   std::string store_url;  // postgresql://...: the shared PostgreSQL store instead of data_dir
   std::string replica_id = "local";  // this replica's name in the store's `owner` column
