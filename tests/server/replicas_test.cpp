@@ -5,9 +5,9 @@
 // its skeleton and pose. A replica killed with -9: once its lease ran out, the other serves its
 // session with the skeleton and the last pose older than the loss window. A replica paused
 // (SIGSTOP) past its lease: the other takes the session over and edits it; resumed (SIGCONT),
-// the paused one finds its lease lost, does not serve its stale copy, and the successor's pose
-// stays. A replica stopped with SIGTERM releases its leases: the other serves at once. Every
-// response names its replica (X-Tensepose-Replica).
+// the paused one finds its lease lost (or its late write fenced), does not serve its stale
+// copy, and the successor's pose stays. A replica stopped with SIGTERM releases its leases: the
+// other serves at once. Every response names its replica (X-Tensepose-Replica).
 #include <signal.h>
 
 #include <chrono>
@@ -16,6 +16,7 @@
 #include "http_api.h"
 #include "postgres_server.h"
 #include "server_process.h"
+#include "tensepose/protocol/version.h"
 #include "ws_client.h"
 
 namespace tp::test {
@@ -69,13 +70,11 @@ TEST_F(Replicas, ARequestElsewhereIsSessionMovingThenTheHolderHandsTheSessionOve
   const json pose = pose_of(at_a, s);
   WsClient stream;
   ASSERT_EQ(stream.connect(a->ws_port(), stream_target(s)), 101);
-  stream.send_text(R"({"type":"hello","protocol":3})");
+  stream.send_text(json{{"type", "hello"}, {"protocol", protocol::kProtocolVersion}}.dump());
   ASSERT_TRUE(stream.read_until([](const WsMessage& m) { return !m.binary; }));  // welcome
 
-  WsClient refused;
-  EXPECT_EQ(refused.connect(b->ws_port(), stream_target(s)), 503);
-  EXPECT_NE(refused.refusal_body().find("session_moving"), std::string::npos)
-      << refused.refusal_body();
+  // Each refusal below asks the holder for a handoff, which follows within a quarter second:
+  // one refusal per holder.
   auto moving = at_b.call("GET", "/api/v1/sessions/" + s.id, s.token);
   expect_error(moving, 503, "session_moving");
   EXPECT_EQ(moving->get_header_value("Retry-After"), "1");
@@ -87,8 +86,11 @@ TEST_F(Replicas, ARequestElsewhereIsSessionMovingThenTheHolderHandsTheSessionOve
   (void)stream.read_until([](const WsMessage&) { return false; }, 10s);
   ASSERT_TRUE(stream.closed());
   EXPECT_EQ(stream.close_code(), 1001);
-  // And back: a asks, b hands over.
-  expect_error(at_a.call("GET", "/api/v1/sessions/" + s.id, s.token), 503, "session_moving");
+  // And back: a's WebSocket handshake is refused while b holds it, then b hands over.
+  WsClient refused;
+  EXPECT_EQ(refused.connect(a->ws_port(), stream_target(s)), 503);
+  EXPECT_NE(refused.refusal_body().find("session_moving"), std::string::npos)
+      << refused.refusal_body();
   EXPECT_TRUE(served_by(at_a, s));
 }
 
@@ -131,7 +133,11 @@ TEST_F(Replicas, APausedReplicaFindsItsLeaseLostAndDoesNotServeItsStaleCopy) {
   auto stale =
       at_a.call("PUT", "/api/v1/sessions/" + s.id + "/pose", s.token, pose_for(ids, -1.1).dump());
   expect_error(stale, 503, "session_moving");
-  EXPECT_EQ(metric(at_a, "tensepose_leases_lost_total"), 1.0);
+  // Dropped by whichever came first after SIGCONT: its renewal (lease lost) or one of its own
+  // late writes (activity, pose) that the store refused (fenced; both may count).
+  EXPECT_GE(metric(at_a, "tensepose_leases_lost_total") +
+                metric(at_a, "tensepose_store_fenced_writes_total"),
+            1.0);
   EXPECT_EQ(pose_of(at_b, s), successor);
 }
 
