@@ -377,6 +377,43 @@ TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
   std::filesystem::remove_all(dir);
 }
 
+// The stored mesh keeps float32 positions (drc_mesh.h); a session built from the file or sample's
+// double positions would segment ties differently from its restored self (issue 15's brush
+// found 253 of the bar's 1,442 regions moved by a restart). Exact equality: the same positions
+// give the same arithmetic.
+TEST_F(ServiceTest, ARestartGivesTheSameWeights) {
+  const auto dir = temp_dir("service-weights");
+  std::string id, token;
+  protocol::WeightsDump before;
+  {
+    Service service(options(dir.string()), metrics);
+    auto session = service.create_from_sample("bar", &token);
+    ASSERT_TRUE(session.is_ok());
+    id = session.value()->id();
+    auto weights = session.value()->weights();
+    ASSERT_TRUE(weights.is_ok());
+    before = weights.value();
+    service.shutdown();
+  }
+  Service restarted(options(dir.string()), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  auto session = restarted.find(id, token);
+  ASSERT_NE(session, nullptr);
+  auto after = session->weights();
+  ASSERT_TRUE(after.is_ok());
+  EXPECT_EQ(after.value().joints, before.joints);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < before.region.size() && v < after.value().region.size(); ++v) {
+    moved += before.region[v] != after.value().region[v];
+  }
+  EXPECT_EQ(after.value().region.size(), before.region.size());
+  EXPECT_EQ(moved, 0u) << "vertices whose region a restart changed";
+  EXPECT_EQ(after.value().offsets, before.offsets);
+  EXPECT_EQ(after.value().joint, before.joint);
+  EXPECT_EQ(after.value().weight, before.weight);
+  std::filesystem::remove_all(dir);
+}
+
 // GET /rig: conflict before there are weights; after an edit, a skinned GLB whose skin gives
 // back the session's skeleton (names and rest positions to float32 precision, 1e-6 of the bar).
 TEST_F(ServiceTest, RigNeedsWeightsAndCarriesTheSessionSkeleton) {

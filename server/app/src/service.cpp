@@ -121,6 +121,9 @@ std::size_t Service::estimated_bytes(const Mesh& mesh) {
 
 Expected<std::shared_ptr<Session>> Service::make_session(std::string id, std::string token_hash,
                                                          LoadedMesh loaded) {
+  // The store keeps positions as float32 (drc_mesh.h). The session works on exactly those, so
+  // that a restored session segments, weights and poses as it did before the restart.
+  loaded.mesh.positions = loaded.mesh.positions.cast<float>().cast<double>();
   const std::size_t bytes = estimated_bytes(loaded.mesh);
   if (options_.memory_budget_bytes > 0) {
     std::size_t used = budget_used_->load();
