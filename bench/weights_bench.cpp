@@ -100,7 +100,7 @@ void run(benchmark::State& state, const Case& c) {
   for (auto _ : state) {
     Result<WeightResult> r = compute_weights(c.mesh, c.topology, c.joints, c.segment_length, o);
     if (!r) {
-      state.SkipWithError(r.status().to_string().c_str());
+      state.SkipWithError(r.error().to_string().c_str());
       return;
     }
     last = std::move(r).value();

@@ -6,7 +6,8 @@
 #   tensepose_core     src/stgm/, src/weights/, src/deform/: the paper (Ootsubo et al. 2012),
 #                      from weights to the solved pose, plus skeleton and rig files; links io.
 #   tensepose_common   common/: what core's io and protocol/ share (base64, checked Draco reads,
-#                      the DRC mesh encoder); below both, it includes neither (common/README.md).
+#                      the DRC mesh encoder, the Result template of status.h); below both, it
+#                      includes neither (common/README.md).
 #                      Inside core/ because the top-level layout is fixed (ARCHITECTURE.md).
 # Internal headers are included by their path below src/ ("io/glb_accessors.h").
 add_subdirectory(common)
@@ -18,8 +19,8 @@ target_include_directories(tensepose_core_io
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tensepose_core_io
-  PUBLIC Eigen3::Eigen
-  PRIVATE tensepose::common OpenMeshCore draco::draco)
+  PUBLIC Eigen3::Eigen tensepose::common
+  PRIVATE OpenMeshCore draco::draco)
 tensepose_warnings(tensepose_core_io)
 tensepose_conversion_warnings(tensepose_core_io)
 

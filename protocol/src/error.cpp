@@ -68,7 +68,7 @@ std::optional<Error> error_from_json(const nlohmann::json& body) {
   return out;
 }
 
-Parsed<nlohmann::json> parse_json(std::string_view text) {
+Result<nlohmann::json> parse_json(std::string_view text) {
   try {
     return nlohmann::json::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {

@@ -62,7 +62,7 @@ void write_frame_header(const FrameHeader& h, std::span<std::uint8_t, kFrameHead
   put32(&out[36], h.joint_bytes);
 }
 
-Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
+Result<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
   if (frame.size() < kFrameHeaderBytes) return frame_error("frame shorter than its header");
   if (!std::equal(kFrameMagic.begin(), kFrameMagic.end(), frame.begin())) {
     return frame_error("bad frame magic");
@@ -91,7 +91,7 @@ Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
   return h;
 }
 
-Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
+Result<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
                                                   const FrameHeader& header) {
   std::vector<FrameJoint> joints(header.joint_count);
   const std::uint8_t* p = frame.data() + kFrameHeaderBytes;
@@ -114,7 +114,7 @@ Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> 
   return joints;
 }
 
-Parsed<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc) {
+Result<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc) {
   auto mesh = decode_draco_mesh(mesh_drc);
   if (!mesh) return mesh.error();
   if (mesh->frame_order.empty() && !mesh->positions.empty()) {
@@ -221,7 +221,7 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
   return out;
 }
 
-Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis) {
+Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis) {
   auto header = read_frame_header(frame);
   if (!header) return header.error();
   if (header->vertex_count != basis.order.size() ||

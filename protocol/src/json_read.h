@@ -60,9 +60,9 @@ std::vector<PaintedRegion> read_painted_regions(const json& value, const std::st
                                                 const std::set<std::string>* joint_ids);
 std::vector<std::int32_t> vertex_list(const json& value, const std::string& path);
 
-// Runs `read` and turns a FieldError into the Error of a Parsed<T>.
+// Runs `read` and turns a FieldError into the Error of a Result<T>.
 template <typename T, typename F>
-Parsed<T> guarded(F&& read) {
+Result<T> guarded(F&& read) {
   try {
     return read();
   } catch (const FieldError& e) {

@@ -47,7 +47,7 @@ std::vector<std::uint8_t> encode_draco_mesh(std::span<const double> xyz,
   return std::move(encoded.bytes);
 }
 
-Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
+Result<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes) {
   const common::DrcDecoded decoded = common::decode_drc(bytes);
   if (!decoded.mesh) return Error{ErrorCode::kParseError, "bad Draco mesh: " + decoded.error, ""};
   const draco::Mesh& mesh = *decoded.mesh;

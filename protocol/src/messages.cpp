@@ -10,7 +10,7 @@ namespace tp::protocol {
 
 using namespace detail;
 
-Parsed<Ray> pick_request_from_json(const json& value) {
+Result<Ray> pick_request_from_json(const json& value) {
   return guarded<Ray>([&] {
     object(value, "");
     known_members(value, "", {"origin", "direction"});
@@ -24,7 +24,7 @@ Parsed<Ray> pick_request_from_json(const json& value) {
   });
 }
 
-Parsed<WeightsRequest> weights_request_from_json(const json& value) {
+Result<WeightsRequest> weights_request_from_json(const json& value) {
   return guarded<WeightsRequest>([&] {
     object(value, "");
     known_members(value, "", {"gamma", "joints"});
@@ -49,7 +49,7 @@ Parsed<WeightsRequest> weights_request_from_json(const json& value) {
   });
 }
 
-Parsed<RegionsRequest> regions_request_from_json(const json& value) {
+Result<RegionsRequest> regions_request_from_json(const json& value) {
   return guarded<RegionsRequest>([&] {
     object(value, "");
     known_members(value, "", {"joint", "vertices", "regions"});
@@ -71,7 +71,7 @@ Parsed<RegionsRequest> regions_request_from_json(const json& value) {
   });
 }
 
-Parsed<std::string> sample_request_from_json(const json& value) {
+Result<std::string> sample_request_from_json(const json& value) {
   return guarded<std::string>([&] {
     object(value, "");
     known_members(value, "", {"sample"});
@@ -79,7 +79,7 @@ Parsed<std::string> sample_request_from_json(const json& value) {
   });
 }
 
-Parsed<ClientMessage> client_message_from_json(const json& value) {
+Result<ClientMessage> client_message_from_json(const json& value) {
   return guarded<ClientMessage>([&]() -> ClientMessage {
     object(value, "");
     std::string type = string(required_member(value, "type", ""), "/type");

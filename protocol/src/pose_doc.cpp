@@ -50,7 +50,7 @@ PoseDoc read_pose(const json& value, const std::string& path) {
 
 }  // namespace detail
 
-Parsed<PoseDoc> pose_from_json(const json& value) {
+Result<PoseDoc> pose_from_json(const json& value) {
   return guarded<PoseDoc>([&] { return read_pose(value, ""); });
 }
 

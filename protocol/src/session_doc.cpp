@@ -8,7 +8,7 @@ namespace tp::protocol {
 
 using namespace detail;
 
-Parsed<SessionDoc> session_from_json(const json& value) {
+Result<SessionDoc> session_from_json(const json& value) {
   return guarded<SessionDoc>([&] {
     object(value, "");
     known_members(value, "", {"format", "version", "mesh", "skeleton", "pose", "weights"});

@@ -130,7 +130,7 @@ SkeletonDoc read_skeleton(const json& value, const std::string& root) {
 
 }  // namespace detail
 
-Parsed<SkeletonDoc> skeleton_from_json(const json& value) {
+Result<SkeletonDoc> skeleton_from_json(const json& value) {
   return guarded<SkeletonDoc>([&] { return read_skeleton(value, ""); });
 }
 

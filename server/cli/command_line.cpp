@@ -82,7 +82,7 @@ std::optional<nlohmann::json> read_json_file(const std::string& path, std::strin
     error = "cannot read " + path;
     return std::nullopt;
   }
-  protocol::Parsed<nlohmann::json> json = protocol::parse_json(*text);
+  protocol::Result<nlohmann::json> json = protocol::parse_json(*text);
   if (!json) {
     error = describe(json.error(), path);
     return std::nullopt;

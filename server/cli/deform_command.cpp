@@ -38,7 +38,7 @@ int deform(const Args& args) {
   if (!p.options.count("--output")) return fail("missing -o OUT");
   const std::string out_path = p.options.at("--output");
   if (Result<MeshFormat> f = mesh_format_from_path(out_path); !f)
-    return fail(out_path + ": " + f.status().message());
+    return fail(out_path + ": " + f.error().message());
 
   std::string error;
   std::optional<RiggedMesh> s = open_rigged_mesh(p, error);
@@ -48,9 +48,9 @@ int deform(const Args& args) {
   const std::string pose_path = p.options.at("--pose");
   const std::optional<nlohmann::json> json = read_json_file(pose_path, error);
   if (!json) return fail(error);
-  protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(*json);
+  protocol::Result<protocol::PoseDoc> doc = protocol::pose_from_json(*json);
   if (!doc) return fail(describe(doc.error(), pose_path));
-  protocol::Parsed<PoseEdit> edit = bridge::to_core(doc.value(), d.skeleton());
+  protocol::Result<PoseEdit> edit = bridge::to_core(doc.value(), d.skeleton());
   if (!edit) return fail(describe(edit.error(), pose_path));
   if (Status st = d.apply(edit.value()); !st) return fail(pose_path + ": " + st.message());
 

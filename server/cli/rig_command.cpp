@@ -39,14 +39,14 @@ std::optional<std::vector<TimedPose>> read_pose_sequence(const std::string& path
       break;
     }
     if (timed) timed_pose.time = item["time"].get<double>();
-    protocol::Parsed<protocol::PoseDoc> doc = protocol::pose_from_json(timed ? item["pose"] : item);
+    protocol::Result<protocol::PoseDoc> doc = protocol::pose_from_json(timed ? item["pose"] : item);
     if (!doc) {
       protocol::Error e = doc.error();
       e.path = at + (timed ? "/pose" : "") + e.path;
       error = describe(e, path);
       break;
     }
-    protocol::Parsed<PoseEdit> edit = bridge::to_core(doc.value(), skeleton);
+    protocol::Result<PoseEdit> edit = bridge::to_core(doc.value(), skeleton);
     if (!edit) {
       protocol::Error e = edit.error();
       e.path = at + (timed ? "/pose" : "") + e.path;
@@ -57,7 +57,7 @@ std::optional<std::vector<TimedPose>> read_pose_sequence(const std::string& path
     // position stays at its rest position.
     Result<Pose> pose = Deformer::edited_pose(Pose::all_free(skeleton), edit.value(), skeleton, {});
     if (!pose.is_ok()) {
-      error = path + ": pose " + std::to_string(i) + ": " + pose.status().message();
+      error = path + ": pose " + std::to_string(i) + ": " + pose.error().message();
       break;
     }
     timed_pose.pose = std::move(pose).value();
@@ -94,7 +94,7 @@ int rig(const Args& args) {
     keyframes.push_back({(*poses)[i].time, d.joint_frames()});
   }
   Result<RigExport> rig = export_rig(d, keyframes);
-  if (!rig) return fail(p.options.at("--pose") + ": " + rig.status().message());
+  if (!rig) return fail(p.options.at("--pose") + ": " + rig.error().message());
   std::ofstream out(out_path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(rig->glb.data()),
             static_cast<std::streamsize>(rig->glb.size()));

@@ -25,7 +25,7 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
   if (ends_with(path, ".glb")) {
     Result<Skeleton> s = load_rig_skeleton_file(path);
     if (!s) {
-      error = s.status().message();
+      error = s.error().message();
       return std::nullopt;
     }
     return LoadedSkeleton{std::move(s).value()};
@@ -33,19 +33,19 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
   if (ends_with(path, ".tgf")) {
     Result<Skeleton> s = load_tgf_file(path);
     if (!s) {
-      error = path + ": " + s.status().message();
+      error = path + ": " + s.error().message();
       return std::nullopt;
     }
     return LoadedSkeleton{std::move(s).value()};
   }
   const std::optional<nlohmann::json> json = read_json_file(path, error);
   if (!json) return std::nullopt;
-  protocol::Parsed<protocol::SkeletonDoc> doc = protocol::skeleton_from_json(*json);
+  protocol::Result<protocol::SkeletonDoc> doc = protocol::skeleton_from_json(*json);
   if (!doc) {
     error = describe(doc.error(), path);
     return std::nullopt;
   }
-  protocol::Parsed<Skeleton> skeleton = bridge::to_core(doc.value(), mesh);
+  protocol::Result<Skeleton> skeleton = bridge::to_core(doc.value(), mesh);
   if (!skeleton) {
     error = describe(skeleton.error(), path);
     return std::nullopt;
@@ -58,7 +58,7 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
 std::optional<RiggedMesh> open_rigged_mesh(const CommandLine& p, std::string& error) {
   Result<LoadedMesh> loaded = load_mesh_file(p.mesh);
   if (!loaded) {
-    error = p.mesh + ": " + loaded.status().message();
+    error = p.mesh + ": " + loaded.error().message();
     return std::nullopt;
   }
   auto sk = p.options.find("--skeleton");
@@ -88,7 +88,7 @@ std::optional<RiggedMesh> open_rigged_mesh(const CommandLine& p, std::string& er
   Result<Deformer> deformer =
       Deformer::create(s.mesh, topology, std::move(skeleton->skeleton), options);
   if (!deformer) {
-    error = sk->second + ": " + deformer.status().message();
+    error = sk->second + ": " + deformer.error().message();
     return std::nullopt;
   }
   s.build_ms = ms_since(t0);

@@ -30,7 +30,7 @@ Posable make_posable(Mesh mesh, Skeleton skeleton, double gamma = 1.5,
   DeformerOptions options;
   options.blend = blend;
   Result<Deformer> d = Deformer::create(shared, topology, std::move(skeleton), options);
-  EXPECT_TRUE(d.is_ok()) << d.status().to_string();
+  EXPECT_TRUE(d.is_ok()) << d.error().to_string();
   WeightOptions wo;
   wo.gamma = gamma;
   EXPECT_TRUE(d->compute_weights(wo).is_ok());
@@ -270,14 +270,14 @@ TEST_P(SharedMeshes, RestIsIdentityAndRigidMotionIsReproduced) {
   if (!std::filesystem::exists(path))
     GTEST_SKIP() << path << " is absent (shared meshes not available)";
   Result<LoadedMesh> loaded = load_mesh_file(path.string());
-  ASSERT_TRUE(loaded.is_ok()) << loaded.status().to_string();
+  ASSERT_TRUE(loaded.is_ok()) << loaded.error().to_string();
   Skeleton skeleton;
   std::filesystem::path tgf = path;
   tgf.replace_extension(".tgf");
   if (std::string(GetParam()) == "hand_surface.obj") tgf = shared("hand.tgf");
   if (std::filesystem::exists(tgf)) {
     Result<Skeleton> s = load_tgf_file(tgf.string());
-    ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+    ASSERT_TRUE(s.is_ok()) << s.error().to_string();
     skeleton = std::move(s).value();
   } else {
     skeleton = principal_axis_skeleton(loaded->mesh, 5);

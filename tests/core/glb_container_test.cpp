@@ -21,14 +21,14 @@ using Bytes = std::vector<std::uint8_t>;
 // The load's status message, after checking it is a parse error.
 std::string parse_error_of(const Bytes& glb) {
   const Result<LoadedMesh> r = load_mesh_bytes(glb, MeshFormat::kGlb);
-  EXPECT_EQ(r.status().code(), StatusCode::kParseError) << r.status().to_string();
-  return r.status().message();
+  EXPECT_EQ(r.error().code(), StatusCode::kParseError) << r.error().to_string();
+  return r.error().message();
 }
 
 TEST(GlbContainer, ValidTetrahedronLoads) {
   const Result<LoadedMesh> r =
       load_mesh_bytes(make_glb(tetrahedron_json(), tetrahedron_bin()), MeshFormat::kGlb);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->mesh.num_vertices(), 4);
   EXPECT_EQ(r->mesh.num_faces(), 4);
 }
@@ -112,7 +112,7 @@ TEST(GlbContainer, DeeplyNestedOrDuplicateKeyJsonIsRefused) {
 TEST(GlbContainer, SparseAccessorIsUnsupported) {
   const std::string json = tetrahedron_json(R"("count":4)", R"("count":4,"sparse":{})");
   const Result<LoadedMesh> r = load_mesh_bytes(make_glb(json, tetrahedron_bin()), MeshFormat::kGlb);
-  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
+  EXPECT_EQ(r.error().code(), StatusCode::kUnsupported) << r.error().to_string();
 }
 
 TEST(GlbContainer, SceneNodesMultiplyingTheGeometryAreRefusedBeforeTheWalkBuildsIt) {
@@ -130,9 +130,9 @@ TEST(GlbContainer, SceneNodesMultiplyingTheGeometryAreRefusedBeforeTheWalkBuilds
   LoadOptions options;
   options.max_faces = 1999;
   const Result<LoadedMesh> refused = load_mesh_bytes(glb, MeshFormat::kGlb, options);
-  EXPECT_EQ(refused.status().code(), StatusCode::kLimitExceeded) << refused.status().to_string();
-  EXPECT_NE(refused.status().message().find("decodes to 2000 triangles"), std::string::npos)
-      << refused.status().message();
+  EXPECT_EQ(refused.error().code(), StatusCode::kLimitExceeded) << refused.error().to_string();
+  EXPECT_NE(refused.error().message().find("decodes to 2000 triangles"), std::string::npos)
+      << refused.error().message();
   options.max_faces = 4;  // the tetrahedron placed once fits exactly
   EXPECT_TRUE(
       load_mesh_bytes(make_glb(tetrahedron_json(), tetrahedron_bin()), MeshFormat::kGlb, options));

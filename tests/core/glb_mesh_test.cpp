@@ -37,8 +37,8 @@ Result<LoadedMesh> load(const std::string& json, const Bytes& bin = tetrahedron_
 std::string refusal(const std::string& json, StatusCode code,
                     const Bytes& bin = tetrahedron_bin()) {
   const Result<LoadedMesh> r = load(json, bin);
-  EXPECT_EQ(r.status().code(), code) << r.status().to_string();
-  return r.status().message();
+  EXPECT_EQ(r.error().code(), code) << r.error().to_string();
+  return r.error().message();
 }
 
 Eigen::RowVector3d row(double x, double y, double z) { return {x, y, z}; }
@@ -55,7 +55,7 @@ TEST(GlbMesh, TranslationRotationScaleAndMatrixPlaceTheMeshInTheirOrder) {
            R"({"mesh":0,"translation":[0,0,3],"scale":[2,2,2]},)"
            R"({"mesh":0,"matrix":[0,1,0,0, -1,0,0,0, 0,0,1,0, 0,0,5,1]}])");
   const Result<LoadedMesh> r = load(json);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   const Mesh& m = r->mesh;
   ASSERT_EQ(m.num_vertices(), 12);
   EXPECT_EQ(m.num_faces(), 12);
@@ -81,7 +81,7 @@ TEST(GlbMesh, PrimitivesAndPlacementsAreWeldedWherePositionsAreEqual) {
       R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":24},)"
       R"({"buffer":0,"byteOffset":24,"byteLength":48}],"buffers":[{"byteLength":72}]})";
   Result<LoadedMesh> r = load(json);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->mesh.num_vertices(), 4);
   EXPECT_EQ(r->mesh.num_faces(), 4);
   EXPECT_EQ(r->report.boundary_edges, 0);
@@ -90,7 +90,7 @@ TEST(GlbMesh, PrimitivesAndPlacementsAreWeldedWherePositionsAreEqual) {
   // (and removed as duplicates by the repair).
   r = load(
       edit(tetrahedron_json(), R"("scenes":[{"nodes":[0]}])", R"("scenes":[{"nodes":[0,0]}])"));
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->mesh.num_vertices(), 4);
   EXPECT_EQ(r->mesh.num_faces(), 4);
   EXPECT_EQ(r->report.duplicate_faces_removed, 4);
@@ -109,7 +109,7 @@ TEST(GlbMesh, ASeamSplitByTheExporterIsWeldedAndUnreferencedVerticesAreKept) {
   json = edit(json, R"("byteOffset":24,"byteLength":48)", R"("byteOffset":24,"byteLength":72)");
   json = edit(json, R"("buffers":[{"byteLength":72}])", R"("buffers":[{"byteLength":96}])");
   const Result<LoadedMesh> r = load(json, bin);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   ASSERT_EQ(r->mesh.num_vertices(), 5);  // the seam welded, the unreferenced vertex kept
   EXPECT_EQ(r->mesh.positions.row(4), row(5, 5, 5));
   EXPECT_EQ(r->report.unreferenced_vertices, 1);
@@ -140,32 +140,32 @@ Bytes draco_glb(std::uint64_t index_count, Bytes drc, std::uint64_t position_cou
 
 TEST(GlbMesh, DracoCompressedPrimitiveIsDecodedFromItsBufferView) {
   const Result<LoadedMesh> plain = load(tetrahedron_json());
-  ASSERT_TRUE(plain) << plain.status().to_string();
+  ASSERT_TRUE(plain) << plain.error().to_string();
   const Mesh& tet = plain->mesh;
   const Result<Bytes> drc = save_mesh_bytes(tet, tet.positions, MeshFormat::kDrc);
-  ASSERT_TRUE(drc) << drc.status().to_string();
+  ASSERT_TRUE(drc) << drc.error().to_string();
   const Result<LoadedMesh> r = load_mesh_bytes(draco_glb(12, *drc), MeshFormat::kGlb);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->mesh.positions, tet.positions);  // lossless float32, point i as vertex i
   EXPECT_EQ(r->mesh.faces, tet.faces);
 
   // Its accessors must declare what the Draco data holds (the size bounds count them).
   const Result<LoadedMesh> lying = load_mesh_bytes(draco_glb(6, *drc), MeshFormat::kGlb);
-  EXPECT_EQ(lying.status().code(), StatusCode::kParseError);
-  EXPECT_NE(lying.status().message().find("decodes to 4 triangles, not the 2 its indices"),
+  EXPECT_EQ(lying.error().code(), StatusCode::kParseError);
+  EXPECT_NE(lying.error().message().find("decodes to 4 triangles, not the 2 its indices"),
             std::string::npos)
-      << lying.status().message();
+      << lying.error().message();
   const Result<LoadedMesh> more = load_mesh_bytes(draco_glb(12, *drc, 5), MeshFormat::kGlb);
-  EXPECT_NE(more.status().message().find("decodes to 4 vertices, not the 5 its POSITION"),
+  EXPECT_NE(more.error().message().find("decodes to 4 vertices, not the 5 its POSITION"),
             std::string::npos)
-      << more.status().message();
+      << more.error().message();
   Bytes broken = *drc;
   broken.resize(broken.size() / 2);
   const Result<LoadedMesh> cut = load_mesh_bytes(draco_glb(12, broken), MeshFormat::kGlb);
-  EXPECT_EQ(cut.status().code(), StatusCode::kParseError);
-  EXPECT_NE(cut.status().message().find("GLB mesh 0 primitive 0: could not decode its Draco data"),
+  EXPECT_EQ(cut.error().code(), StatusCode::kParseError);
+  EXPECT_NE(cut.error().message().find("GLB mesh 0 primitive 0: could not decode its Draco data"),
             std::string::npos)
-      << cut.status().message();
+      << cut.error().message();
 }
 
 TEST(GlbMesh, NonTriangleModesAndUnknownRequiredExtensionsAreUnsupported) {

@@ -23,13 +23,13 @@ Result<LoadedMesh> load_text(const std::string& text, MeshFormat format) {
 TEST(MeshIo, OffWithoutKeywordOrWithImpossibleCountsIsAParseError) {
   const Result<LoadedMesh> no_keyword =
       load_text("3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", MeshFormat::kOff);
-  EXPECT_EQ(no_keyword.status().code(), StatusCode::kParseError);
+  EXPECT_EQ(no_keyword.error().code(), StatusCode::kParseError);
   const Result<LoadedMesh> huge = load_text("OFF\n900000000 1 0\n0 0 0\n", MeshFormat::kOff);
-  EXPECT_EQ(huge.status().code(), StatusCode::kParseError) << huge.status().to_string();
-  EXPECT_NE(huge.status().message().find("more than"), std::string::npos);
+  EXPECT_EQ(huge.error().code(), StatusCode::kParseError) << huge.error().to_string();
+  EXPECT_NE(huge.error().message().find("more than"), std::string::npos);
   const Result<LoadedMesh> variant = load_text(
       "COFF\n3 1 0\n0 0 0 1 1 1 1\n1 0 0 1 1 1 1\n0 1 0 1 1 1 1\n3 0 1 2\n", MeshFormat::kOff);
-  EXPECT_TRUE(variant.is_ok()) << "COFF is an OFF variant: " << variant.status().to_string();
+  EXPECT_TRUE(variant.is_ok()) << "COFF is an OFF variant: " << variant.error().to_string();
 }
 
 }  // namespace
@@ -59,9 +59,9 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
       const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
       const Result<LoadedMesh> r =
           load_mesh_bytes(bytes, *mesh_format_from_name(std::string(dir).substr(5)));
-      EXPECT_TRUE(r.status().code() == StatusCode::kParseError ||
-                  r.status().code() == StatusCode::kUnsupported)
-          << entry.path() << ": " << r.status().to_string();
+      EXPECT_TRUE(r.error().code() == StatusCode::kParseError ||
+                  r.error().code() == StatusCode::kUnsupported)
+          << entry.path() << ": " << r.error().to_string();
       ++checked;
     }
   }
@@ -70,8 +70,8 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kGlb);
-  EXPECT_NE(r.status().message().find("GLB mesh 0 primitive 0 has index"), std::string::npos)
-      << r.status().to_string();
+  EXPECT_NE(r.error().message().find("GLB mesh 0 primitive 0 has index"), std::string::npos)
+      << r.error().to_string();
 }
 
 // The DRC finding: Draco's decoder filled the integer position attribute's `normalized` bool
@@ -85,9 +85,9 @@ TEST(MeshIo, DrcWithIntegerPositionsIsUnsupportedWithoutReadingTheNormalizedFlag
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   ASSERT_FALSE(bytes.empty()) << drc;
   const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kDrc);
-  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
-  EXPECT_NE(r.status().message().find("only float32 and float64 positions"), std::string::npos)
-      << r.status().to_string();
+  EXPECT_EQ(r.error().code(), StatusCode::kUnsupported) << r.error().to_string();
+  EXPECT_NE(r.error().message().find("only float32 and float64 positions"), std::string::npos)
+      << r.error().to_string();
 }
 
 }  // namespace

@@ -35,7 +35,7 @@ TEST(MeshIo, LoadsEverySharedMeshWithTheExpectedCounts) {
   if (!std::filesystem::is_directory(dir)) GTEST_SKIP() << "no shared meshes at " << dir;
   for (const SharedMesh& expected : kSharedMeshes) {
     const Result<LoadedMesh> r = load_mesh_file((dir / expected.file).string());
-    ASSERT_TRUE(r) << expected.file << ": " << r.status().to_string();
+    ASSERT_TRUE(r) << expected.file << ": " << r.error().to_string();
     const LoadReport& report = r->report;
     EXPECT_EQ(report.input_vertices, expected.vertices) << expected.file;
     EXPECT_EQ(r->mesh.num_vertices(), expected.vertices) << expected.file;
@@ -52,7 +52,7 @@ TEST(MeshIo, FertilityIsOneClosedComponentOfGenusFour) {
       std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "fertility.off";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared mesh " << path;
   const Result<LoadedMesh> r = load_mesh_file(path.string());
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   const MeshTopology topo = build_topology(r->mesh);
   const auto edges = static_cast<std::int64_t>(topo.neighbors.size() / 2);
   const std::int64_t euler = r->mesh.num_vertices() - edges + r->mesh.num_faces();
@@ -63,7 +63,7 @@ TEST(MeshIo, OgreLoadsRepairedWithItsNonManifoldVerticesSplit) {
   const std::filesystem::path path = std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "ogre.obj";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared mesh " << path;
   const Result<LoadedMesh> r = load_mesh_file(path.string());
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   const LoadReport& report = r->report;
   EXPECT_EQ(report.input_vertices, 62194);
   EXPECT_EQ(report.input_faces, 124008);

@@ -79,7 +79,7 @@ void expect_same_mesh(const Mesh& expected, const Mesh& actual, const char* form
 
 Result<LoadedMesh> round_trip(const Mesh& mesh, MeshFormat format) {
   const Result<Bytes> bytes = save_mesh_bytes(mesh, mesh.positions, format);
-  if (!bytes) return bytes.status();
+  if (!bytes) return bytes.error();
   return load_mesh_bytes(*bytes, format);
 }
 
@@ -88,7 +88,7 @@ TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
   for (const MeshFormat format :
        {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
-    ASSERT_TRUE(loaded) << mesh_format_name(format) << ": " << loaded.status().to_string();
+    ASSERT_TRUE(loaded) << mesh_format_name(format) << ": " << loaded.error().to_string();
     expect_same_mesh(mesh, loaded->mesh, mesh_format_name(format));
     EXPECT_EQ(loaded->report.unreferenced_vertices, 1) << mesh_format_name(format);
     EXPECT_EQ(loaded->report.components, 1);
@@ -98,13 +98,13 @@ TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
   // reference, every vertex used, comes back as it was.
   const Mesh ordered = first_reference_octahedron();
   const Result<LoadedMesh> loaded = round_trip(ordered, MeshFormat::kStl);
-  ASSERT_TRUE(loaded) << loaded.status().to_string();
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
   expect_same_mesh(ordered, loaded->mesh, "stl");
 }
 
 TEST(MeshIo, StlNumbersVerticesInOrderOfFirstReference) {
   const Result<LoadedMesh> loaded = round_trip(scrambled_octahedron(), MeshFormat::kStl);
-  ASSERT_TRUE(loaded) << loaded.status().to_string();
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
   expect_same_mesh(first_reference_octahedron(), loaded->mesh, "stl");
 }
 
@@ -114,7 +114,7 @@ TEST(MeshIo, TextFormatsRoundTripToFloatPrecision) {
   mesh.positions(5, 2) = 1.0 / 3.0;
   for (const MeshFormat format : {MeshFormat::kObj, MeshFormat::kOff}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
-    ASSERT_TRUE(loaded) << loaded.status().to_string();
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
     // OpenMesh parses text coordinates into float32: exact after rounding to float.
     const Positions expected = mesh.positions.cast<float>().cast<double>();
     EXPECT_EQ(loaded->mesh.positions, expected) << mesh_format_name(format);
@@ -130,7 +130,7 @@ TEST(MeshIo, SavesAndLoadsFilesOfEveryFormat) {
     const std::string path = (dir / (std::string("octahedron.") + name)).string();
     ASSERT_TRUE(save_mesh_file(path, mesh, mesh.positions)) << path;
     const Result<LoadedMesh> loaded = load_mesh_file(path);
-    ASSERT_TRUE(loaded) << loaded.status().to_string();
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
     expect_same_mesh(mesh, loaded->mesh, name);
   }
   std::filesystem::remove_all(dir);
@@ -144,23 +144,23 @@ TEST(MeshIo, SaveWritesTheGivenPositions) {
   const Result<LoadedMesh> loaded = load_mesh_bytes(*bytes, MeshFormat::kOff);
   ASSERT_TRUE(loaded);
   EXPECT_EQ(loaded->mesh.positions, moved);
-  EXPECT_EQ(save_mesh_bytes(mesh, moved.topRows(3), MeshFormat::kOff).status().code(),
+  EXPECT_EQ(save_mesh_bytes(mesh, moved.topRows(3), MeshFormat::kOff).error().code(),
             StatusCode::kInvalidArgument);
 }
 
 TEST(MeshIo, FormatNamesAreCaseInsensitiveAndUnknownOnesUnsupported) {
   EXPECT_EQ(*mesh_format_from_name("PLY"), MeshFormat::kPly);
   EXPECT_EQ(*mesh_format_from_path("/a.b/Model.GLB"), MeshFormat::kGlb);
-  EXPECT_EQ(mesh_format_from_name("fbx").status().code(), StatusCode::kUnsupported);
-  EXPECT_EQ(mesh_format_from_path("/a.b/model").status().code(), StatusCode::kUnsupported);
-  EXPECT_EQ(load_mesh_file("/tmp/mesh.fbx").status().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(mesh_format_from_name("fbx").error().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(mesh_format_from_path("/a.b/model").error().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(load_mesh_file("/tmp/mesh.fbx").error().code(), StatusCode::kUnsupported);
   EXPECT_STREQ(mesh_format_name(MeshFormat::kGltf), "gltf");
 }
 
 TEST(MeshIo, MissingFileIsNotFound) {
   const Result<LoadedMesh> r = load_mesh_file("/nonexistent/dir/mesh.obj");
-  EXPECT_EQ(r.status().code(), StatusCode::kNotFound);
-  EXPECT_NE(r.status().message().find("/nonexistent/dir/mesh.obj"), std::string::npos);
+  EXPECT_EQ(r.error().code(), StatusCode::kNotFound);
+  EXPECT_NE(r.error().message().find("/nonexistent/dir/mesh.obj"), std::string::npos);
 }
 
 constexpr MeshFormat kByteFormats[] = {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly,
@@ -169,8 +169,8 @@ constexpr MeshFormat kByteFormats[] = {MeshFormat::kObj, MeshFormat::kOff, MeshF
 TEST(MeshIo, EmptyDataIsAParseErrorForEveryFormat) {
   for (const MeshFormat format : kByteFormats) {
     const Result<LoadedMesh> r = load_mesh_bytes({}, format);
-    EXPECT_EQ(r.status().code(), StatusCode::kParseError) << mesh_format_name(format);
-    EXPECT_FALSE(r.status().message().empty());
+    EXPECT_EQ(r.error().code(), StatusCode::kParseError) << mesh_format_name(format);
+    EXPECT_FALSE(r.error().message().empty());
   }
 }
 
@@ -180,8 +180,8 @@ TEST(MeshIo, GarbageBytesAreAParseErrorForEveryFormat) {
   for (auto& b : garbage) b = static_cast<std::uint8_t>(rng());
   for (const MeshFormat format : kByteFormats) {
     const Result<LoadedMesh> r = load_mesh_bytes(garbage, format);
-    EXPECT_EQ(r.status().code(), StatusCode::kParseError)
-        << mesh_format_name(format) << ": " << r.status().to_string();
+    EXPECT_EQ(r.error().code(), StatusCode::kParseError)
+        << mesh_format_name(format) << ": " << r.error().to_string();
   }
 }
 
@@ -193,15 +193,15 @@ TEST(MeshIo, TruncatedBinaryFilesAreAParseError) {
     for (const std::size_t keep : {bytes.size() / 2, bytes.size() - 7}) {
       const Bytes cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(keep));
       const Result<LoadedMesh> r = load_mesh_bytes(cut, format);
-      EXPECT_EQ(r.status().code(), StatusCode::kParseError)
-          << mesh_format_name(format) << " cut to " << keep << ": " << r.status().to_string();
+      EXPECT_EQ(r.error().code(), StatusCode::kParseError)
+          << mesh_format_name(format) << " cut to " << keep << ": " << r.error().to_string();
     }
   }
 }
 
 TEST(MeshIo, TruncatedTextFilesAreAParseError) {
   const std::string off = "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n";  // one face short
-  EXPECT_EQ(load_text(off, MeshFormat::kOff).status().code(), StatusCode::kParseError);
+  EXPECT_EQ(load_text(off, MeshFormat::kOff).error().code(), StatusCode::kParseError);
 }
 
 // The OFF header and elements are read as one token stream (off_check.cpp): the counts are the
@@ -210,7 +210,7 @@ TEST(MeshIo, OffCountsAfterLongBlankSpaceAreRead) {
   const std::string tetra = "0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
   const Result<LoadedMesh> r =
       load_text("OFF" + std::string(300, ' ') + "\n\n4 4 0\n" + tetra, MeshFormat::kOff);
-  ASSERT_TRUE(r.is_ok()) << r.status().to_string();
+  ASSERT_TRUE(r.is_ok()) << r.error().to_string();
   EXPECT_EQ(r->mesh.num_vertices(), 4);
   EXPECT_EQ(r->mesh.num_faces(), 4);
 }
@@ -222,8 +222,8 @@ TEST(MeshIo, OffLaidOutUnlikeItsReaderWouldReadItIsRefused) {
   ASSERT_TRUE(load_text("OFF\n4 4 0\n" + tetra, MeshFormat::kOff));
   const auto message = [](const std::string& off) {
     const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
-    EXPECT_EQ(r.status().code(), StatusCode::kParseError) << r.status().to_string();
-    return r.status().message();
+    EXPECT_EQ(r.error().code(), StatusCode::kParseError) << r.error().to_string();
+    return r.error().message();
   };
   EXPECT_NE(message("OFF 4 4 0\n" + tetra).find("own line"), std::string::npos);
   EXPECT_NE(message("OFF\n4 4\n" + tetra).find("three counts"), std::string::npos);
@@ -251,7 +251,7 @@ TEST(MeshIo, PlyRecordsThatDoNotMatchTheHeaderAreRefused) {
   for (const std::string body : {"0 0 0\n1 0 0\n0 1 0-3 0 1 2\n", "0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
                                  "0 0 0\n1 0 0 7\n0 1 0\n3 0 1 2\n", "0 0 0\n1 0 0\n0 1 0\n"}) {
     const Result<LoadedMesh> r = load_text(header + body, MeshFormat::kPly);
-    EXPECT_EQ(r.status().code(), StatusCode::kParseError) << body << r.status().to_string();
+    EXPECT_EQ(r.error().code(), StatusCode::kParseError) << body << r.error().to_string();
   }
 }
 
@@ -263,32 +263,32 @@ TEST(MeshIo, PlyHeaderEndsOnlyAtAnEndHeaderLine) {
   ASSERT_TRUE(load_text(header + "vertex_indices\nend_header\n" + body, MeshFormat::kPly));
   const Result<LoadedMesh> r =
       load_text(header + "vertex_inend_header\nend_header\n" + body, MeshFormat::kPly);
-  EXPECT_EQ(r.status().code(), StatusCode::kParseError) << r.status().to_string();
+  EXPECT_EQ(r.error().code(), StatusCode::kParseError) << r.error().to_string();
 }
 
 TEST(MeshIo, OutOfRangeIndexIsRefusedWithTheFace) {
   const std::string off = "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 7\n";
   const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().to_string();
-  EXPECT_NE(r.status().message().find("vertex 7"), std::string::npos) << r.status().message();
+  EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument) << r.error().to_string();
+  EXPECT_NE(r.error().message().find("vertex 7"), std::string::npos) << r.error().message();
   const std::string obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n";
-  EXPECT_EQ(load_text(obj, MeshFormat::kObj).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(load_text(obj, MeshFormat::kObj).error().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(MeshIo, NonFiniteCoordinateIsRefusedWithTheVertex) {
   const std::string obj = "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n";
   const Result<LoadedMesh> r = load_text(obj, MeshFormat::kObj);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << r.status().to_string();
-  EXPECT_NE(r.status().message().find("vertex 1"), std::string::npos) << r.status().message();
+  EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument) << r.error().to_string();
+  EXPECT_NE(r.error().message().find("vertex 1"), std::string::npos) << r.error().message();
   const std::string off = "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n";
-  EXPECT_EQ(load_text(off, MeshFormat::kOff).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(load_text(off, MeshFormat::kOff).error().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(MeshIo, MeshWithoutFacesIsRefused) {
   const Result<LoadedMesh> r = load_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n", MeshFormat::kObj);
-  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(r.status().message().find("no faces"), std::string::npos);
-  EXPECT_EQ(load_text("OFF\n0 0 0\n", MeshFormat::kOff).status().code(), StatusCode::kParseError);
+  EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(r.error().message().find("no faces"), std::string::npos);
+  EXPECT_EQ(load_text("OFF\n0 0 0\n", MeshFormat::kOff).error().code(), StatusCode::kParseError);
 }
 
 TEST(MeshIo, MoreFacesThanTheLimitIsLimitExceeded) {
@@ -298,7 +298,7 @@ TEST(MeshIo, MoreFacesThanTheLimitIsLimitExceeded) {
   for (const MeshFormat format : {MeshFormat::kOff, MeshFormat::kDrc}) {
     const Result<LoadedMesh> r =
         load_mesh_bytes(*save_mesh_bytes(mesh, mesh.positions, format), format, options);
-    EXPECT_EQ(r.status().code(), StatusCode::kLimitExceeded) << r.status().to_string();
+    EXPECT_EQ(r.error().code(), StatusCode::kLimitExceeded) << r.error().to_string();
   }
   options.max_faces = 8;
   EXPECT_TRUE(load_mesh_bytes(*save_mesh_bytes(mesh, mesh.positions, MeshFormat::kOff),
@@ -311,7 +311,7 @@ TEST(MeshIo, PolygonsAreFanTriangulatedAndCounted) {
       "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 3 0.5 0\nv 2 1.5 0\n"
       "f 1 2 3 4\nf 2 5 6 7 3\n";
   const Result<LoadedMesh> r = load_text(obj, MeshFormat::kObj);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->report.triangulated_polygons, 2);
   EXPECT_EQ(r->report.input_faces, 5);
   EXPECT_EQ(r->mesh.num_faces(), 5);
@@ -331,7 +331,7 @@ TEST(MeshIo, DegenerateAndDuplicateFacesAreRemovedAndCounted) {
       "3 2 1 0\n"   // duplicate of face 0 (flipped)
       "3 1 4 2\n";  // kept
   const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->report.degenerate_faces_removed, 2);
   EXPECT_EQ(r->report.duplicate_faces_removed, 2);
   EXPECT_EQ(r->mesh.num_faces(), 2);
@@ -346,7 +346,7 @@ TEST(MeshIo, NonManifoldVertexIsSplitWithTheCopyAppended) {
       "3 0 2 1\n3 0 1 3\n3 1 2 3\n3 0 3 2\n"
       "3 0 4 5\n3 0 6 4\n3 4 6 5\n3 0 5 6\n";
   const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->report.nonmanifold_vertices_split, 1);
   ASSERT_EQ(r->mesh.num_vertices(), 8);
   EXPECT_EQ(r->mesh.positions.row(7), r->mesh.positions.row(0));
@@ -362,7 +362,7 @@ TEST(MeshIo, NonManifoldEdgeIsCutOpen) {
       "OFF\n5 3 0\n0 0 0\n1 0 0\n0.5 1 0\n0.5 -1 0\n0.5 0 1\n"
       "3 0 1 2\n3 1 0 3\n3 0 1 4\n";
   const Result<LoadedMesh> r = load_text(off, MeshFormat::kOff);
-  ASSERT_TRUE(r) << r.status().to_string();
+  ASSERT_TRUE(r) << r.error().to_string();
   EXPECT_EQ(r->report.nonmanifold_vertices_split, 4);  // 0 and 1 get two copies each
   EXPECT_EQ(r->mesh.num_vertices(), 9);
   EXPECT_EQ(r->report.components, 3);
@@ -387,13 +387,13 @@ TEST(MeshIo, GlbWithExternalFileIsRefused) {
   put_u32(0x4E4F534A);
   glb.insert(glb.end(), padded.begin(), padded.end());
   const Result<LoadedMesh> r = load_mesh_bytes(glb, MeshFormat::kGlb);
-  EXPECT_EQ(r.status().code(), StatusCode::kUnsupported) << r.status().to_string();
+  EXPECT_EQ(r.error().code(), StatusCode::kUnsupported) << r.error().to_string();
 }
 
 TEST(MeshIo, GltfTextIsUnsupportedInMemory) {
-  EXPECT_EQ(load_text("{}", MeshFormat::kGltf).status().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(load_text("{}", MeshFormat::kGltf).error().code(), StatusCode::kUnsupported);
   const Mesh mesh = scrambled_octahedron();
-  EXPECT_EQ(save_mesh_bytes(mesh, mesh.positions, MeshFormat::kGltf).status().code(),
+  EXPECT_EQ(save_mesh_bytes(mesh, mesh.positions, MeshFormat::kGltf).error().code(),
             StatusCode::kUnsupported);
 }
 TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
@@ -401,12 +401,12 @@ TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
       std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "hand_surface.obj";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no shared mesh " << path;
   const Result<LoadedMesh> original = load_mesh_file(path.string());
-  ASSERT_TRUE(original) << original.status().to_string();
+  ASSERT_TRUE(original) << original.error().to_string();
   const Mesh& mesh = original->mesh;
   for (const MeshFormat format :
        {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
-    ASSERT_TRUE(loaded) << loaded.status().to_string();
+    ASSERT_TRUE(loaded) << loaded.error().to_string();
     ASSERT_EQ(loaded->mesh.num_vertices(), mesh.num_vertices());
     EXPECT_EQ(loaded->mesh.faces, mesh.faces) << mesh_format_name(format);
     // PLY and DRC store float32: 1e-6 of the coordinate magnitude covers one float rounding.

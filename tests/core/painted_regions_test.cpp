@@ -57,7 +57,7 @@ TEST(PaintedRegions, WeightsChangeOnlyWithinTheSmoothingRadiusOfThePaintedVertic
   const WeightResult automatic = c.run({}).value();
   const std::vector<std::int32_t> overrides = c.patch(2.3, 2.7, 4);  // in joint 2's region
   Result<WeightResult> painted = c.run(overrides);
-  ASSERT_TRUE(painted.is_ok()) << painted.status().to_string();
+  ASSERT_TRUE(painted.is_ok()) << painted.error().to_string();
 
   std::vector<std::int32_t> sources;
   for (std::size_t v = 0; v < overrides.size(); ++v) {
@@ -113,12 +113,12 @@ TEST(PaintedRegions, BadOverridesAreRefused) {
   PaintCase c;
   Result<WeightResult> short_list = c.run(std::vector<std::int32_t>(10, -1));
   ASSERT_FALSE(short_list.is_ok());
-  EXPECT_EQ(short_list.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(short_list.error().code(), StatusCode::kInvalidArgument);
   std::vector<std::int32_t> unknown(static_cast<std::size_t>(c.mesh.num_vertices()), -1);
   unknown[7] = 6;  // there are joints 0..5
   Result<WeightResult> bad_joint = c.run(unknown);
   ASSERT_FALSE(bad_joint.is_ok());
-  EXPECT_EQ(bad_joint.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(bad_joint.error().code(), StatusCode::kInvalidArgument);
   unknown[7] = -2;
   EXPECT_FALSE(c.run(unknown).is_ok());
 }

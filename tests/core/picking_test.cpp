@@ -12,7 +12,7 @@ TEST(Picking, ClickThroughABarPutsTheJointOnItsAxisBetweenEntryAndExit) {
   const GeneratedShape bar = make_bar({.length = 6.0, .radius = 0.5, .rings = 40, .sides = 32});
   // A ray from the side (+z), through the bar at x = 2.3.
   Result<JointPlacement> p = place_joint_from_ray(bar.mesh, {2.3, 0.0, 5.0}, {0, 0, -1});
-  ASSERT_TRUE(p.is_ok()) << p.status().to_string();
+  ASSERT_TRUE(p.is_ok()) << p.error().to_string();
   EXPECT_EQ(p->hits, 2);
   EXPECT_NE(p->seed_faces[0], p->seed_faces[1]);
   // Midway between entry (z ~ +0.5) and exit (z ~ -0.5): on the axis; the polygonal cross
@@ -38,15 +38,15 @@ TEST(Picking, RayThroughAnEdgeCountsTheCrossingOnce) {
 
 TEST(Picking, MissesAndBadRaysAreErrors) {
   const GeneratedShape bar = make_bar();
-  EXPECT_EQ(place_joint_from_ray(bar.mesh, {0, 10, 10}, {0, 1, 0}).status().code(),
+  EXPECT_EQ(place_joint_from_ray(bar.mesh, {0, 10, 10}, {0, 1, 0}).error().code(),
             StatusCode::kNotFound);
-  EXPECT_EQ(place_joint_from_ray(bar.mesh, {0, 0, 5}, {0, 0, 0}).status().code(),
+  EXPECT_EQ(place_joint_from_ray(bar.mesh, {0, 0, 5}, {0, 0, 0}).error().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(place_joint_from_ray(bar.mesh, {NAN, 0, 5}, {0, 0, -1}).status().code(),
+  EXPECT_EQ(place_joint_from_ray(bar.mesh, {NAN, 0, 5}, {0, 0, -1}).error().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(place_joint_from_position(bar.mesh, {INFINITY, 0, 0}).status().code(),
+  EXPECT_EQ(place_joint_from_position(bar.mesh, {INFINITY, 0, 0}).error().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(place_joint_from_position(Mesh{}, {0, 0, 0}).status().code(),
+  EXPECT_EQ(place_joint_from_position(Mesh{}, {0, 0, 0}).error().code(),
             StatusCode::kInvalidArgument);
 }
 

@@ -29,7 +29,7 @@ Deformer bar_deformer(const GeneratedShape& bar) {
   auto mesh = std::make_shared<const Mesh>(bar.mesh);
   auto topology = std::make_shared<const MeshTopology>(build_topology(*mesh));
   auto created = Deformer::create(mesh, topology, bar.skeleton);
-  if (!created.is_ok()) throw std::runtime_error(created.status().message());
+  if (!created.is_ok()) throw std::runtime_error(created.error().message());
   return std::move(created).value();
 }
 
@@ -42,7 +42,7 @@ TEST(PoseEdit, PartialEditKeepsUnlistedJoints) {
   JointEdit moved = pin(2);
   moved.position = Eigen::Vector3d(2, 1, 0);
   auto pose = Deformer::edited_pose(base, PoseEdit{false, {moved}}, s, {});
-  ASSERT_TRUE(pose.is_ok()) << pose.status().message();
+  ASSERT_TRUE(pose.is_ok()) << pose.error().message();
   ASSERT_TRUE(pose->targets[0].has_value());
   EXPECT_EQ(pose->targets[0]->position, Eigen::Vector3d(5, 0, 0));
   EXPECT_FALSE(pose->targets[1].has_value());

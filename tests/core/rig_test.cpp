@@ -31,7 +31,7 @@ Deformer posed_deformer(const Mesh& mesh, Skeleton skeleton) {
   auto shared = std::make_shared<const Mesh>(mesh);
   auto topology = std::make_shared<const MeshTopology>(build_topology(*shared));
   Result<Deformer> d = Deformer::create(shared, topology, std::move(skeleton));
-  EXPECT_TRUE(d) << d.status().to_string();
+  EXPECT_TRUE(d) << d.error().to_string();
   EXPECT_TRUE(d->compute_weights({}));
   return std::move(d).value();
 }
@@ -84,12 +84,12 @@ void expect_round_trip(Deformer& d, const char* what) {
   d.solve();
   const RigKeyframe key{0.0, d.joint_frames()};
   const Result<RigExport> rig = export_rig(d, std::span(&key, 1));
-  ASSERT_TRUE(rig) << what << ": " << rig.status().to_string();
+  ASSERT_TRUE(rig) << what << ": " << rig.error().to_string();
 
   const Result<LoadedMesh> mesh = load_mesh_bytes(rig->glb, MeshFormat::kGlb);
-  ASSERT_TRUE(mesh) << what << ": " << mesh.status().to_string();
+  ASSERT_TRUE(mesh) << what << ": " << mesh.error().to_string();
   const Result<Skeleton> skeleton = read_rig_skeleton(rig->glb);
-  ASSERT_TRUE(skeleton) << what << ": " << skeleton.status().to_string();
+  ASSERT_TRUE(skeleton) << what << ": " << skeleton.error().to_string();
   const Skeleton& original = d.skeleton();
   ASSERT_EQ(skeleton->joints.size(), original.joints.size()) << what;
   const double tolerance = 1e-6 * bounding_box(d.mesh()).diagonal();
@@ -172,14 +172,14 @@ TEST(Rig, ExportRefusesMissingWeightsAndBadKeyframes) {
   Result<Deformer> d = Deformer::create(mesh, topology, shape.skeleton);
   ASSERT_TRUE(d);
   const RigKeyframe key{0.0, d->joint_frames()};
-  EXPECT_EQ(export_rig(*d, std::span(&key, 1)).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(export_rig(*d, std::span(&key, 1)).error().code(), StatusCode::kInvalidArgument);
   ASSERT_TRUE(d->compute_weights({}));
-  EXPECT_EQ(export_rig(*d, {}).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(export_rig(*d, {}).error().code(), StatusCode::kInvalidArgument);
   const RigKeyframe backwards[] = {{1.0, d->joint_frames()}, {0.5, d->joint_frames()}};
-  EXPECT_EQ(export_rig(*d, backwards).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(export_rig(*d, backwards).error().code(), StatusCode::kInvalidArgument);
   RigKeyframe short_key{0.0, d->joint_frames()};
   short_key.frames.pop_back();
-  EXPECT_EQ(export_rig(*d, std::span(&short_key, 1)).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(export_rig(*d, std::span(&short_key, 1)).error().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(Rig, ReadingASkeletonFromAGlbWithoutSkinIsNotFound) {
@@ -187,9 +187,9 @@ TEST(Rig, ReadingASkeletonFromAGlbWithoutSkinIsNotFound) {
   const Result<std::vector<std::uint8_t>> glb =
       save_mesh_bytes(shape.mesh, shape.mesh.positions, MeshFormat::kGlb);
   ASSERT_TRUE(glb);
-  EXPECT_EQ(read_rig_skeleton(*glb).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(read_rig_skeleton(*glb).error().code(), StatusCode::kNotFound);
   const std::vector<std::uint8_t> junk = {'g', 'l', 'T', 'F', 1, 2, 3};
-  EXPECT_EQ(read_rig_skeleton(junk).status().code(), StatusCode::kParseError);
+  EXPECT_EQ(read_rig_skeleton(junk).error().code(), StatusCode::kParseError);
 }
 
 }  // namespace

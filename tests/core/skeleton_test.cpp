@@ -98,19 +98,19 @@ TEST(Skeleton, DeformerRefusesJointsFarOutsideTheMeshAndBadSeedFaces) {
   Skeleton far = bar.skeleton;
   far.joints[2].rest_position = {3.0, 40.0, 0.0};  // the bar is 6 long, 1 wide
   Result<Deformer> d = Deformer::create(mesh, topology, far);
-  EXPECT_EQ(d.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(d.status().message().find("far outside"), std::string::npos) << d.status().message();
+  EXPECT_EQ(d.error().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(d.error().message().find("far outside"), std::string::npos) << d.error().message();
 
   Skeleton bad_seed = bar.skeleton;
   bad_seed.joints[0].seed_faces = {static_cast<std::int32_t>(mesh->num_faces()), -1};
-  EXPECT_EQ(Deformer::create(mesh, topology, bad_seed).status().code(),
+  EXPECT_EQ(Deformer::create(mesh, topology, bad_seed).error().code(),
             StatusCode::kInvalidArgument);
 
-  EXPECT_EQ(Deformer::create(mesh, topology, Skeleton{}).status().code(),
+  EXPECT_EQ(Deformer::create(mesh, topology, Skeleton{}).error().code(),
             StatusCode::kInvalidArgument);
   DeformerOptions few;
   few.max_joints = 3;
-  EXPECT_EQ(Deformer::create(mesh, topology, bar.skeleton, few).status().code(),
+  EXPECT_EQ(Deformer::create(mesh, topology, bar.skeleton, few).error().code(),
             StatusCode::kLimitExceeded);
 }
 
@@ -141,7 +141,7 @@ TEST(Skeleton, PoseValidationRefusesBadTargets) {
 
 TEST(Tgf, ReadsJointsAndBonesWithTheClosingMarker) {
   Result<Skeleton> s = parse_tgf("1 0 0 0 9 9\n2 1 0 0\n3 2 0.5 0\n#\n1 2 0\n2 3\n#\n");
-  ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+  ASSERT_TRUE(s.is_ok()) << s.error().to_string();
   EXPECT_EQ(s->joints.size(), 3u);
   EXPECT_EQ(s->joints[2].name, "j3");
   EXPECT_EQ(s->segments.size(), 2u);
@@ -150,22 +150,22 @@ TEST(Tgf, ReadsJointsAndBonesWithTheClosingMarker) {
 }
 
 TEST(Tgf, MalformedFilesAreParseErrors) {
-  EXPECT_EQ(parse_tgf("").status().code(), StatusCode::kParseError);
-  EXPECT_EQ(parse_tgf("1 0 0\n").status().code(), StatusCode::kParseError);    // 2 coordinates
-  EXPECT_EQ(parse_tgf("2 0 0 0\n").status().code(), StatusCode::kParseError);  // starts at 2
-  EXPECT_EQ(parse_tgf("1 0 0 0\n#\n1 5\n").status().code(),
+  EXPECT_EQ(parse_tgf("").error().code(), StatusCode::kParseError);
+  EXPECT_EQ(parse_tgf("1 0 0\n").error().code(), StatusCode::kParseError);    // 2 coordinates
+  EXPECT_EQ(parse_tgf("2 0 0 0\n").error().code(), StatusCode::kParseError);  // starts at 2
+  EXPECT_EQ(parse_tgf("1 0 0 0\n#\n1 5\n").error().code(),
             StatusCode::kParseError);  // bone to nowhere
-  EXPECT_EQ(parse_tgf("1 0 0 0\n#\nx y\n").status().code(), StatusCode::kParseError);
-  EXPECT_EQ(parse_tgf("1 0 0 0\n2 0 0 0\n#\n1 2\n").status().code(),
+  EXPECT_EQ(parse_tgf("1 0 0 0\n#\nx y\n").error().code(), StatusCode::kParseError);
+  EXPECT_EQ(parse_tgf("1 0 0 0\n2 0 0 0\n#\n1 2\n").error().code(),
             StatusCode::kInvalidArgument);  // zero length
-  EXPECT_EQ(load_tgf_file("/nonexistent.tgf").status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(load_tgf_file("/nonexistent.tgf").error().code(), StatusCode::kNotFound);
 }
 
 TEST(Tgf, ReadsTheSharedArmSkeleton) {
   const std::filesystem::path path = std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "arm.tgf";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
   Result<Skeleton> s = load_tgf_file(path.string());
-  ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+  ASSERT_TRUE(s.is_ok()) << s.error().to_string();
   EXPECT_EQ(s->joints.size(), 5u);  // MANIFEST.md: 5 joints / 4 bones
   EXPECT_EQ(s->segments.size(), 4u);
 }

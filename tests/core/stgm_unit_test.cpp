@@ -37,7 +37,7 @@ TEST(StgmUnit, StrutsMeetOtherMembersOnlyThroughCables) {
 
 TEST(StgmUnit, RigidityMatrixWithOneLoopPinnedHasFullColumnRank) {
   Result<StgmStructure> st = build_stgm(one_segment(), 1.0);
-  ASSERT_TRUE(st.is_ok()) << st.status().to_string();
+  ASSERT_TRUE(st.is_ok()) << st.error().to_string();
   // Unknowns: every node except the pinned loop A (the first joint's hub), 3 coordinates each.
   std::vector<int> column(st->nodes.size(), -1);
   int cols = 0;
@@ -110,8 +110,8 @@ TEST(StgmStructure, StraightChainHasNoBuiltInTwist) {
 }
 
 TEST(StgmStructure, RefusesNonPositiveStiffness) {
-  EXPECT_EQ(build_stgm(one_segment(), 0.0).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(build_stgm(one_segment(), -1.0).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(build_stgm(one_segment(), 0.0).error().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(build_stgm(one_segment(), -1.0).error().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

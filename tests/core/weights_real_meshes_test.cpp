@@ -41,7 +41,7 @@ Bound bind(Mesh mesh, Skeleton skeleton, WeightOptions wo = {}) {
   auto shared = std::make_shared<const Mesh>(std::move(mesh));
   auto topology = std::make_shared<const MeshTopology>(build_topology(*shared));
   Result<Deformer> d = Deformer::create(shared, topology, std::move(skeleton));
-  EXPECT_TRUE(d.is_ok()) << d.status().to_string();
+  EXPECT_TRUE(d.is_ok()) << d.error().to_string();
   const Status s = d->compute_weights(wo);
   EXPECT_TRUE(s.is_ok()) << s.to_string();
   return {shared, std::move(d).value()};
@@ -219,7 +219,7 @@ std::optional<Mesh> shared_mesh(const std::string& file) {
   const std::string path = std::string(TENSEPOSE_SHARED_MESHES) + "/" + file;
   if (!std::filesystem::exists(path)) return std::nullopt;
   Result<LoadedMesh> m = load_mesh_file(path);
-  EXPECT_TRUE(m.is_ok()) << m.status().to_string();
+  EXPECT_TRUE(m.is_ok()) << m.error().to_string();
   if (!m) return std::nullopt;
   return std::move(m->mesh);
 }
@@ -228,7 +228,7 @@ void check_tgf(const std::string& mesh_file, const std::string& tgf_file) {
   std::optional<Mesh> mesh = shared_mesh(mesh_file);
   if (!mesh) GTEST_SKIP() << "shared meshes not found at " << TENSEPOSE_SHARED_MESHES;
   Result<Skeleton> s = load_tgf_file(std::string(TENSEPOSE_SHARED_MESHES) + "/" + tgf_file);
-  ASSERT_TRUE(s.is_ok()) << s.status().to_string();
+  ASSERT_TRUE(s.is_ok()) << s.error().to_string();
   Bound b = bind(std::move(*mesh), std::move(s).value());
   expect_every_joint_owns_a_region_near_its_vertices(b.deformer);
 }

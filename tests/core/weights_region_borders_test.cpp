@@ -40,10 +40,10 @@ struct TwoJointTube {
     WeightOptions o;
     o.gamma = 0.0;  // the regions themselves
     Result<WeightResult> r = compute_weights(mesh, topology, joints, x1 - x0, o);
-    EXPECT_TRUE(r.is_ok()) << r.status().to_string();
+    EXPECT_TRUE(r.is_ok()) << r.error().to_string();
     joints[0].alpha = ball / r->seed_radius[0];
     r = compute_weights(mesh, topology, joints, x1 - x0, o);
-    EXPECT_TRUE(r.is_ok()) << r.status().to_string();
+    EXPECT_TRUE(r.is_ok()) << r.error().to_string();
     result = std::move(r).value();
   }
 
@@ -73,7 +73,7 @@ struct BodyAndLimb {
     WeightOptions o;
     o.gamma = 0.0;  // the regions themselves
     Result<WeightResult> r = compute_weights(mesh, topology, joints, 2.5, o);
-    EXPECT_TRUE(r.is_ok()) << r.status().to_string();
+    EXPECT_TRUE(r.is_ok()) << r.error().to_string();
     return r.is_ok() ? std::move(r).value() : WeightResult{};
   }
 

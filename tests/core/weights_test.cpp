@@ -36,7 +36,7 @@ struct TubeCase {
 
   WeightResult run() const {
     Result<WeightResult> r = compute_weights(mesh, topology, joints, segment_length, options);
-    EXPECT_TRUE(r.is_ok()) << r.status().to_string();
+    EXPECT_TRUE(r.is_ok()) << r.error().to_string();
     return std::move(r).value();
   }
 };
@@ -184,7 +184,7 @@ TEST(Weights, IslandRemovalLeavesOneConnectedSeedRegion) {
   }
   joints[0].alpha = 2.0 / r0;
   const Result<WeightResult> r = compute_weights(m, t, joints, segment_length, o);
-  ASSERT_TRUE(r.is_ok()) << r.status().to_string();
+  ASSERT_TRUE(r.is_ok()) << r.error().to_string();
   EXPECT_NEAR(r->seed_radius[0], r0, 1e-15);  // same max over the same three vertices
   std::int64_t upper_in_ball = 0;
   for (std::int32_t v = 0; v < m.num_vertices(); ++v) {
@@ -224,7 +224,7 @@ TEST(Weights, ComponentWithoutJointsGoesToTheNearestJoint) {
   ASSERT_EQ(t.num_components, 2);
   const std::vector<WeightJoint> joints = test::joints_along_x(tube, 0.5, {1.0, 3.0, 5.0});
   const Result<WeightResult> r = compute_weights(m, t, joints, 2.0, WeightOptions{});
-  ASSERT_TRUE(r.is_ok()) << r.status().to_string();
+  ASSERT_TRUE(r.is_ok()) << r.error().to_string();
   for (std::int32_t v = static_cast<std::int32_t>(tube.num_vertices()); v < m.num_vertices(); ++v) {
     const Eigen::Vector3d q = m.positions.row(v);
     std::int32_t nearest = 0;
@@ -341,8 +341,8 @@ TEST(Weights, CancelReturnsCancelled) {
     const Result<WeightResult> r =
         compute_weights(c.mesh, c.topology, c.joints, c.segment_length, c.options);
     ASSERT_FALSE(r.is_ok());
-    EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
-    EXPECT_EQ(r.status().message(), "cancelled");
+    EXPECT_EQ(r.error().code(), StatusCode::kCancelled);
+    EXPECT_EQ(r.error().message(), "cancelled");
   }
 }
 
@@ -381,8 +381,8 @@ TEST(Weights, EveryInvalidInputGivesInvalidArgument) {
     const Result<WeightResult> r =
         compute_weights(c.mesh, c.topology, c.joints, c.segment_length, c.options);
     ASSERT_FALSE(r.is_ok()) << name;
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << name;
-    EXPECT_FALSE(r.status().message().empty()) << name;
+    EXPECT_EQ(r.error().code(), StatusCode::kInvalidArgument) << name;
+    EXPECT_FALSE(r.error().message().empty()) << name;
   }
 }
 
@@ -407,7 +407,7 @@ TEST(Weights, ArmMeshWithItsSkeleton) {
   std::ifstream tgf(dir + "/arm.tgf");
   if (!tgf) GTEST_SKIP() << "shared meshes not found at " << dir;
   Result<LoadedMesh> loaded = load_mesh_file(dir + "/arm.obj");
-  ASSERT_TRUE(loaded.is_ok()) << loaded.status().to_string();
+  ASSERT_TRUE(loaded.is_ok()) << loaded.error().to_string();
   const Mesh& mesh = loaded->mesh;
   std::vector<Eigen::Vector3d> points;
   std::string line;
@@ -425,7 +425,7 @@ TEST(Weights, ArmMeshWithItsSkeleton) {
   std::vector<WeightJoint> joints;
   for (const Eigen::Vector3d& p : points) {
     Result<JointPlacement> placed = place_joint_from_position(mesh, p);
-    ASSERT_TRUE(placed.is_ok()) << placed.status().to_string();
+    ASSERT_TRUE(placed.is_ok()) << placed.error().to_string();
     WeightJoint j;
     j.position = p;
     j.seed_faces = placed->seed_faces;
@@ -433,7 +433,7 @@ TEST(Weights, ArmMeshWithItsSkeleton) {
   }
   const MeshTopology topology = build_topology(mesh);
   const Result<WeightResult> r = compute_weights(mesh, topology, joints, ls, WeightOptions{});
-  ASSERT_TRUE(r.is_ok()) << r.status().to_string();
+  ASSERT_TRUE(r.is_ok()) << r.error().to_string();
   expect_rows_are_partitions_of_unity(mesh, topology, *r);
   for (std::int32_t j = 0; j < 5; ++j) {
     EXPECT_TRUE(connected(topology, r->seed_region, j)) << "seed region " << j;

@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     for (const tp::Mesh* m : {&bar, &tet}) {
       auto bytes = tp::save_mesh_bytes(*m, m->positions, format);
       if (!bytes)
-        return std::fprintf(stderr, "save %s: %s\n", name, bytes.status().message().c_str()), 1;
+        return std::fprintf(stderr, "save %s: %s\n", name, bytes.error().message().c_str()), 1;
       put(out / (std::string("mesh_") + name), "seed" + std::to_string(n++),
           std::string(bytes.value().begin(), bytes.value().end()));
     }

@@ -434,7 +434,7 @@ TEST_F(ServiceTest, RigNeedsWeightsAndCarriesTheSessionSkeleton) {
   auto rig = s.export_rig();
   ASSERT_TRUE(rig.is_ok()) << rig.error().message;
   auto skeleton = read_rig_skeleton(rig.value());
-  ASSERT_TRUE(skeleton.is_ok()) << skeleton.status().to_string();
+  ASSERT_TRUE(skeleton.is_ok()) << skeleton.error().to_string();
   const auto doc = s.skeleton_doc();
   ASSERT_EQ(skeleton->joints.size(), doc->joints.size());
   for (std::size_t j = 0; j < doc->joints.size(); ++j) {

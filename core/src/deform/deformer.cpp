@@ -41,7 +41,7 @@ Result<Deformer> Deformer::create(std::shared_ptr<const Mesh> mesh,
     }
   }
   Result<StgmStructure> structure = build_stgm(skeleton, options.stiffness);
-  if (!structure) return structure.status();
+  if (!structure) return structure.error();
 
   Deformer d;
   d.mesh_ = std::move(mesh);
@@ -84,7 +84,7 @@ double Deformer::segment_length() const {
 Status Deformer::compute_weights(WeightOptions options) {
   Result<WeightResult> result =
       tp::compute_weights(*mesh_, *topology_, weight_joints(), segment_length(), options);
-  if (!result) return result.status();
+  if (!result) return result.error();
   return set_weights(std::move(result).value());
 }
 
@@ -121,7 +121,7 @@ Status Deformer::apply(const PoseEdit& edit) {
     current.push_back(joint_state(static_cast<std::int32_t>(j)));
   }
   Result<Pose> pose = edited_pose(pose_, edit, skeleton_, current);
-  if (!pose.is_ok()) return pose.status();
+  if (!pose.is_ok()) return pose.error();
   pose_ = std::move(pose).value();
   for (auto& target : pose_.targets) {
     if (target) target->rotation.normalize();

@@ -36,7 +36,7 @@ Result<std::vector<Eigen::Matrix4d>> world_matrices(std::span<const JsonValue> n
   std::vector<Eigen::Matrix4d> local(nodes.size());
   for (std::size_t n = 0; n < nodes.size(); ++n) {
     Result<Eigen::Matrix4d> m = detail::local_matrix(nodes[n], "GLB node " + std::to_string(n));
-    if (!m) return m.status();
+    if (!m) return m.error();
     local[n] = *m;
   }
   std::vector<Eigen::Matrix4d> world(nodes.size());
@@ -68,9 +68,9 @@ Result<std::vector<Eigen::Vector3d>> rest_positions(const detail::GlbAccessors& 
   if (skin.find("inverseBindMatrices") != nullptr) {
     const Result<std::uint64_t> index =
         detail::size_member(skin, "inverseBindMatrices", "GLB skin 0");
-    if (!index) return index.status();
+    if (!index) return index.error();
     Result<std::vector<float>> values = accessors.floats(*index);
-    if (!values) return values.status();
+    if (!values) return values.error();
     if (values->size() < joint_nodes.size() * 16) {
       return parse_error("GLB skin 0 has fewer inverse bind matrices than joints");
     }
@@ -142,17 +142,17 @@ Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
   // The skeleton reader decodes no geometry: no face bound applies here.
   const Result<detail::GlbDocument> document =
       detail::read_glb_document(glb, std::numeric_limits<std::int64_t>::max());
-  if (!document) return document.status();
+  if (!document) return document.error();
   const JsonValue& gltf = document->gltf;
   const Result<std::span<const JsonValue>> skins = detail::array_member(gltf, "skins", "GLB");
-  if (!skins) return skins.status();
+  if (!skins) return skins.error();
   if (skins->empty()) return not_found("the GLB has no skin (no skeleton to take)");
   const JsonValue& skin = (*skins)[0];
   const Result<std::span<const JsonValue>> nodes = detail::array_member(gltf, "nodes", "GLB");
   const Result<std::span<const JsonValue>> joints =
       detail::array_member(skin, "joints", "GLB skin 0");
-  if (!nodes) return nodes.status();
-  if (!joints) return joints.status();
+  if (!nodes) return nodes.error();
+  if (!joints) return joints.error();
 
   std::vector<std::int64_t> parent(nodes->size(), -1);
   for (std::size_t n = 0; n < nodes->size(); ++n) {
@@ -174,10 +174,10 @@ Result<Skeleton> read_rig_skeleton(std::span<const std::uint8_t> glb) {
   }
   if (joint_nodes.empty()) return parse_error("GLB skin 0 has no joints");
   const Result<std::vector<Eigen::Matrix4d>> world = world_matrices(*nodes, parent);
-  if (!world) return world.status();
+  if (!world) return world.error();
   const Result<std::vector<Eigen::Vector3d>> rest =
       rest_positions(document->accessors, skin, joint_nodes, *nodes, *world);
-  if (!rest) return rest.status();
+  if (!rest) return rest.error();
 
   // Skin joints become skeleton joints, but for export_rig's root.
   Skeleton skeleton;
@@ -215,7 +215,7 @@ Result<Skeleton> load_rig_skeleton_file(const std::string& path) {
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
                                         std::istreambuf_iterator<char>()};
   Result<Skeleton> skeleton = read_rig_skeleton(bytes);
-  if (!skeleton) return Status(skeleton.status().code(), path + ": " + skeleton.status().message());
+  if (!skeleton) return Status(skeleton.error().code(), path + ": " + skeleton.error().message());
   return skeleton;
 }
 

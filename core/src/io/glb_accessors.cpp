@@ -57,12 +57,12 @@ Result<GlbAccessors> GlbAccessors::read(const JsonValue& gltf,
 Status GlbAccessors::read_buffers(const JsonValue& gltf,
                                   std::optional<std::span<const std::uint8_t>> bin) {
   const Result<std::span<const JsonValue>> buffers = array_member(gltf, "buffers", "GLB");
-  if (!buffers) return buffers.status();
+  if (!buffers) return buffers.error();
   for (std::size_t i = 0; i < buffers->size(); ++i) {
     const JsonValue& buffer = (*buffers)[i];
     const std::string what = "GLB buffer " + std::to_string(i);
     const Result<std::uint64_t> length = size_member(buffer, "byteLength", what);
-    if (!length) return length.status();
+    if (!length) return length.error();
     const JsonValue* uri = buffer.find("uri");
     if (uri == nullptr && i == 0 && bin) {
       if (*length > bin->size()) return parse_error(what + " is longer than the BIN chunk");
@@ -88,18 +88,18 @@ Status GlbAccessors::read_buffers(const JsonValue& gltf,
 Status GlbAccessors::read_views(const JsonValue& gltf,
                                 std::optional<std::span<const std::uint8_t>> bin) {
   const Result<std::span<const JsonValue>> views = array_member(gltf, "bufferViews", "GLB");
-  if (!views) return views.status();
+  if (!views) return views.error();
   for (std::size_t i = 0; i < views->size(); ++i) {
     const JsonValue& view = (*views)[i];
     const std::string what = "GLB bufferView " + std::to_string(i);
     const Result<std::uint64_t> buffer = size_member(view, "buffer", what);
-    if (!buffer) return buffer.status();
+    if (!buffer) return buffer.error();
     if (*buffer >= buffers_.size()) return parse_error(what + " names a missing buffer");
     const Result<std::uint64_t> offset = size_member(view, "byteOffset", what, 0);
     const Result<std::uint64_t> length = size_member(view, "byteLength", what);
     const Result<std::uint64_t> stride = size_member(view, "byteStride", what, 0);
     for (const auto* r : {&offset, &length, &stride}) {
-      if (!*r) return r->status();
+      if (!*r) return r->error();
     }
     const std::span<const std::uint8_t> data = buffers_[*buffer];
     if (*offset + *length > data.size()) {
@@ -118,7 +118,7 @@ Status GlbAccessors::read_views(const JsonValue& gltf,
 
 Status GlbAccessors::read_accessors(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> accessors = array_member(gltf, "accessors", "GLB");
-  if (!accessors) return accessors.status();
+  if (!accessors) return accessors.error();
   for (std::size_t i = 0; i < accessors->size(); ++i) {
     const JsonValue& json = (*accessors)[i];
     const std::string what = "GLB accessor " + std::to_string(i);
@@ -127,7 +127,7 @@ Status GlbAccessors::read_accessors(const JsonValue& gltf) {
     }
     GlbAccessor a;
     const Result<std::uint64_t> type = size_member(json, "componentType", what);
-    if (!type) return type.status();
+    if (!type) return type.error();
     a.component_type = static_cast<std::int64_t>(*type);
     const std::uint64_t size = component_size(a.component_type);
     if (size == 0) return parse_error(what + " has an unsupported componentType");
@@ -136,15 +136,15 @@ Status GlbAccessors::read_accessors(const JsonValue& gltf) {
     if (a.components == 0) return parse_error(what + " has no valid type");
     const Result<std::uint64_t> count = size_member(json, "count", what);
     const Result<std::uint64_t> offset = size_member(json, "byteOffset", what, 0);
-    if (!count) return count.status();
-    if (!offset) return offset.status();
+    if (!count) return count.error();
+    if (!offset) return offset.error();
     a.count = *count;
     a.offset = *offset;
     const std::uint64_t element = a.components * size;
     a.stride = element;
     if (json.find("bufferView") != nullptr) {
       const Result<std::uint64_t> view = size_member(json, "bufferView", what);
-      if (!view) return view.status();
+      if (!view) return view.error();
       if (*view >= views_.size()) return parse_error(what + " names a missing bufferView");
       a.view = *view;
       const View& v = views_[*view];
@@ -167,7 +167,7 @@ Result<const GlbAccessor*> GlbAccessors::member(const JsonValue& json, std::stri
                                                 const std::string& what) const {
   if (json.find(key) == nullptr) return static_cast<const GlbAccessor*>(nullptr);
   const Result<std::uint64_t> index = size_member(json, key, what);
-  if (!index) return index.status();
+  if (!index) return index.error();
   if (*index >= accessors_.size()) {
     return parse_error(what + " names a missing accessor (" + std::to_string(*index) + ")");
   }
@@ -221,12 +221,12 @@ Result<std::vector<std::int64_t>> GlbAccessors::indices(const GlbAccessor& acces
 
 Status check_primitive_attributes(const JsonValue& gltf, const GlbAccessors& accessors) {
   const Result<std::span<const JsonValue>> meshes = array_member(gltf, "meshes", "GLB");
-  if (!meshes) return meshes.status();
+  if (!meshes) return meshes.error();
   for (std::size_t m = 0; m < meshes->size(); ++m) {
     const std::string what_mesh = "GLB mesh " + std::to_string(m);
     const Result<std::span<const JsonValue>> primitives =
         array_member((*meshes)[m], "primitives", what_mesh);
-    if (!primitives) return primitives.status();
+    if (!primitives) return primitives.error();
     for (std::size_t p = 0; p < primitives->size(); ++p) {
       const JsonValue& primitive = (*primitives)[p];
       const std::string what = what_mesh + " primitive " + std::to_string(p);
@@ -237,7 +237,7 @@ Status check_primitive_attributes(const JsonValue& gltf, const GlbAccessors& acc
       std::optional<std::uint64_t> count;
       for (const std::string& name : attributes->keys) {
         const Result<const GlbAccessor*> a = accessors.member(*attributes, name, what + " " + name);
-        if (!a) return a.status();
+        if (!a) return a.error();
         if (count && (*a)->count != *count) {
           return parse_error(what + " has attributes of different counts (" + name + ": " +
                              std::to_string((*a)->count) + ", others: " + std::to_string(*count) +
@@ -246,7 +246,7 @@ Status check_primitive_attributes(const JsonValue& gltf, const GlbAccessors& acc
         count = (*a)->count;
       }
       if (const Result<const GlbAccessor*> i = accessors.member(primitive, "indices", what); !i) {
-        return i.status();
+        return i.error();
       }
     }
   }

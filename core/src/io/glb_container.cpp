@@ -113,7 +113,7 @@ Status check_index(const JsonValue& object, std::string_view key, std::size_t li
                    const std::string& what) {
   if (object.find(key) == nullptr) return Status::ok();
   const Result<std::uint64_t> index = size_member(object, key, what);
-  if (!index) return index.status();
+  if (!index) return index.error();
   if (*index >= limit) {
     return parse_error(what + " names a missing " + std::string(key) + " (" +
                        std::to_string(*index) + ")");
@@ -126,14 +126,14 @@ Status check_index(const JsonValue& object, std::string_view key, std::size_t li
 // the hierarchy once per scene root. Returns each node's parent.
 Result<Parents> check_nodes(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "GLB");
-  if (!nodes) return nodes.status();
+  if (!nodes) return nodes.error();
   const std::size_t meshes = array_size(gltf, "meshes");
   Parents parent(nodes->size());
   for (std::size_t n = 0; n < nodes->size(); ++n) {
     const std::string what = "GLB node " + std::to_string(n);
     if (Status s = check_index((*nodes)[n], "mesh", meshes, what); !s) return s;
     const Result<std::span<const JsonValue>> children = array_member((*nodes)[n], "children", what);
-    if (!children) return children.status();
+    if (!children) return children.error();
     for (const JsonValue& child : *children) {
       if (!is_index(child, nodes->size())) {
         return parse_error(what + " names a missing child node");
@@ -154,11 +154,11 @@ Result<Parents> check_nodes(const JsonValue& gltf) {
     }
   }
   const Result<std::span<const JsonValue>> scenes = array_member(gltf, "scenes", "GLB");
-  if (!scenes) return scenes.status();
+  if (!scenes) return scenes.error();
   for (std::size_t s = 0; s < scenes->size(); ++s) {
     const std::string what = "GLB scene " + std::to_string(s);
     const Result<std::span<const JsonValue>> roots = array_member((*scenes)[s], "nodes", what);
-    if (!roots) return roots.status();
+    if (!roots) return roots.error();
     for (const JsonValue& root : *roots) {
       if (!is_index(root, nodes->size())) {
         return parse_error(what + " names a missing node");
@@ -297,16 +297,16 @@ Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int
 
 Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
   const Result<GlbChunks> chunks = read_glb_chunks(bytes);
-  if (!chunks) return chunks.status();
+  if (!chunks) return chunks.error();
   Result<JsonValue> gltf = read_json(chunks->json);
-  if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.status().message());
+  if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.error().message());
   if (!gltf->is_object()) return parse_error("the GLB JSON chunk is not a JSON object");
   if (Status s = check_uris(*gltf); !s) return s;
   Result<Parents> parents = check_nodes(*gltf);
-  if (!parents) return parents.status();
+  if (!parents) return parents.error();
   if (Status s = check_material_references(*gltf); !s) return s;
   Result<GlbAccessors> accessors = GlbAccessors::read(*gltf, chunks->bin);
-  if (!accessors) return accessors.status();
+  if (!accessors) return accessors.error();
   if (Status s = check_primitive_attributes(*gltf, *accessors); !s) return s;
   if (Status s = check_decoded_size(*gltf, *parents, max_faces); !s) return s;
   return GlbDocument{std::move(gltf).value(), std::move(accessors).value(),

@@ -14,7 +14,7 @@ Result<Eigen::Matrix4d> local_matrix(const JsonValue& node, const std::string& w
   const auto r = numbers_member(node, "rotation", 4, what);
   const auto s = numbers_member(node, "scale", 3, what);
   for (const auto* result : {&matrix, &t, &r, &s}) {
-    if (!*result) return result->status();
+    if (!*result) return result->error();
   }
   if (*matrix) {
     for (int i = 0; i < 16; ++i) m(i % 4, i / 4) = (**matrix)[static_cast<std::size_t>(i)];

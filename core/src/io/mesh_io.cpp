@@ -85,23 +85,23 @@ Result<LoadedMesh> load_mesh_bytes(std::span<const std::uint8_t> bytes, MeshForm
         "glTF text cannot be loaded from memory (its buffers may be separate files); "
         "use GLB or load the .gltf from a file");
   }();
-  if (!soup) return soup.status();
+  if (!soup) return soup.error();
   return detail::repair_polygon_soup(*soup, options);
 }
 
 Result<LoadedMesh> load_mesh_file(const std::string& path, const LoadOptions& options) {
   const Result<MeshFormat> format = mesh_format_from_path(path);
-  if (!format) return format.status();
+  if (!format) return format.error();
   std::ifstream in(path, std::ios::binary);
   if (!in) return not_found("cannot open the mesh file '" + path + "'");
   if (*format == MeshFormat::kGltf) {
     Result<detail::PolygonSoup> soup = detail::read_gltf_file(path);
-    if (!soup) return soup.status();
+    if (!soup) return soup.error();
     return detail::repair_polygon_soup(*soup, options);
   }
   const detail::Bytes bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   Result<LoadedMesh> loaded = load_mesh_bytes(bytes, *format, options);
-  if (!loaded) return Status(loaded.status().code(), path + ": " + loaded.status().message());
+  if (!loaded) return Status(loaded.error().code(), path + ": " + loaded.error().message());
   return loaded;
 }
 
@@ -116,11 +116,11 @@ Result<std::vector<std::uint8_t>> save_mesh_bytes(const Mesh& mesh, const Positi
 
 Status save_mesh_file(const std::string& path, const Mesh& mesh, const Positions& positions) {
   const Result<MeshFormat> format = mesh_format_from_path(path);
-  if (!format) return format.status();
+  if (!format) return format.error();
   if (Status ok = check_writable(mesh, positions); !ok) return ok;
   if (*format == MeshFormat::kGltf) return detail::write_gltf_file(path, mesh, positions);
   const Result<std::vector<std::uint8_t>> bytes = save_mesh_bytes(mesh, positions, *format);
-  if (!bytes) return bytes.status();
+  if (!bytes) return bytes.error();
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes->data()),
             static_cast<std::streamsize>(bytes->size()));

@@ -54,7 +54,7 @@ constexpr std::int64_t kFloatComponents = 5126;
 Status check_required_extensions(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> required =
       array_member(gltf, "extensionsRequired", "GLB");
-  if (!required) return required.status();
+  if (!required) return required.error();
   for (const JsonValue& name : *required) {
     if (name.kind != JsonValue::Kind::kString) {
       return parse_error("the GLB's extensionsRequired holds something other than a name");
@@ -92,7 +92,7 @@ Result<PolygonSoup> draco_primitive(const GlbDocument& document, const JsonValue
                                     const JsonValue& extension, const std::string& what) {
   const Result<std::uint64_t> view =
       size_member(extension, "bufferView", what + " " + std::string(kDraco));
-  if (!view) return view.status();
+  if (!view) return view.error();
   if (*view >= document.accessors.num_views()) {
     return parse_error(what + " names a missing bufferView");
   }
@@ -103,7 +103,7 @@ Result<PolygonSoup> draco_primitive(const GlbDocument& document, const JsonValue
   Result<PolygonSoup> soup = soup_from_draco(*decoded.mesh, what + " Draco");
   if (!soup) return soup;
   const Result<const GlbAccessor*> indices = document.accessors.member(primitive, "indices", what);
-  if (!indices) return indices.status();
+  if (!indices) return indices.error();
   const auto triangles = static_cast<std::uint64_t>(soup->num_polygons());
   if (*indices != nullptr && (*indices)->count != 3 * triangles) {
     return parse_error(what + " decodes to " + std::to_string(triangles) + " triangles, not the " +
@@ -111,7 +111,7 @@ Result<PolygonSoup> draco_primitive(const GlbDocument& document, const JsonValue
   }
   const Result<const GlbAccessor*> position =
       document.accessors.member(*primitive.find("attributes"), "POSITION", what + " POSITION");
-  if (!position) return position.status();
+  if (!position) return position.error();
   if (*position != nullptr && (*position)->count != soup->positions.size()) {
     return parse_error(what + " decodes to " + std::to_string(soup->positions.size()) +
                        " vertices, not the " + std::to_string((*position)->count) +
@@ -126,7 +126,7 @@ Result<PolygonSoup> accessor_primitive(const GlbAccessors& accessors, const Json
   const JsonValue& attributes = *primitive.find("attributes");  // checked: an object
   const Result<const GlbAccessor*> position =
       accessors.member(attributes, "POSITION", what + " POSITION");
-  if (!position) return position.status();
+  if (!position) return position.error();
   if (*position == nullptr) return parse_error(what + " has no POSITION attribute");
   const GlbAccessor& p = **position;
   if (p.components != 3) return parse_error(what + " has a POSITION that is not VEC3");
@@ -145,11 +145,11 @@ Result<PolygonSoup> accessor_primitive(const GlbAccessors& accessors, const Json
     soup.positions[v] = {xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]};
   }
   const Result<const GlbAccessor*> index_accessor = accessors.member(primitive, "indices", what);
-  if (!index_accessor) return index_accessor.status();
+  if (!index_accessor) return index_accessor.error();
   std::vector<std::int64_t> corners;
   if (*index_accessor != nullptr) {
     Result<std::vector<std::int64_t>> read = accessors.indices(**index_accessor, p.count, what);
-    if (!read) return read.status();
+    if (!read) return read.error();
     corners = std::move(read).value();
   } else {
     corners.resize(p.count);
@@ -172,14 +172,14 @@ Result<PolygonSoup> build_mesh(const GlbDocument& document, std::size_t index) {
   const std::string what_mesh = "GLB mesh " + std::to_string(index);
   const JsonValue& mesh = document.gltf.find("meshes")->items[index];  // checked by the node
   const Result<std::span<const JsonValue>> primitives = array_member(mesh, "primitives", what_mesh);
-  if (!primitives) return primitives.status();
+  if (!primitives) return primitives.error();
   PolygonSoup out;
   for (std::size_t p = 0; p < primitives->size(); ++p) {
     const JsonValue& primitive = (*primitives)[p];
     const std::string what = what_mesh + " primitive " + std::to_string(p);
     const Result<std::uint64_t> mode =
         size_member(primitive, "mode", what, static_cast<std::uint64_t>(kTrianglesMode));
-    if (!mode) return mode.status();
+    if (!mode) return mode.error();
     if (*mode != kTrianglesMode) {
       return unsupported(what + " has mode " + std::to_string(*mode) +
                          "; only triangles (mode 4) are supported");
@@ -189,7 +189,7 @@ Result<PolygonSoup> build_mesh(const GlbDocument& document, std::size_t index) {
     Result<PolygonSoup> part = draco != nullptr
                                    ? draco_primitive(document, primitive, *draco, what)
                                    : accessor_primitive(document.accessors, primitive, what);
-    if (!part) return part.status();
+    if (!part) return part.error();
     if (Status s = append(*part, what, out); !s) return s;
   }
   return out;
@@ -202,7 +202,7 @@ class Walk {
 
   Status scenes() {
     const Result<std::span<const JsonValue>> scenes = array_member(document_.gltf, "scenes", "GLB");
-    if (!scenes) return scenes.status();
+    if (!scenes) return scenes.error();
     for (const JsonValue& scene : *scenes) {
       for (const JsonValue& root : scene.find("nodes") == nullptr ? std::span<const JsonValue>()
                                                                   : scene.find("nodes")->items) {
@@ -226,13 +226,13 @@ class Walk {
   Status visit(std::size_t n, const Eigen::Matrix4d& parent_world) {
     const JsonValue& node = document_.gltf.find("nodes")->items[n];
     const Result<Eigen::Matrix4d> local = local_matrix(node, "GLB node " + std::to_string(n));
-    if (!local) return local.status();
+    if (!local) return local.error();
     const Eigen::Matrix4d world = parent_world * *local;
     if (const JsonValue* mesh = node.find("mesh"); mesh != nullptr) {
       const auto m = static_cast<std::size_t>(*mesh->integer);  // checked by check_nodes
       if (!meshes_[m]) {
         Result<PolygonSoup> built = build_mesh(document_, m);
-        if (!built) return built.status();
+        if (!built) return built.error();
         meshes_[m] = std::move(built).value();
       }
       place(*meshes_[m], world);
@@ -291,7 +291,7 @@ class Walk {
 
 Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
   const Result<GlbDocument> document = read_glb_document(bytes, max_faces);
-  if (!document) return document.status();
+  if (!document) return document.error();
   if (Status s = check_required_extensions(document->gltf); !s) return s;
   Walk walk(*document);
   if (Status s = walk.scenes(); !s) return s;

@@ -215,7 +215,7 @@ Result<PolygonSoup> read_openmesh(std::span<const std::uint8_t> bytes, MeshForma
   if (format == MeshFormat::kOff || format == MeshFormat::kPly) {
     Result<DeclaredCounts> counts =
         format == MeshFormat::kOff ? check_off(bytes) : check_ply(bytes);
-    if (!counts) return counts.status();
+    if (!counts) return counts.error();
     declared = *counts;
   }
   silence_openmesh();

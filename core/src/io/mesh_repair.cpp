@@ -245,7 +245,7 @@ Result<LoadedMesh> repair_polygon_soup(const PolygonSoup& soup, const LoadOption
   const auto num_vertices = static_cast<std::int64_t>(soup.positions.size());
   report.input_vertices = num_vertices;
   Result<std::int64_t> triangles = check_soup(soup, options);
-  if (!triangles) return triangles.status();
+  if (!triangles) return triangles.error();
   report.input_faces = *triangles;
   if (*triangles == 0) return invalid_argument("the mesh has no faces");
 

@@ -111,7 +111,7 @@ Result<WeightResult> compute_weights(const Mesh& mesh, const MeshTopology& topol
   WeightResult result;
 
   Result<std::vector<double>> radii = seed_radii(mesh, topology, joints);
-  if (!radii) return radii.status();
+  if (!radii) return radii.error();
   result.seed_radius = std::move(radii).value();
   SeedLabels labels = label_seed_potential(mesh, topology, joints, result.seed_radius);
   result.timings.seeds_ms = clock.lap_ms();

@@ -137,7 +137,7 @@ struct Routes {
       auto format = mesh_format_from_name(req.get_param_value("format"));
       if (!format.is_ok()) {
         return send_error(
-            res, {protocol::ErrorCode::kUnsupportedFormat, format.status().message(), "?format"});
+            res, {protocol::ErrorCode::kUnsupportedFormat, format.error().message(), "?format"});
       }
       created = service.create_from_bytes(
           {reinterpret_cast<const std::uint8_t*>(req.body.data()), req.body.size()}, format.value(),

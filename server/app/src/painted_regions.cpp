@@ -40,7 +40,7 @@ std::optional<Error> check_vertices(const std::vector<std::int32_t>& vertices,
   return std::nullopt;
 }
 
-protocol::Parsed<std::int32_t> joint_index(const std::string& id, const Skeleton& skeleton,
+protocol::Result<std::int32_t> joint_index(const std::string& id, const Skeleton& skeleton,
                                            const std::string& path) {
   auto k = skeleton.find(id);
   if (!k) return Error{ErrorCode::kUnknownId, "no joint '" + id + "'", path};
@@ -49,7 +49,7 @@ protocol::Parsed<std::int32_t> joint_index(const std::string& id, const Skeleton
 
 }  // namespace
 
-protocol::Parsed<PaintedVertices> painted_from_docs(
+protocol::Result<PaintedVertices> painted_from_docs(
     const std::vector<protocol::PaintedRegion>& regions, const Skeleton& skeleton,
     std::int64_t vertex_count, const std::string& path) {
   PaintedVertices painted;
@@ -87,7 +87,7 @@ std::vector<protocol::PaintedRegion> painted_docs(const PaintedVertices& painted
   return out;
 }
 
-protocol::Parsed<PaintedVertices> painted_after(const PaintedVertices& painted,
+protocol::Result<PaintedVertices> painted_after(const PaintedVertices& painted,
                                                 const protocol::RegionsRequest& request,
                                                 const Skeleton& skeleton,
                                                 std::int64_t vertex_count) {

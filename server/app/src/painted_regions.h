@@ -19,7 +19,7 @@ namespace tp::server {
 using PaintedVertices = std::vector<std::int32_t>;
 
 // `path` is the JSON pointer of the list (errors point into it).
-protocol::Parsed<PaintedVertices> painted_from_docs(
+protocol::Result<PaintedVertices> painted_from_docs(
     const std::vector<protocol::PaintedRegion>& regions, const Skeleton& skeleton,
     std::int64_t vertex_count, const std::string& path);
 
@@ -29,7 +29,7 @@ std::vector<protocol::PaintedRegion> painted_docs(const PaintedVertices& painted
 
 // `painted` after the request: its vertices painted into its joint or erased, or every region
 // replaced.
-protocol::Parsed<PaintedVertices> painted_after(const PaintedVertices& painted,
+protocol::Result<PaintedVertices> painted_after(const PaintedVertices& painted,
                                                 const protocol::RegionsRequest& request,
                                                 const Skeleton& skeleton,
                                                 std::int64_t vertex_count);

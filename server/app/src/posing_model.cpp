@@ -53,7 +53,7 @@ PosingModel::PosingModel(std::shared_ptr<const Mesh> mesh,
 Expected<protocol::PickResponse> PosingModel::pick(const protocol::Ray& ray) const {
   auto placed =
       place_joint_from_ray(*mesh_, bridge::to_core(ray.origin), bridge::to_core(ray.direction));
-  if (!placed.is_ok()) return bridge::ray_error(placed.status());
+  if (!placed.is_ok()) return bridge::ray_error(placed.error());
   return protocol::PickResponse{bridge::to_wire(placed->position), placed->seed_faces,
                                 placed->hits};
 }
@@ -72,7 +72,7 @@ Expected<protocol::SkeletonResponse> PosingModel::set_skeleton(const protocol::S
   options.max_joints = limits_.max_joints;
   const auto start = Clock::now();
   auto created = Deformer::create(mesh_, topology_, std::move(skeleton.value()), options);
-  if (!created.is_ok()) return bridge::to_error(created.status());
+  if (!created.is_ok()) return bridge::to_error(created.error());
   const double build_ms = ms_since(start);
   auto deformer = std::make_unique<Deformer>(std::move(created.value()));
   auto bound = std::make_shared<const Skeleton>(deformer->skeleton());
@@ -199,7 +199,7 @@ Expected<protocol::WeightsResponse> PosingModel::run_weights(
   protocol::WeightsResponse response;
   response.ms = ms_since(start);
   if (cancelled_) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
-  if (!result.is_ok()) return bridge::to_error(result.status());
+  if (!result.is_ok()) return bridge::to_error(result.error());
   metrics_.observe(Metrics::Histogram::kWeights, response.ms / 1000.0);
   response.seeds_ms = result->timings.seeds_ms;
   response.islands_ms = result->timings.islands_ms;
@@ -262,7 +262,7 @@ MaybeError PosingModel::edit(const protocol::PoseDoc& doc) {
   auto edit = bridge::to_core(doc, *skeleton_);
   if (!edit) return edit.error();
   Result<Pose> pose = Deformer::edited_pose(target_, edit.value(), *skeleton_, current_);
-  if (!pose.is_ok()) return bridge::to_error(pose.status());
+  if (!pose.is_ok()) return bridge::to_error(pose.error());
   if (auto e = history_.queue(doc, target_)) return *e;
   target_ = std::move(pose).value();
   return std::nullopt;
@@ -338,7 +338,7 @@ Expected<std::vector<std::uint8_t>> PosingModel::export_rig() const {
   }
   const RigKeyframe pose{0.0, deformer_->joint_frames()};
   auto rig = tp::export_rig(*deformer_, std::span(&pose, 1));
-  if (!rig.is_ok()) return bridge::to_error(rig.status(), "");
+  if (!rig.is_ok()) return bridge::to_error(rig.error(), "");
   return std::move(rig.value().glb);
 }
 

@@ -33,7 +33,7 @@
 namespace tp::server {
 
 template <typename T>
-using Expected = protocol::Parsed<T>;
+using Expected = protocol::Result<T>;
 using MaybeError = std::optional<protocol::Error>;
 
 struct SessionLimits {

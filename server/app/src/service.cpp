@@ -104,7 +104,7 @@ Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string to
   LoadOptions load;
   load.max_faces = options_.max_faces;
   auto loaded = load_mesh_bytes(bytes, format, load);
-  if (!loaded.is_ok()) return bridge::to_error(loaded.status());
+  if (!loaded.is_ok()) return bridge::to_error(loaded.error());
   if (loaded->mesh.num_faces() == 0) {
     return Error{ErrorCode::kInvalidArgument, "the mesh has no faces", ""};
   }

@@ -190,7 +190,7 @@ void Session::request_frame() { scheduler_->request_frame(); }
 Expected<std::vector<std::uint8_t>> Session::export_mesh(MeshFormat format) const {
   // Serialised without any lock: a long export delays no frame.
   auto bytes = save_mesh_bytes(*mesh_, *scheduler_->latest_positions(), format);
-  if (!bytes.is_ok()) return bridge::to_error(bytes.status(), "?format");
+  if (!bytes.is_ok()) return bridge::to_error(bytes.error(), "?format");
   return std::move(bytes.value());
 }
 

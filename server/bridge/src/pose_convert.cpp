@@ -10,7 +10,7 @@ Eigen::Quaterniond to_core(const protocol::Quat& q) {
   return Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
 }
 
-protocol::Parsed<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton) {
+protocol::Result<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton) {
   PoseEdit edit;
   edit.replace = doc.replace;
   for (std::size_t i = 0; i < doc.joints.size(); ++i) {

@@ -9,7 +9,7 @@
 
 namespace tp::bridge {
 
-protocol::Parsed<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh& mesh) {
+protocol::Result<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh& mesh) {
   Skeleton skeleton;
   skeleton.joints.reserve(doc.joints.size());
   for (std::size_t i = 0; i < doc.joints.size(); ++i) {
@@ -21,7 +21,7 @@ protocol::Parsed<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh&
     joint.beta = in.beta;
     if (in.ray) {
       auto placed = place_joint_from_ray(mesh, to_core(in.ray->origin), to_core(in.ray->direction));
-      if (!placed.is_ok()) return ray_error(placed.status(), path + "/ray");
+      if (!placed.is_ok()) return ray_error(placed.error(), path + "/ray");
       joint.rest_position = placed->position;
       joint.seed_faces = placed->seed_faces;
     } else {

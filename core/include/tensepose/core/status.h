@@ -1,8 +1,7 @@
 // Status and Result<T>: how core reports failures caused by user input.
 //
-// Result<T> is core's one name for "a value or the reason there is none" (no Parsed, Expected
-// or Outcome beside it in core; protocol's Parsed<T> and the server's Expected<T> carry their
-// own layer's error type).
+// Result<T> is core's name for "a value or the reason there is none": common::Result<T, Status>,
+// the template protocol's Result<T> instantiates with its wire Error.
 //
 // Core never throws across its public API for bad input (malformed files, unknown joint ids,
 // degenerate skeletons): it returns a Status with a machine-readable code and a human message.
@@ -11,10 +10,10 @@
 // has no code for kCancelled, which goes out as invalid_argument).
 #pragma once
 
-#include <optional>
 #include <string>
 #include <utility>
-#include <variant>
+
+#include "tensepose/common/result.h"
 
 namespace tp {
 
@@ -57,29 +56,9 @@ inline Status unsupported(std::string m) { return {StatusCode::kUnsupported, std
 inline Status limit_exceeded(std::string m) { return {StatusCode::kLimitExceeded, std::move(m)}; }
 inline Status cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
-// Either a value or a non-ok Status.
+// Either a value or a non-ok Status (common/result.h: the one value-or-error template, which
+// protocol's Result<T> shares with its own error type).
 template <typename T>
-class [[nodiscard]] Result {
- public:
-  Result(T value) : v_(std::move(value)) {}         // NOLINT(google-explicit-constructor)
-  Result(Status status) : v_(std::move(status)) {}  // NOLINT(google-explicit-constructor)
-
-  bool is_ok() const { return std::holds_alternative<T>(v_); }
-  explicit operator bool() const { return is_ok(); }
-  const Status& status() const {
-    static const Status kOk;
-    return is_ok() ? kOk : std::get<Status>(v_);
-  }
-  T& value() & { return std::get<T>(v_); }
-  const T& value() const& { return std::get<T>(v_); }
-  T&& value() && { return std::get<T>(std::move(v_)); }
-  T* operator->() { return &value(); }
-  const T* operator->() const { return &value(); }
-  T& operator*() & { return value(); }
-  const T& operator*() const& { return value(); }
-
- private:
-  std::variant<T, Status> v_;
-};
+using Result = common::Result<T, Status>;
 
 }  // namespace tp

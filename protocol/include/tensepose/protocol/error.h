@@ -1,5 +1,5 @@
 // Wire errors: a stable code, a human message and the JSON pointer of the bad field
-// (protocol/README.md section 2), and Parsed<T>, the result of reading untrusted input.
+// (protocol/README.md section 2), and Result<T>, the result of reading untrusted input.
 //
 // Only the transport maps codes to HTTP statuses; the codes themselves are transport-neutral
 // so the same Error travels in an HTTP body and in a WebSocket "error" message.
@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
-#include <utility>
-#include <variant>
+
+#include "tensepose/common/result.h"
 
 namespace tp::protocol {
 
@@ -53,27 +53,12 @@ nlohmann::json to_json(const Error& error);
 // Reads the body above (for clients and tests).
 std::optional<Error> error_from_json(const nlohmann::json& body);
 
-// Either a value read from untrusted input or the Error saying what is wrong with it.
+// Either a value read from untrusted input or the Error saying what is wrong with it (the
+// template core's Result<T> shares, common/result.h).
 template <typename T>
-class [[nodiscard]] Parsed {
- public:
-  Parsed(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
-  Parsed(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
-
-  bool is_ok() const { return std::holds_alternative<T>(v_); }
-  explicit operator bool() const { return is_ok(); }
-  const Error& error() const { return std::get<Error>(v_); }
-  T& value() & { return std::get<T>(v_); }
-  const T& value() const& { return std::get<T>(v_); }
-  T&& value() && { return std::get<T>(std::move(v_)); }
-  T* operator->() { return &value(); }
-  const T* operator->() const { return &value(); }
-
- private:
-  std::variant<T, Error> v_;
-};
+using Result = common::Result<T, Error>;
 
 // Parses JSON text; non-UTF-8 or malformed text is kParseError with path "".
-Parsed<nlohmann::json> parse_json(std::string_view text);
+Result<nlohmann::json> parse_json(std::string_view text);
 
 }  // namespace tp::protocol

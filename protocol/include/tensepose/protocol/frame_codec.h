@@ -64,7 +64,7 @@ struct FrameJoint {
 void write_frame_header(const FrameHeader& header, std::span<std::uint8_t, kFrameHeaderBytes> out);
 // Checks the magic, version, codec, a finite positive step, joint bytes = 60 * joints and that
 // `frame` is exactly header + joint section + payload long.
-Parsed<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame);
+Result<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame);
 
 // What encoder and decoder share for a session, fixed at load: the rest positions exactly as GET
 // /mesh decodes them (3 * V float32, on the grid) and the frame order (payload point k is vertex
@@ -75,7 +75,7 @@ struct FrameBasis {
 };
 
 // From the bytes of GET /sessions/{id}/mesh; a mesh without a frame order is a parse error.
-Parsed<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc);
+Result<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc);
 
 // Encodes frames of one session: fixed basis and grid, buffers reused between frames.
 // Not thread-safe; one per session, used by one thread at a time.
@@ -109,11 +109,11 @@ struct DecodedFrame {
 
 // The joint section of a frame whose header read_frame_header accepted: finite positions and
 // rotations, no flag but kFrameJointFixed.
-Parsed<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
+Result<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
                                                   const FrameHeader& header);
 
 // Full check: header, joint section, vertex count equal to the basis', Draco point cloud with one
 // 3 x int32 attribute and exactly vertex_count points.
-Parsed<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis);
+Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis);
 
 }  // namespace tp::protocol

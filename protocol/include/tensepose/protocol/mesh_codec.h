@@ -31,6 +31,6 @@ struct DecodedMesh {
 };
 
 // A frame-order attribute that is not a permutation of the vertices is a parse error.
-Parsed<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes);
+Result<DecodedMesh> decode_draco_mesh(std::span<const std::uint8_t> bytes);
 
 }  // namespace tp::protocol

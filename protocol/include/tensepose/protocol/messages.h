@@ -17,7 +17,7 @@
 namespace tp::protocol {
 
 // POST /sessions/{id}/pick: {"origin","direction"}; direction non-zero.
-Parsed<Ray> pick_request_from_json(const nlohmann::json& json);
+Result<Ray> pick_request_from_json(const nlohmann::json& json);
 
 // POST /sessions/{id}/weights: optional overrides of gamma and per-joint alpha/beta.
 struct JointWeightParams {
@@ -29,7 +29,7 @@ struct WeightsRequest {
   std::optional<double> gamma;
   std::vector<JointWeightParams> joints;
 };
-Parsed<WeightsRequest> weights_request_from_json(const nlohmann::json& json);
+Result<WeightsRequest> weights_request_from_json(const nlohmann::json& json);
 
 // PUT /sessions/{id}/regions (README section 4): paint `vertices` into `joint`'s region
 // {"joint": ID, "vertices": [...]}, erase them back to automatic {"joint": null, ...}, or
@@ -39,10 +39,10 @@ struct RegionsRequest {
   std::optional<std::string> joint;  // paint into it; unset with `vertices`: erase
   std::vector<std::int32_t> vertices;
 };
-Parsed<RegionsRequest> regions_request_from_json(const nlohmann::json& json);
+Result<RegionsRequest> regions_request_from_json(const nlohmann::json& json);
 
 // POST /sessions {"sample": NAME}.
-Parsed<std::string> sample_request_from_json(const nlohmann::json& json);
+Result<std::string> sample_request_from_json(const nlohmann::json& json);
 
 // WebSocket, client -> server.
 struct HelloMessage {
@@ -55,7 +55,7 @@ struct PoseMessage {
 using ClientMessage = std::variant<HelloMessage, PoseMessage>;
 
 // Paths in errors point into the whole message ("/pose/joints/0/id").
-Parsed<ClientMessage> client_message_from_json(const nlohmann::json& json);
+Result<ClientMessage> client_message_from_json(const nlohmann::json& json);
 // The message's "seq" when it is a valid one, to echo in an error.
 std::optional<std::uint32_t> message_seq(const nlohmann::json& json);
 

@@ -33,7 +33,7 @@ struct PoseDoc {
   bool reset = false;
 };
 
-Parsed<PoseDoc> pose_from_json(const nlohmann::json& json);
+Result<PoseDoc> pose_from_json(const nlohmann::json& json);
 nlohmann::json to_json(const PoseDoc& pose);
 
 struct JointStateDoc {

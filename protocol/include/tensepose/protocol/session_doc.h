@@ -23,7 +23,7 @@ struct SessionDoc {
   bool weights = false;  // recompute weights on load
 };
 
-Parsed<SessionDoc> session_from_json(const nlohmann::json& json);
+Result<SessionDoc> session_from_json(const nlohmann::json& json);
 nlohmann::json to_json(const SessionDoc& session);
 
 }  // namespace tp::protocol

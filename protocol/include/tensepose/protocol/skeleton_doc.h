@@ -44,7 +44,7 @@ struct SkeletonDoc {
   std::vector<PaintedRegion> regions;  // joints known, each vertex at most once
 };
 
-Parsed<SkeletonDoc> skeleton_from_json(const nlohmann::json& json);
+Result<SkeletonDoc> skeleton_from_json(const nlohmann::json& json);
 nlohmann::json to_json(const SkeletonDoc& skeleton);
 nlohmann::json to_json(const std::vector<PaintedRegion>& regions);
 

@@ -15,7 +15,7 @@
 
 namespace tp::bridge {
 
-protocol::Parsed<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton);
+protocol::Result<PoseEdit> to_core(const protocol::PoseDoc& doc, const Skeleton& skeleton);
 
 // The fixed joints of `pose` (free joints are not listed).
 protocol::PoseDoc to_doc(const Pose& pose, const Skeleton& skeleton);

@@ -14,7 +14,7 @@
 
 namespace tp::bridge {
 
-protocol::Parsed<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh& mesh);
+protocol::Result<Skeleton> to_core(const protocol::SkeletonDoc& doc, const Mesh& mesh);
 
 // The bound document: every joint by position with its seed faces; stiffness and gamma as given.
 protocol::SkeletonDoc to_doc(const Skeleton& skeleton, double stiffness, double gamma);
