@@ -24,6 +24,7 @@ add_library(tensepose_service STATIC
   src/samples.cpp
   src/service.cpp
   src/service_leases.cpp
+  src/service_persistence.cpp
   src/service_restore.cpp
   src/frame_scheduler.cpp
   src/listener_set.cpp

@@ -89,7 +89,9 @@ TEST(Overload, ConnectionsPastTheCapAre503ServerBusy) {
         return res && res->status == 200;
       },
       60s));
-  EXPECT_GE(metric(api, "tensepose_http_shed_connections"), 1);
+  // The /metrics call may itself be shed while a closed connection's place is not yet given back
+  // (metric() is then -1): ask until it is answered.
+  EXPECT_TRUE(eventually([&] { return metric(api, "tensepose_http_shed_connections") >= 1; }, 60s));
 }
 
 // Slow clients (slowloris): more of them than --http-threads, each with half a request header
