@@ -129,7 +129,7 @@ struct Routes {
   }
 
   void create_session(const Request& req, Response& res) const {
-    Expected<std::shared_ptr<Session>> created =
+    protocol::Result<std::shared_ptr<Session>> created =
         protocol::Error{protocol::ErrorCode::kInternal, "", ""};
     std::string token;
     const std::string type = req.get_header_value("Content-Type");

@@ -50,7 +50,7 @@ PosingModel::PosingModel(std::shared_ptr<const Mesh> mesh,
                          Metrics& metrics)
     : mesh_(std::move(mesh)), topology_(std::move(topology)), limits_(limits), metrics_(metrics) {}
 
-Expected<protocol::PickResponse> PosingModel::pick(const protocol::Ray& ray) const {
+protocol::Result<protocol::PickResponse> PosingModel::pick(const protocol::Ray& ray) const {
   auto placed =
       place_joint_from_ray(*mesh_, bridge::to_core(ray.origin), bridge::to_core(ray.direction));
   if (!placed.is_ok()) return bridge::ray_error(placed.error());
@@ -58,7 +58,8 @@ Expected<protocol::PickResponse> PosingModel::pick(const protocol::Ray& ray) con
                                 placed->hits};
 }
 
-Expected<protocol::SkeletonResponse> PosingModel::set_skeleton(const protocol::SkeletonDoc& doc) {
+protocol::Result<protocol::SkeletonResponse> PosingModel::set_skeleton(
+    const protocol::SkeletonDoc& doc) {
   if (weights_running_.load()) return conflict("weights are being computed");
   if (doc.joints.size() > limits_.max_joints) {
     return Error{ErrorCode::kLimitExceeded,
@@ -135,17 +136,17 @@ bool PosingModel::has_weights() const {
   return has_weights_;
 }
 
-Expected<protocol::WeightsResponse> PosingModel::compute_weights(
+protocol::Result<protocol::WeightsResponse> PosingModel::compute_weights(
     const protocol::WeightsRequest& request, const std::function<void(double)>& progress) {
   return run_weights(request, nullptr, progress);
 }
 
-Expected<protocol::WeightsResponse> PosingModel::paint_regions(
+protocol::Result<protocol::WeightsResponse> PosingModel::paint_regions(
     const protocol::RegionsRequest& request, const std::function<void(double)>& progress) {
   return run_weights({}, &request, progress);
 }
 
-Expected<protocol::WeightsResponse> PosingModel::run_weights(
+protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
     const protocol::WeightsRequest& request, const protocol::RegionsRequest* paint,
     const std::function<void(double)>& progress) {
   std::vector<WeightJoint> joints;
@@ -224,7 +225,7 @@ Expected<protocol::WeightsResponse> PosingModel::run_weights(
   return response;
 }
 
-Expected<protocol::WeightsDump> PosingModel::weights_dump() const {
+protocol::Result<protocol::WeightsDump> PosingModel::weights_dump() const {
   protocol::WeightsDump dump;
   {
     std::lock_guard state(state_mutex_);
@@ -239,7 +240,8 @@ Expected<protocol::WeightsDump> PosingModel::weights_dump() const {
   return dump;
 }
 
-Expected<protocol::JointWeightsDump> PosingModel::joint_weights(const std::string& joint) const {
+protocol::Result<protocol::JointWeightsDump> PosingModel::joint_weights(
+    const std::string& joint) const {
   std::lock_guard state(state_mutex_);
   if (!deformer_ || !deformer_->has_weights()) return conflict("the session has no weights yet");
   auto k = deformer_->skeleton().find(joint);
@@ -331,7 +333,7 @@ void PosingModel::fill_document(protocol::SessionDoc& doc) const {
   doc.pose = bridge::to_doc(target_, *skeleton_);
 }
 
-Expected<std::vector<std::uint8_t>> PosingModel::export_rig() const {
+protocol::Result<std::vector<std::uint8_t>> PosingModel::export_rig() const {
   std::lock_guard state(state_mutex_);
   if (!deformer_ || !deformer_->has_weights()) {
     return conflict("a rig needs a skeleton and weights: compute the weights first");

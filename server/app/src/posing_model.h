@@ -32,8 +32,6 @@
 
 namespace tp::server {
 
-template <typename T>
-using Expected = protocol::Result<T>;
 using MaybeError = std::optional<protocol::Error>;
 
 struct SessionLimits {
@@ -55,10 +53,10 @@ class PosingModel {
   PosingModel(std::shared_ptr<const Mesh> mesh, std::shared_ptr<const MeshTopology> topology,
               SessionLimits limits, Metrics& metrics);
 
-  Expected<protocol::PickResponse> pick(const protocol::Ray& ray) const;
+  protocol::Result<protocol::PickResponse> pick(const protocol::Ray& ray) const;
 
   // Binds a skeleton: new deformer, no weights, every joint free, history cleared.
-  Expected<protocol::SkeletonResponse> set_skeleton(const protocol::SkeletonDoc& doc);
+  protocol::Result<protocol::SkeletonResponse> set_skeleton(const protocol::SkeletonDoc& doc);
   std::optional<protocol::SkeletonDoc> skeleton_doc() const;
   std::size_t joint_count() const;
   protocol::Branches branches() const;
@@ -66,21 +64,21 @@ class PosingModel {
   // Computes the weights without holding the state lock (frames keep being served);
   // `progress` is called with fractions in [0, 1). The response's frame and edit_seq are the
   // caller's to fill. Conflict when a weights job runs or the skeleton changed meanwhile.
-  Expected<protocol::WeightsResponse> compute_weights(const protocol::WeightsRequest& request,
-                                                      const std::function<void(double)>& progress);
+  protocol::Result<protocol::WeightsResponse> compute_weights(
+      const protocol::WeightsRequest& request, const std::function<void(double)>& progress);
   // Paints, erases or replaces painted regions (protocol/README.md section 4, PUT /regions)
   // and recomputes the weights with them, as compute_weights does with the current alpha, beta
   // and gamma; the regions change only when the weights do.
-  Expected<protocol::WeightsResponse> paint_regions(const protocol::RegionsRequest& request,
-                                                    const std::function<void(double)>& progress);
+  protocol::Result<protocol::WeightsResponse> paint_regions(
+      const protocol::RegionsRequest& request, const std::function<void(double)>& progress);
   std::int64_t painted_vertices() const;
   bool has_weights() const;
   bool weights_running() const { return weights_running_.load(); }
   // Abandons a running weights computation for good (the session was deleted): it answers
   // not_found and changes nothing.
   void cancel() { cancelled_ = true; }
-  Expected<protocol::WeightsDump> weights_dump() const;
-  Expected<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
+  protocol::Result<protocol::WeightsDump> weights_dump() const;
+  protocol::Result<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
 
   // A pose edit: validated and merged into the target pose, history operations queued.
   MaybeError edit(const protocol::PoseDoc& doc);
@@ -95,13 +93,13 @@ class PosingModel {
   void fill_document(protocol::SessionDoc& doc) const;
 
   // The skinned GLB of the current joint frames (tensepose/core/rig.h).
-  Expected<std::vector<std::uint8_t>> export_rig() const;
+  protocol::Result<std::vector<std::uint8_t>> export_rig() const;
 
  private:
   // The weights job of compute_weights and paint_regions (paint: null keeps the regions).
-  Expected<protocol::WeightsResponse> run_weights(const protocol::WeightsRequest& request,
-                                                  const protocol::RegionsRequest* paint,
-                                                  const std::function<void(double)>& progress);
+  protocol::Result<protocol::WeightsResponse> run_weights(
+      const protocol::WeightsRequest& request, const protocol::RegionsRequest* paint,
+      const std::function<void(double)>& progress);
   protocol::SkeletonDoc skeleton_doc_locked() const;  // pose_mutex_ held, skeleton bound
   std::vector<protocol::JointStateDoc> joint_docs(const std::vector<JointState>& states) const;
 

@@ -99,9 +99,9 @@ MaybeError Service::admit() const {
   return std::nullopt;
 }
 
-Expected<std::shared_ptr<Session>> Service::build(std::string id, std::string token_hash,
-                                                  std::span<const std::uint8_t> bytes,
-                                                  MeshFormat format) {
+protocol::Result<std::shared_ptr<Session>> Service::build(std::string id, std::string token_hash,
+                                                          std::span<const std::uint8_t> bytes,
+                                                          MeshFormat format) {
   LoadOptions load;
   load.max_faces = options_.max_faces;
   auto loaded = load_mesh_bytes(bytes, format, load);
@@ -120,8 +120,9 @@ std::size_t Service::estimated_bytes(const Mesh& mesh) {
          static_cast<std::size_t>(mesh.num_faces()) * kBytesPerFace;
 }
 
-Expected<std::shared_ptr<Session>> Service::make_session(std::string id, std::string token_hash,
-                                                         LoadedMesh loaded) {
+protocol::Result<std::shared_ptr<Session>> Service::make_session(std::string id,
+                                                                 std::string token_hash,
+                                                                 LoadedMesh loaded) {
   // The store keeps positions as float32 (drc_mesh.h). The session works on exactly those, so
   // that a restored session segments, weights and poses as it did before the restart.
   loaded.mesh.positions = loaded.mesh.positions.cast<float>().cast<double>();
@@ -182,9 +183,8 @@ bool Service::is_current(const Session& session) const {
   return it != sessions_.end() && it->second.get() == &session;
 }
 
-Expected<std::shared_ptr<Session>> Service::create_from_bytes(std::span<const std::uint8_t> bytes,
-                                                              MeshFormat format,
-                                                              std::string* token) {
+protocol::Result<std::shared_ptr<Session>> Service::create_from_bytes(
+    std::span<const std::uint8_t> bytes, MeshFormat format, std::string* token) {
   if (auto error = admit()) return *error;
   const std::string clear = new_token();
   auto session = build(new_session_id(options_.id_prefix), token_hash(clear), bytes, format);
@@ -198,8 +198,8 @@ Expected<std::shared_ptr<Session>> Service::create_from_bytes(std::span<const st
   return session;
 }
 
-Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string& name,
-                                                               std::string* token) {
+protocol::Result<std::shared_ptr<Session>> Service::create_from_sample(const std::string& name,
+                                                                       std::string* token) {
   auto sample = samples_.find(name);
   if (!sample) return Error{ErrorCode::kNotFound, "no sample '" + name + "'", "/sample"};
   if (auto error = admit()) return *error;
@@ -231,7 +231,7 @@ Expected<std::shared_ptr<Session>> Service::create_from_sample(const std::string
   return session;
 }
 
-Expected<std::shared_ptr<Session>> Service::replace_with_document(
+protocol::Result<std::shared_ptr<Session>> Service::replace_with_document(
     const std::shared_ptr<Session>& old, const protocol::SessionDoc& doc) {
   auto session = build(old->id(), old->token_hash(), doc.mesh_drc, MeshFormat::kDrc);
   if (!session) {
@@ -259,8 +259,8 @@ Expected<std::shared_ptr<Session>> Service::replace_with_document(
   return session;
 }
 
-Expected<std::shared_ptr<Session>> Service::lookup(const std::string& id,
-                                                   const std::string& token) {
+protocol::Result<std::shared_ptr<Session>> Service::lookup(const std::string& id,
+                                                           const std::string& token) {
   std::shared_ptr<Session> session = in_memory(id);
   // Compare even for unknown ids, so both cases take the same time.
   static const std::string kNobody(64, '\0');

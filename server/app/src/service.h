@@ -81,19 +81,20 @@ class Service {
 
   // `token`, when given, receives the new session's bearer token: the only time it is known in
   // clear (the service keeps its hash).
-  Expected<std::shared_ptr<Session>> create_from_bytes(std::span<const std::uint8_t> bytes,
-                                                       MeshFormat format,
-                                                       std::string* token = nullptr);
-  Expected<std::shared_ptr<Session>> create_from_sample(const std::string& name,
-                                                        std::string* token = nullptr);
+  protocol::Result<std::shared_ptr<Session>> create_from_bytes(std::span<const std::uint8_t> bytes,
+                                                               MeshFormat format,
+                                                               std::string* token = nullptr);
+  protocol::Result<std::shared_ptr<Session>> create_from_sample(const std::string& name,
+                                                                std::string* token = nullptr);
   // Replaces the session with one built from the document (same id and token); the old one's
   // listeners are closed. Nothing changes on error.
-  Expected<std::shared_ptr<Session>> replace_with_document(const std::shared_ptr<Session>& session,
-                                                           const protocol::SessionDoc& doc);
+  protocol::Result<std::shared_ptr<Session>> replace_with_document(
+      const std::shared_ptr<Session>& session, const protocol::SessionDoc& doc);
 
   // not_found when the id is unknown or the token wrong (indistinguishable on purpose);
   // too_many_sessions or store_unavailable when a stored session cannot be loaded now.
-  Expected<std::shared_ptr<Session>> lookup(const std::string& id, const std::string& token);
+  protocol::Result<std::shared_ptr<Session>> lookup(const std::string& id,
+                                                    const std::string& token);
   // lookup, with nullptr for every error.
   std::shared_ptr<Session> find(const std::string& id, const std::string& token);
   // A single-use stream ticket for the session (stream_tickets.h), in clear.
@@ -135,16 +136,18 @@ class Service {
   void shutdown();
 
  private:
-  Expected<std::shared_ptr<Session>> build(std::string id, std::string token,
-                                           std::span<const std::uint8_t> bytes, MeshFormat format);
+  protocol::Result<std::shared_ptr<Session>> build(std::string id, std::string token,
+                                                   std::span<const std::uint8_t> bytes,
+                                                   MeshFormat format);
   MaybeError admit() const;
   // A new session object, within the memory budget (its estimate held until it is destroyed).
-  Expected<std::shared_ptr<Session>> make_session(std::string id, std::string token_hash,
-                                                  LoadedMesh loaded);
+  protocol::Result<std::shared_ptr<Session>> make_session(std::string id, std::string token_hash,
+                                                          LoadedMesh loaded);
   bool pending_token_matches(const std::string& id, const std::string& token) const;
   // Shared store: loads a session that is not in memory once its lease is claimed.
-  Expected<std::shared_ptr<Session>> load_claimed(const std::string& id, const std::string& token);
-  Expected<std::shared_ptr<Session>> claim_and_load(const StoredEntry& entry);
+  protocol::Result<std::shared_ptr<Session>> load_claimed(const std::string& id,
+                                                          const std::string& token);
+  protocol::Result<std::shared_ptr<Session>> claim_and_load(const StoredEntry& entry);
   bool shared() const { return store_ && store_->shared(); }
   Lease lease_of(const std::string& id) const;
   // The session's lease ran out locally without a renewal (shared store): it may be anyone's.
@@ -156,15 +159,15 @@ class Service {
   void hand_over(const std::string& id);
   void forget_locked(const std::string& id);  // mutex_ held
   // Loads one pending session (waits if another thread is loading it).
-  Expected<std::shared_ptr<Session>> load_pending(const std::string& id);
+  protocol::Result<std::shared_ptr<Session>> load_pending(const std::string& id);
   struct Held {
     Lease lease;
     std::chrono::steady_clock::time_point until;  // valid here until (renewal start + lease)
   };
   // Loads a stored session into memory, holding `held` (a claimed lease; none: this replica's
   // trivial one, for a store that is not shared).
-  Expected<std::shared_ptr<Session>> load_stored(const StoredEntry& entry,
-                                                 const std::optional<Held>& held = std::nullopt);
+  protocol::Result<std::shared_ptr<Session>> load_stored(
+      const StoredEntry& entry, const std::optional<Held>& held = std::nullopt);
   std::size_t expire_pending();  // pending sessions idle for longer than the timeout
   void insert(const std::shared_ptr<Session>& session);
   void discard(const std::shared_ptr<Session>& session);

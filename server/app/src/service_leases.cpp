@@ -55,8 +55,8 @@ Error Service::fenced(const Session& session) {
                "another replica took this session over: this change was not saved here; retry", ""};
 }
 
-Expected<std::shared_ptr<Session>> Service::load_claimed(const std::string& id,
-                                                         const std::string& token) {
+protocol::Result<std::shared_ptr<Session>> Service::load_claimed(const std::string& id,
+                                                                 const std::string& token) {
   if (!is_session_id(id)) return Error{ErrorCode::kNotFound, "no such session", ""};
   std::optional<StoredEntry> entry;
   try {
@@ -78,7 +78,7 @@ Expected<std::shared_ptr<Session>> Service::load_claimed(const std::string& id,
     }
     loading_.insert(id);
   }
-  Expected<std::shared_ptr<Session>> result = claim_and_load(*entry);
+  protocol::Result<std::shared_ptr<Session>> result = claim_and_load(*entry);
   {
     std::lock_guard lock(mutex_);
     loading_.erase(id);
@@ -87,7 +87,7 @@ Expected<std::shared_ptr<Session>> Service::load_claimed(const std::string& id,
   return result;
 }
 
-Expected<std::shared_ptr<Session>> Service::claim_and_load(const StoredEntry& entry) {
+protocol::Result<std::shared_ptr<Session>> Service::claim_and_load(const StoredEntry& entry) {
   const auto start = SteadyClock::now();
   std::optional<Lease> lease;
   try {
@@ -100,7 +100,7 @@ Expected<std::shared_ptr<Session>> Service::claim_and_load(const StoredEntry& en
   } catch (const std::exception& e) {
     return store_error(entry.id, e);
   }
-  Expected<std::shared_ptr<Session>> loaded =
+  protocol::Result<std::shared_ptr<Session>> loaded =
       Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   try {
     loaded = load_stored(entry, Held{*lease, start + options_.lease});

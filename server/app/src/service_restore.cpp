@@ -23,7 +23,7 @@ using protocol::Error;
 using protocol::ErrorCode;
 
 // A stored row as a session document (mesh, skeleton, weights flag, pose).
-Expected<protocol::SessionDoc> document_of(StoredSession& stored) {
+protocol::Result<protocol::SessionDoc> document_of(StoredSession& stored) {
   protocol::SessionDoc doc;
   doc.mesh_drc = std::move(stored.mesh_drc);
   doc.weights = stored.weights;
@@ -150,7 +150,7 @@ std::size_t Service::expire_pending() {
   return removed;
 }
 
-Expected<std::shared_ptr<Session>> Service::load_pending(const std::string& id) {
+protocol::Result<std::shared_ptr<Session>> Service::load_pending(const std::string& id) {
   StoredEntry entry;
   {
     std::unique_lock lock(mutex_);
@@ -167,7 +167,7 @@ Expected<std::shared_ptr<Session>> Service::load_pending(const std::string& id) 
     entry = it->second;  // stays pending (its token still opens it) until loaded
     loading_.insert(id);
   }
-  Expected<std::shared_ptr<Session>> result =
+  protocol::Result<std::shared_ptr<Session>> result =
       Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   try {
     result = load_stored(entry);
@@ -191,8 +191,8 @@ Expected<std::shared_ptr<Session>> Service::load_pending(const std::string& id) 
   return result;
 }
 
-Expected<std::shared_ptr<Session>> Service::load_stored(const StoredEntry& entry,
-                                                        const std::optional<Held>& held) {
+protocol::Result<std::shared_ptr<Session>> Service::load_stored(const StoredEntry& entry,
+                                                                const std::optional<Held>& held) {
   auto stored = store_->load(entry.id);
   if (!stored) return Error{ErrorCode::kNotFound, "the session was deleted meanwhile", ""};
   auto doc = document_of(*stored);

@@ -112,7 +112,7 @@ protocol::WelcomeMessage Session::welcome() const {
   return w;
 }
 
-Expected<protocol::PickResponse> Session::pick(const protocol::Ray& ray) const {
+protocol::Result<protocol::PickResponse> Session::pick(const protocol::Ray& ray) const {
   return model_->pick(ray);
 }
 
@@ -120,7 +120,8 @@ std::optional<protocol::SkeletonDoc> Session::skeleton_doc() const {
   return model_->skeleton_doc();
 }
 
-Expected<protocol::SkeletonResponse> Session::set_skeleton(const protocol::SkeletonDoc& doc) {
+protocol::Result<protocol::SkeletonResponse> Session::set_skeleton(
+    const protocol::SkeletonDoc& doc) {
   auto bound = model_->set_skeleton(doc);
   if (!bound) return bound;
   scheduler_->request_frame();
@@ -129,23 +130,23 @@ Expected<protocol::SkeletonResponse> Session::set_skeleton(const protocol::Skele
   return bound;
 }
 
-Expected<protocol::WeightsResponse> Session::compute_weights(
+protocol::Result<protocol::WeightsResponse> Session::compute_weights(
     const protocol::WeightsRequest& request) {
   return weights_job([&](const std::function<void(double)>& progress) {
     return model_->compute_weights(request, progress);
   });
 }
 
-Expected<protocol::WeightsResponse> Session::paint_regions(
+protocol::Result<protocol::WeightsResponse> Session::paint_regions(
     const protocol::RegionsRequest& request) {
   return weights_job([&](const std::function<void(double)>& progress) {
     return model_->paint_regions(request, progress);
   });
 }
 
-Expected<protocol::WeightsResponse> Session::weights_job(
-    const std::function<Expected<protocol::WeightsResponse>(const std::function<void(double)>&)>&
-        job) {
+protocol::Result<protocol::WeightsResponse> Session::weights_job(
+    const std::function<
+        protocol::Result<protocol::WeightsResponse>(const std::function<void(double)>&)>& job) {
   auto computed = job(
       [this](double fraction) { broadcast_text(protocol::progress_message("weights", fraction)); });
   if (!computed) return computed;
@@ -158,14 +159,15 @@ Expected<protocol::WeightsResponse> Session::weights_job(
   return computed;
 }
 
-Expected<protocol::WeightsDump> Session::weights() const { return model_->weights_dump(); }
+protocol::Result<protocol::WeightsDump> Session::weights() const { return model_->weights_dump(); }
 
-Expected<protocol::JointWeightsDump> Session::joint_weights(const std::string& joint) const {
+protocol::Result<protocol::JointWeightsDump> Session::joint_weights(
+    const std::string& joint) const {
   return model_->joint_weights(joint);
 }
 
-Expected<Session::EditTicket> Session::apply_edit(const protocol::PoseDoc& doc,
-                                                  std::optional<std::uint32_t> seq) {
+protocol::Result<Session::EditTicket> Session::apply_edit(const protocol::PoseDoc& doc,
+                                                          std::optional<std::uint32_t> seq) {
   touch();
   std::lock_guard lock(edit_mutex_);
   if (auto error = model_->edit(doc)) return *error;
@@ -187,14 +189,16 @@ FramePtr Session::latest_frame() const { return scheduler_->latest_frame(); }
 
 void Session::request_frame() { scheduler_->request_frame(); }
 
-Expected<std::vector<std::uint8_t>> Session::export_mesh(MeshFormat format) const {
+protocol::Result<std::vector<std::uint8_t>> Session::export_mesh(MeshFormat format) const {
   // Serialised without any lock: a long export delays no frame.
   auto bytes = save_mesh_bytes(*mesh_, *scheduler_->latest_positions(), format);
   if (!bytes.is_ok()) return bridge::to_error(bytes.error(), "?format");
   return std::move(bytes.value());
 }
 
-Expected<std::vector<std::uint8_t>> Session::export_rig() const { return model_->export_rig(); }
+protocol::Result<std::vector<std::uint8_t>> Session::export_rig() const {
+  return model_->export_rig();
+}
 
 protocol::SessionDoc Session::document() const {
   protocol::SessionDoc doc;

@@ -49,28 +49,31 @@ class Session {
   // GET /mesh: Draco, sequential, on the session grid, with the frame order (computed at load).
   std::shared_ptr<const std::vector<std::uint8_t>> mesh_draco() const { return mesh_draco_; }
 
-  Expected<protocol::PickResponse> pick(const protocol::Ray& ray) const;
+  protocol::Result<protocol::PickResponse> pick(const protocol::Ray& ray) const;
   std::optional<protocol::SkeletonDoc> skeleton_doc() const;
-  Expected<protocol::SkeletonResponse> set_skeleton(const protocol::SkeletonDoc& doc);
-  Expected<protocol::WeightsResponse> compute_weights(const protocol::WeightsRequest& request);
+  protocol::Result<protocol::SkeletonResponse> set_skeleton(const protocol::SkeletonDoc& doc);
+  protocol::Result<protocol::WeightsResponse> compute_weights(
+      const protocol::WeightsRequest& request);
   // PUT /regions: the painted regions edited and the weights recomputed with them.
-  Expected<protocol::WeightsResponse> paint_regions(const protocol::RegionsRequest& request);
-  Expected<protocol::WeightsDump> weights() const;
-  Expected<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
+  protocol::Result<protocol::WeightsResponse> paint_regions(
+      const protocol::RegionsRequest& request);
+  protocol::Result<protocol::WeightsDump> weights() const;
+  protocol::Result<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
 
   // A pose edit: validated, merged into the target pose, frame scheduled. seq: the client's
   // (WebSocket) or none (HTTP: previous + 1). Returns the edit's position for wait_for_frame.
   using EditTicket = FrameScheduler::EditTicket;
-  Expected<EditTicket> apply_edit(const protocol::PoseDoc& doc, std::optional<std::uint32_t> seq);
+  protocol::Result<EditTicket> apply_edit(const protocol::PoseDoc& doc,
+                                          std::optional<std::uint32_t> seq);
   // The first frame that reflects the edit, or nullptr after `timeout`.
   FramePtr wait_for_frame(const EditTicket& ticket, std::chrono::milliseconds timeout) const;
   protocol::PoseResponse pose() const;
   FramePtr latest_frame() const;
 
-  Expected<std::vector<std::uint8_t>> export_mesh(MeshFormat format) const;
+  protocol::Result<std::vector<std::uint8_t>> export_mesh(MeshFormat format) const;
   // GET /rig: the skinned GLB of the latest frame's joint frames (tensepose/core/rig.h);
   // conflict without a skeleton or weights.
-  Expected<std::vector<std::uint8_t>> export_rig() const;
+  protocol::Result<std::vector<std::uint8_t>> export_rig() const;
   protocol::SessionDoc document() const;
   // Skeleton, weights and pose of a document (mesh excluded: it is this session's). Errors carry
   // paths into the document.
@@ -101,9 +104,9 @@ class Session {
 
  private:
   // Progress messages around a weights job, then a frame of its weights.
-  Expected<protocol::WeightsResponse> weights_job(
-      const std::function<Expected<protocol::WeightsResponse>(const std::function<void(double)>&)>&
-          job);
+  protocol::Result<protocol::WeightsResponse> weights_job(
+      const std::function<
+          protocol::Result<protocol::WeightsResponse>(const std::function<void(double)>&)>& job);
 
   const std::string id_;
   const std::string token_hash_;
