@@ -66,6 +66,17 @@ Served serve(const TestMesh& m, const QuantizationGrid& grid) {
   return s;
 }
 
+// The largest |decoded - expected| over every coordinate (a frame is exact to its grid:
+// step / 2, plus float32 rounding of the decoded values, about 1e-6 at magnitudes <= 8).
+double worst_error(const std::vector<float>& decoded, const std::vector<double>& expected) {
+  EXPECT_EQ(decoded.size(), expected.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < decoded.size() && i < expected.size(); ++i) {
+    worst = std::max(worst, std::abs(decoded[i] - expected[i]));
+  }
+  return worst;
+}
+
 TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   FrameHeader h;
   h.frame = 14;
@@ -166,13 +177,7 @@ TEST(FrameCodec, DecodedPositionsAreInVertexOrderWithinTheQuantizationBound) {
   EXPECT_EQ(decoded->header.vertex_count, n);
   EXPECT_EQ(decoded->header.step, grid.step());
   ASSERT_EQ(decoded->positions.size(), 3 * n);
-  // Bound: step / 2, plus float32 rounding of values of magnitude <= 8 (about 1e-6).
-  const double bound = grid.max_error() + 1e-6;
-  double worst = 0.0;
-  for (std::size_t i = 0; i < 3 * n; ++i) {
-    worst = std::max(worst, std::abs(decoded->positions[i] - xyz[i]));
-  }
-  EXPECT_LE(worst, bound);
+  EXPECT_LE(worst_error(decoded->positions, xyz), grid.max_error() + 1e-6);
 }
 
 TEST(FrameCodec, RestPoseFrameDecodesToExactlyTheServedMesh) {
@@ -288,10 +293,7 @@ TEST(FramePrediction, RotatedPartCostsLessWithItsJointRotationAndDecodesWithinTh
       << payload(with_rotation) << " vs " << payload(rest_only) << " payload bytes";
   auto decoded = decode_frame(with_rotation, served.basis);
   ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
-  // Bound: step / 2, plus float32 rounding of values of magnitude <= 4 (about 5e-7).
-  for (std::size_t i = 0; i < t.xyz.size(); ++i) {
-    ASSERT_LE(std::abs(decoded->positions[i] - t.xyz[i]), grid.max_error() + 1e-6) << i;
-  }
+  EXPECT_LE(worst_error(decoded->positions, t.xyz), grid.max_error() + 1e-6);
 }
 
 TEST(FramePrediction, AbsurdJointRotationDecodesWithoutOverflow) {
@@ -307,9 +309,7 @@ TEST(FramePrediction, AbsurdJointRotationDecodesWithoutOverflow) {
       decode_frame(FrameEncoder(grid, served.basis).encode(1, 1, mesh.xyz, joints), served.basis);
   ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
   // Encoder and decoder predict alike, so the frame is still exact to the grid.
-  for (std::size_t i = 0; i < mesh.xyz.size(); ++i) {
-    ASSERT_LE(std::abs(decoded->positions[i] - mesh.xyz[i]), grid.max_error() + 1e-6) << i;
-  }
+  EXPECT_LE(worst_error(decoded->positions, mesh.xyz), grid.max_error() + 1e-6);
 }
 
 TEST(FramePrediction, WrongJointRotationsDecodeElsewhere) {
@@ -330,11 +330,7 @@ TEST(FramePrediction, WrongJointRotationsDecodeElsewhere) {
   }
   auto decoded = decode_frame(bytes, served.basis);
   ASSERT_TRUE(decoded.is_ok());
-  double worst = 0;
-  for (std::size_t i = 0; i < t.xyz.size(); ++i) {
-    worst = std::max(worst, std::abs(decoded->positions[i] - t.xyz[i]));
-  }
-  EXPECT_GT(worst, 10 * grid.max_error());
+  EXPECT_GT(worst_error(decoded->positions, t.xyz), 10 * grid.max_error());
 }
 
 TEST(FrameOrder, IsAPermutationWhoseNeighboursInOrderAreNeighboursOnTheSurface) {
