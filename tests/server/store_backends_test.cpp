@@ -1,6 +1,6 @@
-// The store interface (session_store.h) against both backends: one typed suite that SQLite and
-// PostgreSQL pass alike (rows round-trip, inserts never overwrite, updates never create or go
-// back in version, light saves touch existing rows only, the index is most recent first), and
+// The store interfaces (session_store.h, leases.h) against both backends: one typed suite that
+// SQLite and PostgreSQL pass alike (rows round-trip, inserts never overwrite, updates never create
+// or go back in version, light saves touch existing rows only, the index is most recent first), and
 // the ownership rules only a shared store has (issue 16): a held lease is not claimable and the
 // claimant is recorded for a handoff; a released or expired lease is claimable with a larger
 // epoch; a write under a stale epoch is refused (fenced) and leaves the successor's row as it
@@ -33,6 +33,7 @@ struct SqliteBackend {
   }
   ~SqliteBackend() { std::filesystem::remove_all(dir); }
   std::unique_ptr<SessionStore> open(std::string&) { return std::make_unique<SqliteStore>(dir); }
+  Lease lease{"a", 0};  // the service's sole-owner lease (leases.h); SQLite ignores it
 };
 
 #ifdef TENSEPOSE_HAVE_POSTGRES
@@ -46,11 +47,12 @@ tp::test::PostgresServer* postgres(std::string& why) {
 
 struct PostgresBackend {
   std::string url;
-  std::unique_ptr<SessionStore> open(std::string& why, std::chrono::seconds lease = 10s) {
+  Lease lease{"a", 1};  // a new row's first lease
+  std::unique_ptr<PostgresStore> open(std::string& why, std::chrono::seconds lease_time = 10s) {
     auto* server = postgres(why);
     if (server == nullptr) return nullptr;
     if (url.empty()) url = server->fresh_database();
-    return std::make_unique<PostgresStore>(url, lease);
+    return std::make_unique<PostgresStore>(url, lease_time);
   }
 };
 using Backends = ::testing::Types<SqliteBackend, PostgresBackend>;
@@ -78,7 +80,7 @@ class StoreSuite : public ::testing::Test {
     std::string why;
     store = backend.open(why);
     if (!store) GTEST_SKIP() << why;
-    lease = store->shared() ? Lease{"a", 1} : Lease{"a", 0};
+    lease = backend.lease;
   }
   Backend backend;
   std::unique_ptr<SessionStore> store;
@@ -88,11 +90,11 @@ TYPED_TEST_SUITE(StoreSuite, Backends);
 
 TYPED_TEST(StoreSuite, ARowRoundTripsWithEveryFieldAndBinaryMeshBytes) {
   StoredSession s = row("s1", 7, 1700000000);
-  ASSERT_TRUE(this->store->insert(s, this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{s}, this->lease));
   StoredSession bare = row("s2", 8, 1700000001);
   bare.skeleton.reset();
   bare.weights = false;
-  ASSERT_TRUE(this->store->insert(bare, this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{bare}, this->lease));
   auto loaded = this->store->load("s1");
   ASSERT_TRUE(loaded.has_value());
   EXPECT_EQ(loaded->token_hash, s.token_hash);
@@ -111,39 +113,39 @@ TYPED_TEST(StoreSuite, ARowRoundTripsWithEveryFieldAndBinaryMeshBytes) {
 }
 
 TYPED_TEST(StoreSuite, AnInsertNeverOverwritesAndAnUpdateNeverCreatesOrGoesBack) {
-  ASSERT_TRUE(this->store->insert(row("s1", 5, 1), this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{row("s1", 5, 1)}, this->lease));
   StoredSession other = row("s1", 9, 2);
   other.pose = "other";
-  EXPECT_FALSE(this->store->insert(other, this->lease));
+  EXPECT_FALSE(this->store->write(InsertRow{other}, this->lease));
   EXPECT_EQ(this->store->load("s1")->pose, row("s1", 5, 1).pose);
-  EXPECT_FALSE(this->store->update(row("missing", 9, 2), this->lease));
+  EXPECT_FALSE(this->store->write(UpdateRow{row("missing", 9, 2)}, this->lease));
   EXPECT_FALSE(this->store->load("missing").has_value());
   StoredSession older = row("s1", 4, 3);
   older.pose = "older";
-  EXPECT_FALSE(this->store->update(older, this->lease));
+  EXPECT_FALSE(this->store->write(UpdateRow{older}, this->lease));
   EXPECT_EQ(this->store->load("s1")->version, 5u);
-  EXPECT_TRUE(this->store->update(other, this->lease));
+  EXPECT_TRUE(this->store->write(UpdateRow{other}, this->lease));
   EXPECT_EQ(this->store->load("s1")->pose, "other");
 }
 
 TYPED_TEST(StoreSuite, PoseActivityAndRemovalTouchExistingRowsOnly) {
-  ASSERT_TRUE(this->store->insert(row("s1", 1, 10), this->lease));
-  EXPECT_TRUE(this->store->save_pose("s1", "posed", this->lease));
-  EXPECT_TRUE(this->store->save_activity("s1", 20, this->lease));
-  EXPECT_FALSE(this->store->save_pose("gone", "posed", this->lease));
-  EXPECT_FALSE(this->store->save_activity("gone", 20, this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{row("s1", 1, 10)}, this->lease));
+  EXPECT_TRUE(this->store->write(SavePose{"s1", "posed"}, this->lease));
+  EXPECT_TRUE(this->store->write(SaveActivity{"s1", 20}, this->lease));
+  EXPECT_FALSE(this->store->write(SavePose{"gone", "posed"}, this->lease));
+  EXPECT_FALSE(this->store->write(SaveActivity{"gone", 20}, this->lease));
   auto loaded = this->store->load("s1");
   EXPECT_EQ(loaded->pose, "posed");
   EXPECT_EQ(loaded->last_active, 20);
-  EXPECT_TRUE(this->store->remove("s1", this->lease));
+  EXPECT_TRUE(this->store->write(RemoveRow{"s1"}, this->lease));
   EXPECT_FALSE(this->store->load("s1").has_value());
-  EXPECT_FALSE(this->store->remove("s1", this->lease));
+  EXPECT_FALSE(this->store->write(RemoveRow{"s1"}, this->lease));
 }
 
 TYPED_TEST(StoreSuite, TheIndexIsMostRecentlyActiveFirstAndEntriesCarryTheTokenHash) {
-  ASSERT_TRUE(this->store->insert(row("old", 1, 100), this->lease));
-  ASSERT_TRUE(this->store->insert(row("new", 2, 300), this->lease));
-  ASSERT_TRUE(this->store->insert(row("mid", 3, 200), this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{row("old", 1, 100)}, this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{row("new", 2, 300)}, this->lease));
+  ASSERT_TRUE(this->store->write(InsertRow{row("mid", 3, 200)}, this->lease));
   auto index = this->store->index();
   ASSERT_EQ(index.size(), 3u);
   EXPECT_EQ(index[0].id, "new");
@@ -154,6 +156,26 @@ TYPED_TEST(StoreSuite, TheIndexIsMostRecentlyActiveFirstAndEntriesCarryTheTokenH
   EXPECT_EQ(entry->token_hash, "hash-mid");
   EXPECT_EQ(entry->last_active, 200);
   EXPECT_FALSE(this->store->entry("none").has_value());
+}
+
+// The leases of a store with one replica (leases.h): every claim succeeds at epoch 0, every
+// held lease renews, and no handoff is ever asked for, so the service never drops a session.
+TEST(SoleOwner, OwnsEverySessionForEver) {
+  SoleOwner owner;
+  EXPECT_FALSE(owner.shared());
+  auto claimed = owner.claim("s1", "local");
+  ASSERT_TRUE(claimed.has_value());
+  EXPECT_EQ(claimed->owner, "local");
+  EXPECT_EQ(claimed->epoch, 0);
+  owner.request_handoff("s1", "other");
+  EXPECT_TRUE(owner.handoff_requests("local").empty());
+  const auto renewed = owner.renew("local", {{"s1", *claimed}, {"s2", *claimed}});
+  ASSERT_EQ(renewed.size(), 2u);
+  EXPECT_EQ(renewed[0].id, "s1");
+  EXPECT_EQ(renewed[1].id, "s2");
+  EXPECT_FALSE(renewed[0].handoff_requested || renewed[1].handoff_requested);
+  owner.release("s1", *claimed);
+  EXPECT_TRUE(owner.claim("s1", "local").has_value());
 }
 
 #ifdef TENSEPOSE_HAVE_POSTGRES
@@ -167,13 +189,13 @@ class SharedStore : public ::testing::Test {
     b = backend.open(why, lease);
   }
   PostgresBackend backend;
-  std::unique_ptr<SessionStore> a, b;
+  std::unique_ptr<PostgresStore> a, b;
 };
 
 TEST_F(SharedStore, AHeldLeaseIsNotClaimableAndItsHolderIsAskedForAHandoff) {
   open(10s);
   const Lease first{"a", 1};
-  ASSERT_TRUE(a->insert(row("s1", 1, 1), first));
+  ASSERT_TRUE(a->write(InsertRow{row("s1", 1, 1)}, first));
   EXPECT_FALSE(b->claim("s1", "b").has_value());
   EXPECT_TRUE(a->handoff_requests("a").empty());
   b->request_handoff("s1", "b");
@@ -193,7 +215,7 @@ TEST_F(SharedStore, AHeldLeaseIsNotClaimableAndItsHolderIsAskedForAHandoff) {
 TEST_F(SharedStore, AStaleEpochWriteIsRefusedAndTheSuccessorsRowIsUnchanged) {
   open(1s);
   const Lease stale{"a", 1};
-  ASSERT_TRUE(a->insert(row("s1", 1, 1), stale));
+  ASSERT_TRUE(a->write(InsertRow{row("s1", 1, 1)}, stale));
   // a stops renewing (paused, partitioned): its lease runs out by itself, then b claims.
   std::optional<Lease> successor;
   const auto deadline = std::chrono::steady_clock::now() + 6s;
@@ -205,13 +227,13 @@ TEST_F(SharedStore, AStaleEpochWriteIsRefusedAndTheSuccessorsRowIsUnchanged) {
   EXPECT_EQ(successor->epoch, 2);
   StoredSession by_b = row("s1", 2, 2);
   by_b.pose = "b's pose";
-  ASSERT_TRUE(b->update(by_b, *successor));
+  ASSERT_TRUE(b->write(UpdateRow{by_b}, *successor));
   StoredSession by_a = row("s1", 3, 3);
   by_a.pose = "a's late pose";
-  EXPECT_FALSE(a->update(by_a, stale));
-  EXPECT_FALSE(a->save_pose("s1", "a's late pose", stale));
-  EXPECT_FALSE(a->save_activity("s1", 99, stale));
-  EXPECT_FALSE(a->remove("s1", stale));
+  EXPECT_FALSE(a->write(UpdateRow{by_a}, stale));
+  EXPECT_FALSE(a->write(SavePose{"s1", "a's late pose"}, stale));
+  EXPECT_FALSE(a->write(SaveActivity{"s1", 99}, stale));
+  EXPECT_FALSE(a->write(RemoveRow{"s1"}, stale));
   a->release("s1", stale);
   EXPECT_TRUE(a->renew("a", {{"s1", stale}}).empty()) << "a still renews a lease it lost";
   auto stored = b->load("s1");

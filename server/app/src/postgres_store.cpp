@@ -109,7 +109,7 @@ PostgresStore::Result PostgresStore::run(const char* sql, const std::vector<Para
   return result;
 }
 
-bool PostgresStore::write(const char* sql, const std::vector<Param>& params) {
+bool PostgresStore::change(const char* sql, const std::vector<Param>& params) {
   std::lock_guard lock(mutex_);
   return run(sql, params).changed();
 }
@@ -126,50 +126,55 @@ std::vector<PostgresStore::Param> PostgresStore::contents(const StoredSession& s
           {std::to_string(s.last_active)}};
 }
 
-// Then $9, $10: the writer's lease, then `more`.
-std::vector<PostgresStore::Param> PostgresStore::with_lease(std::vector<Param> params,
-                                                            const Lease& lease,
-                                                            std::vector<Param> more) {
-  params.push_back({lease.owner});
-  params.push_back({std::to_string(lease.epoch)});
-  params.insert(params.end(), more.begin(), more.end());
-  return params;
+// `first`, then `second`, then `third`: the parameters $1.. of one statement.
+std::vector<PostgresStore::Param> PostgresStore::with(std::vector<Param> first,
+                                                      const std::vector<Param>& second,
+                                                      const std::vector<Param>& third) {
+  first.insert(first.end(), second.begin(), second.end());
+  first.insert(first.end(), third.begin(), third.end());
+  return first;
 }
 
-bool PostgresStore::insert(const StoredSession& s, const Lease& lease) {
-  return write(
-      "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version, last_active,"
-      " owner, lease_epoch, lease_until) VALUES ($1, $2, $3, $4, $5::boolean, $6, $7::bigint,"
-      " $8::bigint, $9, $10::bigint, now() + $11::bigint * interval '1 second')"
-      " ON CONFLICT (id) DO NOTHING",
-      with_lease(contents(s), lease, {{lease_seconds_}}));
-}
-
-bool PostgresStore::update(const StoredSession& s, const Lease& lease) {
-  return write(
-      "UPDATE sessions SET token = $2, mesh = $3, skeleton = $4, weights = $5::boolean,"
-      " pose = $6, version = $7::bigint, last_active = $8::bigint"
-      " WHERE id = $1 AND owner = $9 AND lease_epoch = $10::bigint AND version <= $7::bigint",
-      with_lease(contents(s), lease, {}));
-}
-
-bool PostgresStore::save_pose(const std::string& id, const std::string& pose, const Lease& lease) {
-  return write(
-      "UPDATE sessions SET pose = $2 WHERE id = $1 AND owner = $3 AND lease_epoch = $4::bigint",
-      {{id}, {pose}, {lease.owner}, {std::to_string(lease.epoch)}});
-}
-
-bool PostgresStore::save_activity(const std::string& id, std::int64_t last_active,
-                                  const Lease& lease) {
-  return write(
-      "UPDATE sessions SET last_active = $2::bigint"
-      " WHERE id = $1 AND owner = $3 AND lease_epoch = $4::bigint",
-      {{id}, {std::to_string(last_active)}, {lease.owner}, {std::to_string(lease.epoch)}});
-}
-
-bool PostgresStore::remove(const std::string& id, const Lease& lease) {
-  return write("DELETE FROM sessions WHERE id = $1 AND owner = $2 AND lease_epoch = $3::bigint",
-               {{id}, {lease.owner}, {std::to_string(lease.epoch)}});
+// Every write but the insert is conditional on the row being held by `lease` ($owner, $epoch).
+bool PostgresStore::write(const StoreWrite& op, const Lease& lease) {
+  const std::vector<Param> held{{lease.owner}, {std::to_string(lease.epoch)}};
+  return std::visit(
+      Overloaded{
+          [&](const InsertRow& w) {
+            return change(
+                "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
+                " last_active, owner, lease_epoch, lease_until) VALUES ($1, $2, $3, $4,"
+                " $5::boolean, $6, $7::bigint, $8::bigint, $9, $10::bigint,"
+                " now() + $11::bigint * interval '1 second') ON CONFLICT (id) DO NOTHING",
+                with(contents(w.row), held, {{lease_seconds_}}));
+          },
+          [&](const UpdateRow& w) {
+            return change(
+                "UPDATE sessions SET token = $2, mesh = $3, skeleton = $4, weights = $5::boolean,"
+                " pose = $6, version = $7::bigint, last_active = $8::bigint WHERE id = $1"
+                " AND owner = $9 AND lease_epoch = $10::bigint AND version <= $7::bigint",
+                with(contents(w.row), held, {}));
+          },
+          [&](const SavePose& w) {
+            return change(
+                "UPDATE sessions SET pose = $4 WHERE id = $3 AND owner = $1"
+                " AND lease_epoch = $2::bigint",
+                with(held, {{w.id}, {w.pose}}, {}));
+          },
+          [&](const SaveActivity& w) {
+            return change(
+                "UPDATE sessions SET last_active = $4::bigint WHERE id = $3 AND owner = $1"
+                " AND lease_epoch = $2::bigint",
+                with(held, {{w.id}, {std::to_string(w.last_active)}}, {}));
+          },
+          [&](const RemoveRow& w) {
+            return change(
+                "DELETE FROM sessions WHERE id = $3 AND owner = $1"
+                " AND lease_epoch = $2::bigint",
+                with(held, {{w.id}}, {}));
+          },
+      },
+      op);
 }
 
 std::vector<StoredEntry> PostgresStore::index() {
@@ -265,12 +270,12 @@ std::vector<std::string> PostgresStore::handoff_requests(const std::string& repl
 }
 
 void PostgresStore::request_handoff(const std::string& id, const std::string& replica) {
-  write("UPDATE sessions SET handoff_to = $2 WHERE id = $1 AND owner IS DISTINCT FROM $2",
-        {{id}, {replica}});
+  change("UPDATE sessions SET handoff_to = $2 WHERE id = $1 AND owner IS DISTINCT FROM $2",
+         {{id}, {replica}});
 }
 
 void PostgresStore::release(const std::string& id, const Lease& lease) {
-  write(
+  change(
       "UPDATE sessions SET owner = NULL, lease_until = NULL, handoff_to = NULL"
       " WHERE id = $1 AND owner = $2 AND lease_epoch = $3::bigint",
       {{id}, {lease.owner}, {std::to_string(lease.epoch)}});

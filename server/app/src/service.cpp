@@ -3,6 +3,7 @@
 #include "service.h"
 
 #include <algorithm>
+#include <tuple>
 
 #ifdef TENSEPOSE_HAVE_POSTGRES
 #include "postgres_store.h"
@@ -22,16 +23,21 @@ using protocol::Error;
 using protocol::ErrorCode;
 using SteadyClock = std::chrono::steady_clock;
 
-std::unique_ptr<SessionStore> open_store(const ServiceOptions& options) {
+// The rows, and the leases of a store shared by replicas (a store for one replica, or none, owns
+// every session: SoleOwner).
+std::pair<std::shared_ptr<SessionStore>, std::shared_ptr<Leases>> open_store(
+    const ServiceOptions& options) {
   if (!options.store_url.empty()) {
 #ifdef TENSEPOSE_HAVE_POSTGRES
-    return std::make_unique<PostgresStore>(options.store_url, options.lease);
+    auto shared = std::make_shared<PostgresStore>(options.store_url, options.lease);
+    return {shared, shared};
 #else
     throw std::runtime_error("this build has no PostgreSQL store (libpq was not found)");
 #endif
   }
-  if (!options.data_dir.empty()) return std::make_unique<SqliteStore>(options.data_dir);
-  return nullptr;
+  std::shared_ptr<SessionStore> rows;
+  if (!options.data_dir.empty()) rows = std::make_shared<SqliteStore>(options.data_dir);
+  return {std::move(rows), std::make_shared<SoleOwner>()};
 }
 
 }  // namespace
@@ -40,7 +46,7 @@ Service::Service(ServiceOptions options, Metrics& metrics)
     : options_(std::move(options)),
       metrics_(metrics),
       workers_(options_.workers, options_.worker_nice) {
-  store_ = open_store(options_);
+  std::tie(store_, ownership_) = open_store(options_);
   if (store_) write_version_ = store_->max_version();
   background_ = std::thread([this] { background(); });
 }
@@ -312,7 +318,7 @@ MaybeError Service::remove(const std::shared_ptr<Session>& session) {
     if (!is_current(*session)) return std::nullopt;
     if (store_) {
       try {
-        if (!store_->remove(session->id(), lease_of(session->id())) && shared()) {
+        if (!store_->write(RemoveRow{session->id()}, lease_of(session->id())) && shared()) {
           return fenced(*session);
         }
         store_failed_ = false;

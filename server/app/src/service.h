@@ -10,7 +10,7 @@
 // leaves memory. Writes of one session are ordered (one writer at a time, a version per row),
 // and a session that was deleted or replaced is never written again: no write brings an old
 // session back after a restart.
-// Ownership (issue 16, session_store.h): with a shared store (PostgreSQL) the service holds a
+// Ownership (issue 16, leases.h): with a shared store (PostgreSQL) the service holds a
 // lease per session in memory. A session not in memory is loaded on its first authenticated
 // request when its lease can be claimed; when another replica holds it, the service asks for a
 // handoff and answers session_moving (503, retry). The background pass saves poses every
@@ -148,7 +148,7 @@ class Service {
   protocol::Result<std::shared_ptr<Session>> load_claimed(const std::string& id,
                                                           const std::string& token);
   protocol::Result<std::shared_ptr<Session>> claim_and_load(const StoredEntry& entry);
-  bool shared() const { return store_ && store_->shared(); }
+  bool shared() const { return ownership_->shared(); }
   Lease lease_of(const std::string& id) const;
   // The session's lease ran out locally without a renewal (shared store): it may be anyone's.
   bool lease_lapsed(const std::string& id) const;
@@ -185,7 +185,9 @@ class Service {
   WorkerPool workers_;
   SampleLibrary samples_;
   StreamTickets tickets_{std::chrono::seconds(30)};
-  std::unique_ptr<SessionStore> store_;
+  std::shared_ptr<SessionStore> store_;  // null: no persistence
+  // The store's leases (PostgreSQL: the same object as store_), else SoleOwner: never null.
+  std::shared_ptr<Leases> ownership_;
   // Estimated bytes of the live session objects; shared with their deleters, which may run
   // after the service is gone (a connection holding the last reference).
   std::shared_ptr<std::atomic<std::size_t>> budget_used_ =

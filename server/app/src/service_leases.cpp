@@ -1,4 +1,4 @@
-// Service ownership in a shared store (service.h, session_store.h): claiming a session on its
+// Service ownership in a shared store (service.h, leases.h): claiming a session on its
 // first request here, asking its holder for a handoff, renewing the leases held, handing over
 // the sessions other replicas asked for, and dropping the ones whose writes were fenced or whose
 // leases were taken over. With SQLite every lease is this replica's and none of this acts.
@@ -91,9 +91,9 @@ protocol::Result<std::shared_ptr<Session>> Service::claim_and_load(const StoredE
   const auto start = SteadyClock::now();
   std::optional<Lease> lease;
   try {
-    lease = store_->claim(entry.id, options_.replica_id);
+    lease = ownership_->claim(entry.id, options_.replica_id);
     if (!lease) {
-      store_->request_handoff(entry.id, options_.replica_id);
+      ownership_->request_handoff(entry.id, options_.replica_id);
       return Error{ErrorCode::kSessionMoving,
                    "another replica holds this session and is asked to hand it over: retry", ""};
     }
@@ -118,7 +118,7 @@ protocol::Result<std::shared_ptr<Session>> Service::claim_and_load(const StoredE
               {{"session", entry.id}, {"message", loaded.error().message}});
   }
   try {
-    store_->release(entry.id, *lease);  // another replica (or a later request) may load it
+    ownership_->release(entry.id, *lease);  // another replica (or a later request) may load it
   } catch (const std::exception& e) {
     store_error(entry.id, e);
   }
@@ -135,7 +135,7 @@ void Service::renew_leases() {
   const auto start = SteadyClock::now();
   std::vector<RenewedLease> renewed;
   try {
-    renewed = store_->renew(options_.replica_id, held);
+    renewed = ownership_->renew(options_.replica_id, held);
   } catch (const std::exception& e) {
     store_error("", e);
     return;
@@ -172,7 +172,7 @@ void Service::hand_over_requested() {
   if (!shared()) return;
   std::vector<std::string> asked;
   try {
-    asked = store_->handoff_requests(options_.replica_id);
+    asked = ownership_->handoff_requests(options_.replica_id);
   } catch (const std::exception& e) {
     store_error("", e);
     return;
@@ -210,7 +210,7 @@ void Service::hand_over(const std::string& id) {
     forget_locked(id);
   }
   try {
-    store_->release(id, lease);
+    ownership_->release(id, lease);
   } catch (const std::exception& e) {
     store_error(id, e);  // the lease then runs out by itself
   }
@@ -227,7 +227,7 @@ void Service::release_all() {
   }
   for (const auto& [id, lease] : held) {
     try {
-      store_->release(id, lease);
+      ownership_->release(id, lease);
     } catch (const std::exception& e) {
       store_error(id, e);
     }

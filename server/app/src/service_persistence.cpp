@@ -46,6 +46,8 @@ MaybeError Service::persist_new(const Session& session) {
 MaybeError Service::write_locked(const Session& session, bool fresh) {
   const std::uint64_t pose_version = session.pose_version();  // before the snapshot
   protocol::SessionDoc doc = session.document();
+  const std::uint64_t version = write_version_ + 1;
+  const std::int64_t last_active = wall_seconds(session.last_active());
   StoredSession stored;
   stored.id = session.id();
   stored.token_hash = session.token_hash();
@@ -53,26 +55,28 @@ MaybeError Service::write_locked(const Session& session, bool fresh) {
   if (doc.skeleton) stored.skeleton = protocol::to_json(*doc.skeleton).dump();
   stored.weights = doc.weights;
   stored.pose = protocol::to_json(doc.pose).dump();
-  stored.version = write_version_ + 1;
-  stored.last_active = wall_seconds(session.last_active());
+  stored.version = version;
+  stored.last_active = last_active;
   // A new row is held from its first write: epoch 1 (claims bump it), renewed from then on.
   const Lease lease = fresh ? Lease{options_.replica_id, shared() ? 1 : 0} : lease_of(session.id());
   const auto start = SteadyClock::now();
   bool written = false;
   try {
-    written = fresh ? store_->insert(stored, lease) : store_->update(stored, lease);
+    written = store_->write(
+        fresh ? StoreWrite{InsertRow{std::move(stored)}} : StoreWrite{UpdateRow{std::move(stored)}},
+        lease);
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
     unsaved_.insert(session.id());
     return store_error(session.id(), e);
   }
   if (!written && shared()) return fenced(session);
-  write_version_ = stored.version;
+  write_version_ = version;
   store_failed_ = false;
   std::lock_guard lock(mutex_);
   if (fresh) leases_[session.id()] = Held{lease, start + options_.lease};
   saved_pose_version_[session.id()] = pose_version;
-  saved_activity_[session.id()] = stored.last_active;
+  saved_activity_[session.id()] = last_active;
   unsaved_.erase(session.id());
   return std::nullopt;
 }
@@ -100,9 +104,8 @@ void Service::save_light(const std::shared_ptr<Session>& session) {
   try {
     const Lease lease = lease_of(session->id());
     if (saved_version != version) {
-      if (!store_->save_pose(session->id(), protocol::to_json(session->pose().pose).dump(),
-                             lease) &&
-          shared()) {
+      const SavePose save{session->id(), protocol::to_json(session->pose().pose).dump()};
+      if (!store_->write(save, lease) && shared()) {
         fenced(*session);
         return;
       }
@@ -110,7 +113,7 @@ void Service::save_light(const std::shared_ptr<Session>& session) {
       saved_pose_version_[session->id()] = version;
     }
     if (active - saved_active >= step) {
-      if (!store_->save_activity(session->id(), active, lease) && shared()) {
+      if (!store_->write(SaveActivity{session->id(), active}, lease) && shared()) {
         fenced(*session);
         return;
       }

@@ -45,7 +45,7 @@ protocol::Result<protocol::SessionDoc> document_of(StoredSession& stored) {
 }  // namespace
 
 std::size_t Service::index_stored() {
-  if (!store_ || store_->shared()) return 0;  // a shared store's sessions load on demand
+  if (!store_ || shared()) return 0;  // a shared store's sessions load on demand
   const std::int64_t now = static_cast<std::int64_t>(std::time(nullptr));
   std::vector<StoredEntry> entries;
   try {
@@ -58,7 +58,8 @@ std::size_t Service::index_stored() {
   for (StoredEntry& entry : entries) {
     if (entry.last_active > 0 && now - entry.last_active > options_.idle_timeout.count()) {
       try {
-        store_->remove(entry.id, Lease{options_.replica_id, 0});  // mutex_ held: not lease_of
+        store_->write(RemoveRow{entry.id},
+                      Lease{options_.replica_id, 0});  // mutex_ held: not lease_of
         log_event("info", "session_expired", {{"session", entry.id}, {"at", "restore"}});
       } catch (const std::exception& e) {
         store_error(entry.id, e);
@@ -137,7 +138,7 @@ std::size_t Service::expire_pending() {
       pending_.erase(it);
     }
     try {
-      store_->remove(id, lease_of(id));
+      store_->write(RemoveRow{id}, lease_of(id));
     } catch (const std::exception& e) {
       store_error(id, e);
       std::lock_guard lock(mutex_);

@@ -142,59 +142,51 @@ void bind_contents(Statement& st, const StoredSession& s) {
 
 }  // namespace
 
-bool SqliteStore::changed() { return sqlite3_changes(db_) > 0; }
-
-bool SqliteStore::insert(const StoredSession& s, const Lease&) {
-  std::lock_guard lock(mutex_);
-  synchronous(true);
-  Statement st(db_,
-               "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
-               " last_active) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)"
-               " ON CONFLICT(id) DO NOTHING");
-  bind_contents(st, s);
-  st.step();
-  return changed();
-}
-
-bool SqliteStore::update(const StoredSession& s, const Lease&) {
-  std::lock_guard lock(mutex_);
-  synchronous(true);
-  Statement st(db_,
-               "UPDATE sessions SET token = ?2, mesh = ?3, skeleton = ?4, weights = ?5,"
-               " pose = ?6, version = ?7, last_active = ?8 WHERE id = ?1 AND version <= ?7");
-  bind_contents(st, s);
-  st.step();
-  return changed();
-}
-
 template <typename Bind>
-bool SqliteStore::light_update(const char* sql, const std::string& id, Bind bind) {
+bool SqliteStore::change(const char* sql, bool full, Bind bind) {
   std::lock_guard lock(mutex_);
-  synchronous(false);
+  synchronous(full);
   Statement st(db_, sql);
-  st.text(1, id);
   bind(st);
   st.step();
-  return changed();
+  return sqlite3_changes(db_) > 0;
 }
 
-bool SqliteStore::save_pose(const std::string& id, const std::string& pose, const Lease&) {
-  return light_update("UPDATE sessions SET pose = ?2 WHERE id = ?1", id,
-                      [&](Statement& st) { st.text(2, pose); });
-}
-
-bool SqliteStore::save_activity(const std::string& id, std::int64_t last_active, const Lease&) {
-  return light_update("UPDATE sessions SET last_active = ?2 WHERE id = ?1", id,
-                      [&](Statement& st) { st.integer(2, last_active); });
-}
-
-bool SqliteStore::remove(const std::string& id, const Lease&) {
-  std::lock_guard lock(mutex_);
-  synchronous(true);
-  Statement st(db_, "DELETE FROM sessions WHERE id = ?1");
-  st.text(1, id);
-  st.step();
-  return changed();
+// Structural writes (rows, deletion) are synchronous=FULL; poses and activity NORMAL.
+bool SqliteStore::write(const StoreWrite& op, const Lease&) {
+  return std::visit(
+      Overloaded{
+          [&](const InsertRow& w) {
+            return change(
+                "INSERT INTO sessions (id, token, mesh, skeleton, weights, pose, version,"
+                " last_active) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) ON CONFLICT(id) DO NOTHING",
+                true, [&](Statement& st) { bind_contents(st, w.row); });
+          },
+          [&](const UpdateRow& w) {
+            return change(
+                "UPDATE sessions SET token = ?2, mesh = ?3, skeleton = ?4, weights = ?5,"
+                " pose = ?6, version = ?7, last_active = ?8 WHERE id = ?1 AND version <= ?7",
+                true, [&](Statement& st) { bind_contents(st, w.row); });
+          },
+          [&](const SavePose& w) {
+            return change("UPDATE sessions SET pose = ?2 WHERE id = ?1", false, [&](Statement& st) {
+              st.text(1, w.id);
+              st.text(2, w.pose);
+            });
+          },
+          [&](const SaveActivity& w) {
+            return change("UPDATE sessions SET last_active = ?2 WHERE id = ?1", false,
+                          [&](Statement& st) {
+                            st.text(1, w.id);
+                            st.integer(2, w.last_active);
+                          });
+          },
+          [&](const RemoveRow& w) {
+            return change("DELETE FROM sessions WHERE id = ?1", true,
+                          [&](Statement& st) { st.text(1, w.id); });
+          },
+      },
+      op);
 }
 
 std::vector<StoredEntry> SqliteStore::index() {
@@ -248,19 +240,6 @@ bool SqliteStore::writable() {
   if (ok) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_busy_timeout(db_, 5000);
   return ok;
-}
-
-// One replica: every existing session is its own, at epoch 0, for ever.
-std::optional<Lease> SqliteStore::claim(const std::string& id, const std::string& replica) {
-  if (!entry(id)) return std::nullopt;
-  return Lease{replica, 0};
-}
-
-std::vector<RenewedLease> SqliteStore::renew(
-    const std::string&, const std::vector<std::pair<std::string, Lease>>& held) {
-  std::vector<RenewedLease> out;
-  for (const auto& [id, lease] : held) out.push_back({id, false});
-  return out;
 }
 
 }  // namespace tp::server

@@ -1,12 +1,12 @@
 // The SQLite session store (session_store.h): sessions in one database (`--data DIR`/sessions.db),
-// so they survive a restart of the one replica that uses it (it owns every session: leases are
-// trivially its own and never fence). Each write is one transaction (atomic: a crash leaves the
-// old or the new row, never a mix); WAL journal. Structural writes (a new session, skeleton,
-// weights, document, delete) are synchronous=FULL: acknowledged means on disk, also across a
-// power loss. Poses and last activity are saved apart (small, frequent) with
-// synchronous=NORMAL: a power loss (not a kill -9) can roll back the last ones. Schema version 1
-// (PRAGMA user_version; version 0 databases, with tokens in clear and no version or activity
-// columns, are migrated on open).
+// so they survive a restart of the one replica that uses it (it owns every session: the service
+// pairs it with SoleOwner, leases.h, and it ignores the lease of a write). Each write is one
+// transaction (atomic: a crash leaves the old or the new row, never a mix); WAL journal. Structural
+// writes (a new session, skeleton, weights, document, delete) are synchronous=FULL: acknowledged
+// means on disk, also across a power loss. Poses and last activity are saved apart (small,
+// frequent) with synchronous=NORMAL: a power loss (not a kill -9) can roll back the last ones.
+// Schema version 1 (PRAGMA user_version; version 0 databases, with tokens in clear and no version
+// or activity columns, are migrated on open).
 #pragma once
 
 #include <mutex>
@@ -25,33 +25,21 @@ class SqliteStore final : public SessionStore {
   SqliteStore(const SqliteStore&) = delete;
   SqliteStore& operator=(const SqliteStore&) = delete;
 
-  bool shared() const override { return false; }
-  bool insert(const StoredSession& session, const Lease& lease) override;
-  bool update(const StoredSession& session, const Lease& lease) override;
-  bool save_pose(const std::string& id, const std::string& pose, const Lease& lease) override;
-  bool save_activity(const std::string& id, std::int64_t last_active, const Lease& lease) override;
-  bool remove(const std::string& id, const Lease& lease) override;
+  bool write(const StoreWrite& op, const Lease& lease) override;
   std::vector<StoredEntry> index() override;
   std::optional<StoredEntry> entry(const std::string& id) override;
   std::optional<StoredSession> load(const std::string& id) override;
   std::uint64_t max_version() override;
   bool writable() override;
-  std::optional<Lease> claim(const std::string& id, const std::string& replica) override;
-  std::vector<RenewedLease> renew(const std::string& replica,
-                                  const std::vector<std::pair<std::string, Lease>>& held) override;
-  std::vector<std::string> handoff_requests(const std::string&) override { return {}; }
-  void request_handoff(const std::string&, const std::string&) override {}
-  void release(const std::string&, const Lease&) override {}
 
  private:
   void exec(const char* sql);
   void migrate();
   void synchronous(bool full);
-  // Whether the last statement changed a row.
-  bool changed();
-  // A pose or activity write (synchronous=NORMAL) of row `id` (?1); `bind` binds the rest.
+  // Runs one write statement (synchronous=FULL when `full`); `bind` binds its parameters.
+  // Whether it changed a row.
   template <typename Bind>
-  bool light_update(const char* sql, const std::string& id, Bind bind);
+  bool change(const char* sql, bool full, Bind bind);
 
   std::mutex mutex_;
   sqlite3* db_ = nullptr;
