@@ -44,7 +44,7 @@ Mesh scrambled_octahedron() {
 }
 
 // The same octahedron renumbered so that vertices are first referenced in order 0, 1, 2, ...
-// and every vertex is used: the order that STL and glTF files can express (see mesh_io.h).
+// and every vertex is used: the order that STL files can express (see mesh_io.h).
 Mesh first_reference_octahedron() {
   const Mesh s = scrambled_octahedron();
   std::vector<int> new_index(7, -1);
@@ -85,8 +85,8 @@ Result<LoadedMesh> round_trip(const Mesh& mesh, MeshFormat format) {
 
 TEST(MeshIo, KeepsInputVertexOrderForEveryFormat) {
   const Mesh mesh = scrambled_octahedron();
-  for (const MeshFormat format :
-       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
+  for (const MeshFormat format : {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly,
+                                  MeshFormat::kDrc, MeshFormat::kGlb, MeshFormat::kGltf}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
     ASSERT_TRUE(loaded) << mesh_format_name(format) << ": " << loaded.error().to_string();
     expect_same_mesh(mesh, loaded->mesh, mesh_format_name(format));
@@ -390,12 +390,6 @@ TEST(MeshIo, GlbWithExternalFileIsRefused) {
   EXPECT_EQ(r.error().code(), StatusCode::kUnsupported) << r.error().to_string();
 }
 
-TEST(MeshIo, GltfTextIsUnsupportedInMemory) {
-  EXPECT_EQ(load_text("{}", MeshFormat::kGltf).error().code(), StatusCode::kUnsupported);
-  const Mesh mesh = scrambled_octahedron();
-  EXPECT_EQ(save_mesh_bytes(mesh, mesh.positions, MeshFormat::kGltf).error().code(),
-            StatusCode::kUnsupported);
-}
 TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
   const std::filesystem::path path =
       std::filesystem::path(TENSEPOSE_SHARED_MESHES) / "hand_surface.obj";
@@ -403,8 +397,8 @@ TEST(MeshIo, SharedMeshesKeepTheirVertexOrderThroughEveryOrderedFormat) {
   const Result<LoadedMesh> original = load_mesh_file(path.string());
   ASSERT_TRUE(original) << original.error().to_string();
   const Mesh& mesh = original->mesh;
-  for (const MeshFormat format :
-       {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly, MeshFormat::kDrc, MeshFormat::kGlb}) {
+  for (const MeshFormat format : {MeshFormat::kObj, MeshFormat::kOff, MeshFormat::kPly,
+                                  MeshFormat::kDrc, MeshFormat::kGlb, MeshFormat::kGltf}) {
     const Result<LoadedMesh> loaded = round_trip(mesh, format);
     ASSERT_TRUE(loaded) << loaded.error().to_string();
     ASSERT_EQ(loaded->mesh.num_vertices(), mesh.num_vertices());

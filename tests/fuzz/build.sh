@@ -2,8 +2,7 @@
 # Builds the libFuzzer targets (clang 14, -fsanitize=fuzzer,address,undefined) straight from the
 # core/ and protocol/ sources into build/fuzz/ (no CMake; objects are reused when nothing they
 # may include changed). Targets, one per parser of user input:
-#   fuzz_mesh_{obj,off,ply,stl,drc,glb}  tp::load_mesh_bytes per upload format (glTF text cannot
-#                                         be loaded from memory: it is refused as unsupported)
+#   fuzz_mesh_{obj,off,ply,stl,drc,glb,gltf}  tp::load_mesh_bytes per mesh format
 #   fuzz_skeleton, fuzz_pose, fuzz_session, fuzz_ws_message, fuzz_requests
 #                                         parse_json + the protocol's *_from_json
 # plus make_seeds (the seed-corpus writer). Usage: tests/fuzz/build.sh [-jN] (default -j2).
@@ -42,7 +41,7 @@ link() {  # name, source, defines...
   $CXX "${common[@]}" $san -fsanitize=fuzzer "$@" "$src" "${objs[@]}" "${libs[@]}" -o "$out/$name"
 }
 
-for f in obj off ply stl drc glb; do
+for f in obj off ply stl drc glb gltf; do
   link "fuzz_mesh_$f" tests/fuzz/fuzz_mesh.cpp "-DTP_FUZZ_FORMAT=k${f^}" &
   [ "$(jobs -r | wc -l)" -ge "$jobs" ] && wait -n
 done

@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   tet.faces.resize(4, 3);
   tet.faces << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
   const std::pair<const char*, tp::MeshFormat> formats[] = {
-      {"obj", tp::MeshFormat::kObj}, {"off", tp::MeshFormat::kOff}, {"ply", tp::MeshFormat::kPly},
-      {"stl", tp::MeshFormat::kStl}, {"drc", tp::MeshFormat::kDrc}, {"glb", tp::MeshFormat::kGlb}};
+      {"obj", tp::MeshFormat::kObj},  {"off", tp::MeshFormat::kOff}, {"ply", tp::MeshFormat::kPly},
+      {"stl", tp::MeshFormat::kStl},  {"drc", tp::MeshFormat::kDrc}, {"glb", tp::MeshFormat::kGlb},
+      {"gltf", tp::MeshFormat::kGltf}};
   for (auto [name, format] : formats) {
     int n = 0;
     for (const tp::Mesh* m : {&bar, &tet}) {

@@ -1,4 +1,5 @@
-// read_glb_document: GLB chunks, uris, references and the node hierarchy, see glb_container.h.
+// read_glb_document and read_gltf_document: GLB chunks, uris, references and the node hierarchy,
+// see glb_container.h.
 #include "io/glb_container.h"
 
 #include <algorithm>
@@ -76,11 +77,12 @@ Status check_uris(const JsonValue& value) {
   for (std::size_t i = 0; i < value.items.size(); ++i) {
     const JsonValue& item = value.items[i];
     if (value.is_object() && value.keys[i] == "uri") {
-      if (item.kind != JsonValue::Kind::kString) return parse_error("a GLB uri is not a string");
+      if (item.kind != JsonValue::Kind::kString) return parse_error("a glTF uri is not a string");
       if (std::none_of(kDataUriPrefixes.begin(), kDataUriPrefixes.end(),
                        [&item](std::string_view p) { return item.text.starts_with(p); })) {
-        return unsupported("the GLB refers to an external file ('" + item.text.substr(0, 80) +
-                           "'); only self-contained GLB files are accepted");
+        return unsupported("the glTF refers to an external file ('" + item.text.substr(0, 80) +
+                           "'); only self-contained files are read (buffers and images as "
+                           "base64 data: URIs): pack it as GLB");
       }
     }
     if (Status s = check_uris(item); !s) return s;
@@ -295,22 +297,28 @@ Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int
 
 }  // namespace
 
-Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
-  const Result<GlbChunks> chunks = read_glb_chunks(bytes);
-  if (!chunks) return chunks.error();
-  Result<JsonValue> gltf = read_json(chunks->json);
-  if (!gltf) return parse_error("the GLB JSON chunk: " + gltf.error().message());
-  if (!gltf->is_object()) return parse_error("the GLB JSON chunk is not a JSON object");
+Result<GlbDocument> read_gltf_document(std::string_view json,
+                                       std::optional<std::span<const std::uint8_t>> bin,
+                                       std::int64_t max_faces) {
+  Result<JsonValue> gltf = read_json(json);
+  if (!gltf) return parse_error("the glTF JSON: " + gltf.error().message());
+  if (!gltf->is_object()) return parse_error("the glTF JSON is not a JSON object");
   if (Status s = check_uris(*gltf); !s) return s;
   Result<Parents> parents = check_nodes(*gltf);
   if (!parents) return parents.error();
   if (Status s = check_material_references(*gltf); !s) return s;
-  Result<GlbAccessors> accessors = GlbAccessors::read(*gltf, chunks->bin);
+  Result<GlbAccessors> accessors = GlbAccessors::read(*gltf, bin);
   if (!accessors) return accessors.error();
   if (Status s = check_primitive_attributes(*gltf, *accessors); !s) return s;
   if (Status s = check_decoded_size(*gltf, *parents, max_faces); !s) return s;
   return GlbDocument{std::move(gltf).value(), std::move(accessors).value(),
                      std::move(parents).value()};
+}
+
+Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  const Result<GlbChunks> chunks = read_glb_chunks(bytes);
+  if (!chunks) return chunks.error();
+  return read_gltf_document(chunks->json, chunks->bin, max_faces);
 }
 
 }  // namespace tp::detail

@@ -1,9 +1,11 @@
-// The GLB container and document, checked before the mesh walk (glb_mesh.h) or the rig reader
-// (rig.h) reads any geometry from it.
+// The GLB container and the glTF document (of a GLB's JSON chunk, or of a .gltf text file),
+// checked before the mesh walk (mesh_io_glb.cpp) or the rig reader (rig.h) reads any geometry
+// from it.
 //
-// What a hostile upload could do, and what is checked against it. A glTF document may name
-// external files ("uri" of buffers and images): uploads must be self-contained, every "uri" a
-// base64 data: URI, so nothing beside the upload is ever read. Indices, offsets and counts come
+// What a hostile file could do, and what is checked against it. A glTF document may name
+// external files ("uri" of buffers and images): files must be self-contained, every "uri" a
+// base64 data: URI, so nothing beside the file is ever read (a .gltf that names a .bin beside it
+// is refused with kUnsupported, saying so). Indices, offsets and counts come
 // from the file: every reference is checked to name an existing object (scene and child nodes,
 // meshes, materials' textures, images, bufferViews; a node hierarchy without cycles, shared
 // children or more than 64 levels, so the walk's recursion is bounded) and every byte range to
@@ -47,5 +49,10 @@ struct GlbDocument {
 // other than 2 or a sparse accessor; kLimitExceeded when the scene would place more than
 // `max_faces` triangles or more than 3 * `max_faces` vertices.
 Result<GlbDocument> read_glb_document(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
+// The same checks of a glTF JSON text with the BIN data `bin` (GLB: its BIN chunk; a .gltf file:
+// none, every buffer a data: URI).
+Result<GlbDocument> read_gltf_document(std::string_view json,
+                                       std::optional<std::span<const std::uint8_t>> bin,
+                                       std::int64_t max_faces);
 
 }  // namespace tp::detail

@@ -1,5 +1,6 @@
 // Mesh file entry points: format names, dispatch to the per-format readers and writers
-// (mesh_io_openmesh.cpp, mesh_io_draco.cpp) and the shared validation (mesh_repair.cpp).
+// (mesh_io_openmesh.cpp, mesh_io_draco.cpp, mesh_io_glb.cpp, gltf_writer.cpp) and the shared
+// validation (mesh_repair.cpp). Files are read into memory and read as bytes, every format alike.
 #include "tensepose/core/mesh_io.h"
 
 #include <algorithm>
@@ -81,9 +82,7 @@ Result<LoadedMesh> load_mesh_bytes(std::span<const std::uint8_t> bytes, MeshForm
     if (is_openmesh_format(format)) return detail::read_openmesh(bytes, format, options);
     if (format == MeshFormat::kDrc) return detail::read_drc(bytes);
     if (format == MeshFormat::kGlb) return detail::read_glb(bytes, options.max_faces);
-    return unsupported(
-        "glTF text cannot be loaded from memory (its buffers may be separate files); "
-        "use GLB or load the .gltf from a file");
+    return detail::read_gltf(bytes, options.max_faces);
   }();
   if (!soup) return soup.error();
   return detail::repair_polygon_soup(*soup, options);
@@ -94,11 +93,6 @@ Result<LoadedMesh> load_mesh_file(const std::string& path, const LoadOptions& op
   if (!format) return format.error();
   std::ifstream in(path, std::ios::binary);
   if (!in) return not_found("cannot open the mesh file '" + path + "'");
-  if (*format == MeshFormat::kGltf) {
-    Result<detail::PolygonSoup> soup = detail::read_gltf_file(path);
-    if (!soup) return soup.error();
-    return detail::repair_polygon_soup(*soup, options);
-  }
   const detail::Bytes bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   Result<LoadedMesh> loaded = load_mesh_bytes(bytes, *format, options);
   if (!loaded) return Status(loaded.error().code(), path + ": " + loaded.error().message());
@@ -111,14 +105,12 @@ Result<std::vector<std::uint8_t>> save_mesh_bytes(const Mesh& mesh, const Positi
   if (is_openmesh_format(format)) return detail::write_openmesh(mesh, positions, format);
   if (format == MeshFormat::kDrc) return detail::write_drc(mesh, positions);
   if (format == MeshFormat::kGlb) return detail::write_glb(mesh, positions);
-  return unsupported("glTF text cannot be written to memory (it needs a separate .bin); use GLB");
+  return detail::write_gltf(mesh, positions);
 }
 
 Status save_mesh_file(const std::string& path, const Mesh& mesh, const Positions& positions) {
   const Result<MeshFormat> format = mesh_format_from_path(path);
   if (!format) return format.error();
-  if (Status ok = check_writable(mesh, positions); !ok) return ok;
-  if (*format == MeshFormat::kGltf) return detail::write_gltf_file(path, mesh, positions);
   const Result<std::vector<std::uint8_t>> bytes = save_mesh_bytes(mesh, positions, *format);
   if (!bytes) return bytes.error();
   std::ofstream out(path, std::ios::binary);

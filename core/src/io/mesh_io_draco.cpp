@@ -1,18 +1,11 @@
-// DRC through Draco 1.5.5, glTF text through its glTF decoder, GLB and glTF written through its
-// glTF encoder (GLB is read by mesh_io_glb.cpp).
+// DRC through Draco 1.5.5, and GLB written through its glTF encoder (GLB and glTF text are read
+// by mesh_io_glb.cpp, glTF text written by gltf_writer.cpp).
 //
 // DRC is written by core/common's one DRC encoder (drc_mesh.h: sequential connectivity, no
 // quantization), so positions are stored losslessly as float32 and vertex i of the file is
 // vertex i of the mesh, unreferenced vertices included.
-// glTF text is read from a file with draco::ReadMeshFromFile (GltfDecoder::DecodeFromFile into
-// one draco::Mesh: every triangle primitive of every mesh node merged, node transforms applied;
-// its buffers may be files beside it, which is why it is never read from memory). Draco 1.5.5
-// builds that mesh as a triangle soup and then merges corners with identical attribute values,
-// so a glTF file's vertex order is the order of first reference by the index buffers, with
-// unreferenced vertices dropped and identical vertices merged. GLB and glTF are written with
-// GltfEncoder as plain (uncompressed) float32 accessors.
+// GLB is written with GltfEncoder as plain (uncompressed) float32 accessors.
 #include <draco/io/gltf_encoder.h>
-#include <draco/io/mesh_io.h>
 #include <draco/mesh/mesh.h>
 #include <memory>
 #include <string>
@@ -78,14 +71,6 @@ Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions) {
   return std::move(encoded.bytes);
 }
 
-Result<PolygonSoup> read_gltf_file(const std::string& path) {
-  auto decoded = draco::ReadMeshFromFile(path);
-  if (!decoded.ok()) {
-    return parse_error("could not decode the glTF data: " + decoded.status().error_msg_string());
-  }
-  return soup_from_draco(*decoded.value(), "glTF");
-}
-
 Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions) {
   const std::unique_ptr<draco::Mesh> out = draco_mesh(mesh, positions);
   draco::GltfEncoder encoder;
@@ -97,16 +82,6 @@ Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions) {
   }
   const auto* data = reinterpret_cast<const std::uint8_t*>(buffer.data());
   return Bytes(data, data + buffer.size());
-}
-
-Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions) {
-  const std::unique_ptr<draco::Mesh> out = draco_mesh(mesh, positions);
-  draco::GltfEncoder encoder;
-  const draco::Status status = encoder.EncodeFile(*out, path);
-  if (!status.ok()) {
-    return not_found("could not write the glTF file '" + path + "': " + status.error_msg_string());
-  }
-  return Status::ok();
 }
 
 }  // namespace tp::detail

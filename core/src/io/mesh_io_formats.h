@@ -31,13 +31,13 @@ Result<PolygonSoup> read_drc(std::span<const std::uint8_t> bytes);
 Result<PolygonSoup> soup_from_draco(const draco::Mesh& mesh, const std::string& what);
 Result<Bytes> write_drc(const Mesh& mesh, const Positions& positions);
 
-// GLB read by our own walk of its document (mesh_io_glb.cpp); a GLB that would build more than
-// `max_faces` triangles is refused before building (kLimitExceeded).
+// GLB and glTF text (self-contained: buffers as data: URIs) read by our own walk of the document
+// (mesh_io_glb.cpp); a file that would build more than `max_faces` triangles is refused before
+// building (kLimitExceeded).
 Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
-// glTF text (a file whose buffers may be other files) through Draco's glTF decoder; glTF written
-// through Draco's glTF encoder.
-Result<PolygonSoup> read_gltf_file(const std::string& path);
+Result<PolygonSoup> read_gltf(std::span<const std::uint8_t> bytes, std::int64_t max_faces);
+// GLB through Draco's glTF encoder; glTF text by our own writer (gltf_writer.cpp).
 Result<Bytes> write_glb(const Mesh& mesh, const Positions& positions);
-Status write_gltf_file(const std::string& path, const Mesh& mesh, const Positions& positions);
+Result<Bytes> write_gltf(const Mesh& mesh, const Positions& positions);
 
 }  // namespace tp::detail

@@ -1,6 +1,9 @@
-// GLB read by our own walk of its document: read_glb_document (glb_container.h) checks the
-// container, the references and every accessor's byte range once, and the walk below builds the
-// mesh from the same tree and accessors. No glTF library parses the bytes again.
+// GLB and glTF text read by our own walk of the document: read_glb_document or
+// read_gltf_document (glb_container.h) checks the container, the references and every
+// accessor's byte range once, and the walk below builds the mesh from the same tree and
+// accessors. No glTF library parses the bytes again. The two formats differ only in where the
+// document and its buffers are: a GLB's JSON and BIN chunks, or a .gltf's whole text with every
+// buffer a base64 data: URI.
 //
 // What the walk reads (glTF 2.0 sections 3.5 and 3.7):
 // - every scene, each of its root nodes in order, depth first, children in order; a node's
@@ -289,16 +292,28 @@ class Walk {
 
 }  // namespace
 
-Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
-  const Result<GlbDocument> document = read_glb_document(bytes, max_faces);
+namespace {
+
+Result<PolygonSoup> walk_document(const Result<GlbDocument>& document) {
   if (!document) return document.error();
   if (Status s = check_required_extensions(document->gltf); !s) return s;
   Walk walk(*document);
   if (Status s = walk.scenes(); !s) return s;
   if (walk.mesh().positions.empty()) {
-    return parse_error("the GLB has no mesh placed by a scene node");
+    return parse_error("the glTF has no mesh placed by a scene node");
   }
   return std::move(walk.mesh());
+}
+
+}  // namespace
+
+Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  return walk_document(read_glb_document(bytes, max_faces));
+}
+
+Result<PolygonSoup> read_gltf(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return walk_document(read_gltf_document(json, std::nullopt, max_faces));
 }
 
 }  // namespace tp::detail

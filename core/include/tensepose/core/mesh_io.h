@@ -1,21 +1,22 @@
-// Mesh files in and out: OBJ, OFF, PLY, STL (through OpenMesh), DRC (Draco), GLB (our own walk
-// of the document, Draco-compressed primitives through draco::Decoder) and glTF text files
-// (Draco's glTF decoder); for GLB and glTF every triangle primitive of every mesh node merged,
-// node transforms applied.
+// Mesh files in and out: OBJ, OFF, PLY, STL (through OpenMesh), DRC (Draco), GLB and glTF text
+// (our own walk of the document, Draco-compressed primitives through draco::Decoder); for GLB
+// and glTF every triangle primitive of every mesh node merged, node transforms applied. glTF
+// text must be self-contained (buffers as base64 data: URIs), from memory and from a file alike;
+// it is written so (one file, nothing beside it).
 //
 // Loading validates and either repairs (with a count in the LoadReport) or refuses with a
 // clear Status. The input vertex order is kept: vertex i of the result is the i-th vertex of the
 // file (repairs that must add vertices append them after the input's). The decisions:
 // - refused: no vertices found (kParseError), no faces, a non-finite coordinate (names the
 //   vertex), an out-of-range index (names the face) (kInvalidArgument); more than max_faces
-//   triangles (kLimitExceeded; for GLB counted from the document before anything is built, with
-//   every scene node that places a mesh, and more than 3 vertices per allowed triangle);
-//   unparsable, truncated or header-inconsistent data, GLB data out of its bounds, dangling
-//   references or malformed accessors (kParseError); unknown formats, glTF text from memory,
-//   GLB files that refer to external files, use sparse accessors, non-triangle primitives,
-//   integer positions or require an extension other than KHR_draco_mesh_compression and
-//   appearance ones, integer-typed Draco positions, binary, 4D and n-dimensional OFF
-//   (kUnsupported);
+//   triangles (kLimitExceeded; for GLB and glTF counted from the document before anything is
+//   built, with every scene node that places a mesh, and more than 3 vertices per allowed
+//   triangle); unparsable, truncated or header-inconsistent data, GLB and glTF data out of its
+//   bounds, bad base64, dangling references or malformed accessors (kParseError); unknown
+//   formats, GLB and glTF files that refer to external files, use sparse accessors,
+//   non-triangle primitives, integer positions or require an extension other than
+//   KHR_draco_mesh_compression and appearance ones, integer-typed Draco positions, binary, 4D
+//   and n-dimensional OFF (kUnsupported);
 // - repaired: polygons fan-triangulated; faces with a repeated corner or zero area removed;
 //   duplicate faces (same three vertices in any order) removed; non-manifold edges (more than
 //   two faces) cut open and non-manifold vertices (several fans of faces) split, one copy per
@@ -27,15 +28,15 @@
 // vertices included. STL has no vertex list: vertices are numbered by first appearance, equal
 // positions merged. GLB: vertices are welded by position (after the node transforms, across
 // primitives and nodes) and numbered by first appearance in scene, node, primitive and accessor
-// order, unreferenced ones kept (io/mesh_io_glb.cpp says why). glTF text: Draco 1.5.5 numbers
-// vertices by first reference in the index buffers, merges identical vertices and drops
-// unreferenced ones. So a mesh round trips in order through OBJ, OFF, PLY and DRC always,
-// through GLB when no two vertices share a position, through STL when its vertices are
-// distinct, all referenced and numbered by first reference.
+// order, unreferenced ones kept (io/mesh_io_glb.cpp says why); glTF text the same. So a mesh
+// round trips in order through OBJ, OFF, PLY and DRC always, through GLB and glTF when no two
+// vertices share a position, through STL when its vertices are distinct, all referenced and
+// numbered by first reference.
 // Precision: OpenMesh parses coordinates into float32; PLY, STL, DRC (sequential encoding, no
-// quantization: lossless float32) and GLB store float32; OBJ and OFF are written with 9
+// quantization: lossless float32), GLB and glTF store float32; OBJ and OFF are written with 9
 // significant digits, which round trips float32 exactly.
-// From memory: OpenMesh formats are read from an in-memory stream, GLB and DRC from the bytes.
+// From memory: OpenMesh formats are read from an in-memory stream, GLB, glTF and DRC from the
+// bytes; files are read into memory first.
 #pragma once
 
 #include <cstdint>
