@@ -1,6 +1,6 @@
-// A small, bounded JSON reader for the one JSON document core must inspect itself: the JSON
-// chunk of an uploaded GLB, checked before Draco's glTF decoder sees the bytes (core may not use
-// nlohmann json, and the check must read the document the way tinygltf will).
+// A small, bounded JSON reader for the one JSON document core reads itself: the glTF document of
+// a GLB's JSON chunk or a .gltf file (core may not use nlohmann json), which the GLB checks and
+// the mesh walk read from one tree (glb_container.h, mesh_io_glb.cpp).
 //
 // It builds a plain tree and refuses, rather than works around, anything that could make a
 // hostile document expensive or ambiguous: nesting deeper than kMaxJsonDepth (the recursion is

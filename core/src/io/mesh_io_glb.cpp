@@ -30,9 +30,9 @@
 // vertices kept as OBJ, OFF, PLY and DRC keep them. glTF exporters split a vertex wherever its
 // normal or texture coordinate changes; the engine reads positions only, so an unwelded seam
 // would be a crack that the weights see as a boundary and a pose would tear open. Draco's glTF
-// decoder merged points only when all their attributes were equal and dropped unreferenced
-// ones: for a file of positions only the two rules give the same vertices but for the
-// unreferenced ones, which are now kept.
+// decoder merges points only when all their attributes are equal and drops unreferenced ones:
+// for a file of positions only the two rules give the same vertices but for the unreferenced
+// ones, which the walk keeps.
 #include <Eigen/Core>
 #include <array>
 #include <bit>

@@ -1,6 +1,6 @@
 // UpAxis: which of the model's axes the page shows pointing up. Mesh formats mostly say nothing
-// about it (OBJ, OFF, PLY, STL, DRC), and files from CAD and scanning tools are often Z-up, so a
-// Z-up file used to open lying on its back. A file opens with the axis the user chose for a file
+// about it (OBJ, OFF, PLY, STL, DRC), and files from CAD and scanning tools are often Z-up, which
+// shown Y-up lie on their back. A file opens with the axis the user chose for a file
 // of that name (kept in the browser's localStorage); else with its format's (glTF's
 // specification makes +Y up, so GLB files open Y-up; the server's samples are Y-up); else with
 // the user's latest choice for any file (someone whose files are Z-up says so once); else Y.

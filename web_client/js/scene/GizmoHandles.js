@@ -12,9 +12,10 @@
 // Both tests, three's and this one, raycast the gizmo's pickers and handles where a frame last
 // placed them: three moves and scales them onto the attached object, for the camera, only when
 // the scene is drawn. A press between a selection change (or a camera move) and the next frame
-// met the gizmo where it was: at the joint selected before, so a click on the model there, say
-// for the next joint of a limb, was taken as a press on the gizmo and placed nothing. Firefox
-// under software rendering draws that frame late enough for a quick click to fall in between.
+// would meet the gizmo where it last was: at the joint selected before, so a click on the model
+// there, say for the next joint of a limb, would be taken as a press on the gizmo and place
+// nothing. Firefox under software rendering draws that frame late enough for a quick click to
+// fall in between.
 // placeBeforeHitTest puts the gizmo where it is now before every hit test.
 
 import * as THREE from 'three';
