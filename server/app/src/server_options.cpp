@@ -60,20 +60,25 @@ std::string default_replica_id() {
   return id.empty() ? "replica" : id;
 }
 
-}  // namespace
-
-std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::string& message,
-                                                  int& exit_code) {
+// What the flags set: the options, and the values converted into them once every flag is read.
+struct Settings {
   ServerOptions o;
-  o.web_dir = TENSEPOSE_DEFAULT_WEB_DIR;
-  o.service.data_dir = "tensepose-data";
-  std::int64_t idle = o.service.idle_timeout.count();
-  int bits = o.service.session.quantization_bits;
-  std::size_t budget_mb = o.service.memory_budget_bytes >> 20;
-  o.service.replica_id = default_replica_id();
-  std::int64_t lease_s = o.service.lease.count();
+  std::int64_t idle = 0;
+  int bits = 0;
+  std::size_t budget_mb = 0;
+  std::int64_t lease_s = 0;
   std::string id_prefix;
-  std::vector<Flag> flags = {
+};
+
+// Every flag, in --help order, setting `settings` (whose values are the defaults). Longer than
+// 80 lines on purpose: a table of one entry per flag, which reads best whole, as --help prints it.
+std::vector<Flag> flag_table(Settings& settings) {
+  ServerOptions& o = settings.o;
+  std::int64_t& idle = settings.idle;
+  int& bits = settings.bits;
+  std::size_t& budget_mb = settings.budget_mb;
+  std::int64_t& lease_s = settings.lease_s;
+  return {
       {"host", "address to listen on", text(o.host), o.host},
       {"port", "HTTP port (JSON API under /api/v1 and the UI at /)", number(o.port, 0, 65535),
        str(o.port)},
@@ -88,10 +93,10 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"replica-id",
        "this replica's name ([A-Za-z0-9_-], 1 to 32): session owner in the store, sent as "
        "X-Tensepose-Replica on every response",
-       [&o](const std::string& v) {
+       [&settings](const std::string& v) {
          static const std::regex kId("[A-Za-z0-9_-]{1,32}");
          if (!std::regex_match(v, kId)) return false;
-         o.service.replica_id = v;
+         settings.o.service.replica_id = v;
          return true;
        },
        "the host name"},
@@ -102,12 +107,12 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"id-prefix",
        "one lowercase hex digit that starts every new session id (the routing key of a "
        "cluster); empty: random",
-       [&id_prefix](const std::string& v) {
+       [&settings](const std::string& v) {
          if (!v.empty() && !(v.size() == 1 && std::isxdigit(static_cast<unsigned char>(v[0])) &&
                              !std::isupper(static_cast<unsigned char>(v[0])))) {
            return false;
          }
-         id_prefix = v;
+         settings.id_prefix = v;
          return true;
        },
        ""},
@@ -182,18 +187,36 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
       {"stats-interval", "WebSocket stats period, milliseconds",
        number(o.stats_interval_ms, 50, 3'600'000), str(o.stats_interval_ms)},
   };
-  auto help = [&] {
-    std::ostringstream out;
-    out << "usage: tensepose-server [--flag VALUE]...\n\n"
-           "Serves posing sessions: HTTP JSON under /api/v1, WebSocket frames, the UI at /.\n"
-           "The wire contract is protocol/README.md.\n\nflags:\n";
-    for (const auto& f : flags) {
-      out << "  --" << f.name << " VALUE\n      " << f.help
-          << " (default: " << (f.default_value.empty() ? "\"\"" : f.default_value) << ")\n";
-    }
-    out << "  --help\n      this text\n";
-    return out.str();
-  };
+}
+
+std::string help_text(const std::vector<Flag>& flags) {
+  std::ostringstream out;
+  out << "usage: tensepose-server [--flag VALUE]...\n\n"
+         "Serves posing sessions: HTTP JSON under /api/v1, WebSocket frames, the UI at /.\n"
+         "The wire contract is protocol/README.md.\n\nflags:\n";
+  for (const auto& f : flags) {
+    out << "  --" << f.name << " VALUE\n      " << f.help
+        << " (default: " << (f.default_value.empty() ? "\"\"" : f.default_value) << ")\n";
+  }
+  out << "  --help\n      this text\n";
+  return out.str();
+}
+
+}  // namespace
+
+std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::string& message,
+                                                  int& exit_code) {
+  Settings settings;
+  ServerOptions& o = settings.o;
+  o.web_dir = TENSEPOSE_DEFAULT_WEB_DIR;
+  o.service.data_dir = "tensepose-data";
+  o.service.replica_id = default_replica_id();
+  settings.idle = o.service.idle_timeout.count();
+  settings.bits = o.service.session.quantization_bits;
+  settings.budget_mb = o.service.memory_budget_bytes >> 20;
+  settings.lease_s = o.service.lease.count();
+  const std::vector<Flag> flags = flag_table(settings);
+  const auto help = [&flags] { return help_text(flags); };
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
@@ -231,15 +254,15 @@ std::optional<ServerOptions> parse_server_options(int argc, char** argv, std::st
   // Heavy work never holds every HTTP thread (work_gate.h): one stays for /health and light calls.
   o.heavy_workers = std::max(1, std::min(o.heavy_workers, o.http_threads - 1));
   o.heavy_queue = std::max(0, std::min(o.heavy_queue, o.http_threads - 1 - o.heavy_workers));
-  o.service.idle_timeout = std::chrono::seconds(idle);
-  o.service.lease = std::chrono::seconds(lease_s);
-  if (!id_prefix.empty()) o.service.id_prefix = id_prefix[0];
+  o.service.idle_timeout = std::chrono::seconds(settings.idle);
+  o.service.lease = std::chrono::seconds(settings.lease_s);
+  if (!settings.id_prefix.empty()) o.service.id_prefix = settings.id_prefix[0];
   // A shared store: poses are saved every 250 ms, so an edit reaches it within 0.5 s (the
   // write included), the loss window of a replica killed with -9.
   if (!o.service.store_url.empty()) o.service.save_interval = std::chrono::milliseconds(250);
-  o.service.memory_budget_bytes = budget_mb << 20;
-  o.service.session.quantization_bits = bits;
-  return o;
+  o.service.memory_budget_bytes = settings.budget_mb << 20;
+  o.service.session.quantization_bits = settings.bits;
+  return std::move(o);
 }
 
 }  // namespace tp::server
