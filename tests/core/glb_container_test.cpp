@@ -35,7 +35,7 @@ TEST(GlbContainer, ValidTetrahedronLoads) {
 
 TEST(GlbContainer, IndexPastTheVertexCountIsRefusedWithTheIndex) {
   const std::string message = parse_error_of(make_glb(tetrahedron_json(), tetrahedron_bin(4)));
-  EXPECT_NE(message.find("GLB mesh 0 primitive 0 has index 4 (at position 5), past the 4 "
+  EXPECT_NE(message.find("glTF mesh 0 primitive 0 has index 4 (at position 5), past the 4 "
                          "vertices of its attributes"),
             std::string::npos)
       << message;
@@ -44,14 +44,15 @@ TEST(GlbContainer, IndexPastTheVertexCountIsRefusedWithTheIndex) {
 TEST(GlbContainer, AccessorOverrunningItsBufferViewIsRefusedWithTheAccessor) {
   const std::string json = tetrahedron_json(R"("count":4)", R"("count":5)");
   const std::string message = parse_error_of(make_glb(json, tetrahedron_bin()));
-  EXPECT_NE(message.find("GLB accessor 1 reads past its bufferView"), std::string::npos) << message;
+  EXPECT_NE(message.find("glTF accessor 1 reads past its bufferView"), std::string::npos)
+      << message;
 }
 
 TEST(GlbContainer, BufferViewOverrunningTheBinChunkIsRefusedWithTheBufferView) {
   const std::string json =
       tetrahedron_json(R"("byteOffset":24,"byteLength":48)", R"("byteOffset":32,"byteLength":48)");
   const std::string message = parse_error_of(make_glb(json, tetrahedron_bin()));
-  EXPECT_NE(message.find("GLB bufferView 1 lies outside buffer 0 (the BIN chunk)"),
+  EXPECT_NE(message.find("glTF bufferView 1 lies outside buffer 0 (the BIN chunk)"),
             std::string::npos)
       << message;
 }
@@ -59,7 +60,7 @@ TEST(GlbContainer, BufferViewOverrunningTheBinChunkIsRefusedWithTheBufferView) {
 TEST(GlbContainer, BufferLongerThanTheBinChunkIsRefused) {
   const std::string json = tetrahedron_json(R"("byteLength":72)", R"("byteLength":80)");
   const std::string message = parse_error_of(make_glb(json, tetrahedron_bin()));
-  EXPECT_NE(message.find("GLB buffer 0 is longer than the BIN chunk"), std::string::npos)
+  EXPECT_NE(message.find("glTF buffer 0 is longer than the BIN chunk"), std::string::npos)
       << message;
 }
 
@@ -70,7 +71,7 @@ TEST(GlbContainer, AttributesOfDifferentCountsAreRefused) {
                                    R"("type":"VEC3"})" +
                                    json.substr(json.find("],\"bufferViews\""));
   const std::string message = parse_error_of(make_glb(with_normals, tetrahedron_bin()));
-  EXPECT_NE(message.find("GLB mesh 0 primitive 0 has attributes of different counts"),
+  EXPECT_NE(message.find("glTF mesh 0 primitive 0 has attributes of different counts"),
             std::string::npos)
       << message;
 }
@@ -82,11 +83,11 @@ TEST(GlbContainer, DanglingReferencesAreRefusedWithWhatTheyName) {
             std::string::npos);
   EXPECT_NE(parse_error_of(make_glb(tetrahedron_json(R"("nodes":[0]}])", R"("nodes":[3]}])"),
                                     tetrahedron_bin()))
-                .find("GLB scene 0 names a missing node"),
+                .find("glTF scene 0 names a missing node"),
             std::string::npos);
   EXPECT_NE(
       parse_error_of(make_glb(tetrahedron_json(R"("mesh":0)", R"("mesh":1)"), tetrahedron_bin()))
-          .find("GLB node 0 names a missing mesh (1)"),
+          .find("glTF node 0 names a missing mesh (1)"),
       std::string::npos);
 }
 

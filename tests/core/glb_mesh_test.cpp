@@ -163,7 +163,7 @@ TEST(GlbMesh, DracoCompressedPrimitiveIsDecodedFromItsBufferView) {
   broken.resize(broken.size() / 2);
   const Result<LoadedMesh> cut = load_mesh_bytes(draco_glb(12, broken), MeshFormat::kGlb);
   EXPECT_EQ(cut.error().code(), StatusCode::kParseError);
-  EXPECT_NE(cut.error().message().find("GLB mesh 0 primitive 0: could not decode its Draco data"),
+  EXPECT_NE(cut.error().message().find("glTF mesh 0 primitive 0: could not decode its Draco data"),
             std::string::npos)
       << cut.error().message();
 }
@@ -171,7 +171,7 @@ TEST(GlbMesh, DracoCompressedPrimitiveIsDecodedFromItsBufferView) {
 TEST(GlbMesh, NonTriangleModesAndUnknownRequiredExtensionsAreUnsupported) {
   EXPECT_NE(
       refusal(edit(tetrahedron_json(), R"("mode":4)", R"("mode":1)"), StatusCode::kUnsupported)
-          .find("GLB mesh 0 primitive 0 has mode 1; only triangles"),
+          .find("glTF mesh 0 primitive 0 has mode 1; only triangles"),
       std::string::npos);
   const std::string instanced = edit(tetrahedron_json(), R"("asset":{"version":"2.0"})",
                                      R"("asset":{"version":"2.0"},)"
@@ -190,31 +190,31 @@ TEST(GlbMesh, MalformedAccessorsAreRefusedNamingThePrimitive) {
   EXPECT_NE(refusal(edit(tetrahedron_json(), indices,
                          R"("componentType":5123,"count":11,"type":"SCALAR")"),
                     StatusCode::kParseError)
-                .find("GLB mesh 0 primitive 0 has 11 corners, not a multiple of 3"),
+                .find("glTF mesh 0 primitive 0 has 11 corners, not a multiple of 3"),
             std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), indices,
                          R"("componentType":5122,"count":12,"type":"SCALAR")"),
                     StatusCode::kParseError)
-                .find("GLB mesh 0 primitive 0 has indices that are not unsigned integer scalars"),
+                .find("glTF mesh 0 primitive 0 has indices that are not unsigned integer scalars"),
             std::string::npos);
   EXPECT_NE(
       refusal(edit(tetrahedron_json(), R"("count":4,"type":"VEC3")", R"("count":3,"type":"VEC4")"),
               StatusCode::kParseError)
-          .find("GLB mesh 0 primitive 0 has a POSITION that is not VEC3"),
+          .find("glTF mesh 0 primitive 0 has a POSITION that is not VEC3"),
       std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), R"("componentType":5126,"count":4)",
                          R"("componentType":5123,"count":4)"),
                     StatusCode::kUnsupported)
-                .find("GLB mesh 0 primitive 0 has integer positions"),
+                .find("glTF mesh 0 primitive 0 has integer positions"),
             std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), R"({"bufferView":1,"componentType":5126)",
                          R"({"componentType":5126)"),
                     StatusCode::kParseError)
-                .find("GLB mesh 0 primitive 0 has a POSITION accessor without a bufferView"),
+                .find("glTF mesh 0 primitive 0 has a POSITION accessor without a bufferView"),
             std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), R"({"POSITION":1})", R"({"NORMAL":1})"),
                     StatusCode::kParseError)
-                .find("GLB mesh 0 primitive 0 has no POSITION attribute"),
+                .find("glTF mesh 0 primitive 0 has no POSITION attribute"),
             std::string::npos);
   EXPECT_NE(refusal(edit(tetrahedron_json(), R"("scenes":[{"nodes":[0]}])", R"("scenes":[])"),
                     StatusCode::kParseError)

@@ -70,7 +70,7 @@ TEST(MeshIo, FuzzerFindingsAreRefusedCleanly) {
   std::ifstream file(glb, std::ios::binary);
   const Bytes bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   const Result<LoadedMesh> r = load_mesh_bytes(bytes, MeshFormat::kGlb);
-  EXPECT_NE(r.error().message().find("GLB mesh 0 primitive 0 has index"), std::string::npos)
+  EXPECT_NE(r.error().message().find("glTF mesh 0 primitive 0 has index"), std::string::npos)
       << r.error().to_string();
 }
 

@@ -56,11 +56,11 @@ Result<GlbAccessors> GlbAccessors::read(const JsonValue& gltf,
 
 Status GlbAccessors::read_buffers(const JsonValue& gltf,
                                   std::optional<std::span<const std::uint8_t>> bin) {
-  const Result<std::span<const JsonValue>> buffers = array_member(gltf, "buffers", "GLB");
+  const Result<std::span<const JsonValue>> buffers = array_member(gltf, "buffers", "glTF");
   if (!buffers) return buffers.error();
   for (std::size_t i = 0; i < buffers->size(); ++i) {
     const JsonValue& buffer = (*buffers)[i];
-    const std::string what = "GLB buffer " + std::to_string(i);
+    const std::string what = "glTF buffer " + std::to_string(i);
     const Result<std::uint64_t> length = size_member(buffer, "byteLength", what);
     if (!length) return length.error();
     const JsonValue* uri = buffer.find("uri");
@@ -87,11 +87,11 @@ Status GlbAccessors::read_buffers(const JsonValue& gltf,
 
 Status GlbAccessors::read_views(const JsonValue& gltf,
                                 std::optional<std::span<const std::uint8_t>> bin) {
-  const Result<std::span<const JsonValue>> views = array_member(gltf, "bufferViews", "GLB");
+  const Result<std::span<const JsonValue>> views = array_member(gltf, "bufferViews", "glTF");
   if (!views) return views.error();
   for (std::size_t i = 0; i < views->size(); ++i) {
     const JsonValue& view = (*views)[i];
-    const std::string what = "GLB bufferView " + std::to_string(i);
+    const std::string what = "glTF bufferView " + std::to_string(i);
     const Result<std::uint64_t> buffer = size_member(view, "buffer", what);
     if (!buffer) return buffer.error();
     if (*buffer >= buffers_.size()) return parse_error(what + " names a missing buffer");
@@ -117,11 +117,11 @@ Status GlbAccessors::read_views(const JsonValue& gltf,
 }
 
 Status GlbAccessors::read_accessors(const JsonValue& gltf) {
-  const Result<std::span<const JsonValue>> accessors = array_member(gltf, "accessors", "GLB");
+  const Result<std::span<const JsonValue>> accessors = array_member(gltf, "accessors", "glTF");
   if (!accessors) return accessors.error();
   for (std::size_t i = 0; i < accessors->size(); ++i) {
     const JsonValue& json = (*accessors)[i];
-    const std::string what = "GLB accessor " + std::to_string(i);
+    const std::string what = "glTF accessor " + std::to_string(i);
     if (json.find("sparse") != nullptr) {
       return unsupported(what + " is sparse; sparse accessors are not supported");
     }
@@ -175,7 +175,7 @@ Result<const GlbAccessor*> GlbAccessors::member(const JsonValue& json, std::stri
 }
 
 Result<std::vector<float>> GlbAccessors::floats(std::size_t index) const {
-  const std::string what = "GLB accessor " + std::to_string(index);
+  const std::string what = "glTF accessor " + std::to_string(index);
   if (index >= accessors_.size()) return parse_error(what + " does not exist");
   const GlbAccessor& a = accessors_[index];
   if (a.component_type != kFloat) return parse_error(what + " is not of FLOAT components");
@@ -220,10 +220,10 @@ Result<std::vector<std::int64_t>> GlbAccessors::indices(const GlbAccessor& acces
 }
 
 Status check_primitive_attributes(const JsonValue& gltf, const GlbAccessors& accessors) {
-  const Result<std::span<const JsonValue>> meshes = array_member(gltf, "meshes", "GLB");
+  const Result<std::span<const JsonValue>> meshes = array_member(gltf, "meshes", "glTF");
   if (!meshes) return meshes.error();
   for (std::size_t m = 0; m < meshes->size(); ++m) {
-    const std::string what_mesh = "GLB mesh " + std::to_string(m);
+    const std::string what_mesh = "glTF mesh " + std::to_string(m);
     const Result<std::span<const JsonValue>> primitives =
         array_member((*meshes)[m], "primitives", what_mesh);
     if (!primitives) return primitives.error();

@@ -97,7 +97,7 @@ Status check_references(const JsonValue& value, std::string_view key, std::size_
     const JsonValue& item = value.items[i];
     if (value.is_object() && value.keys[i] == key && item.kind == JsonValue::Kind::kNumber &&
         !is_index(item, limit)) {
-      return parse_error("the GLB names a missing " + what + " ('" + std::string(key) +
+      return parse_error("the glTF names a missing " + what + " ('" + std::string(key) +
                          "': " + std::to_string(item.number) + ")");
     }
     if (Status s = check_references(item, key, limit, what); !s) return s;
@@ -127,12 +127,12 @@ Status check_index(const JsonValue& object, std::string_view key, std::size_t li
 // most one parent and at most kMaxNodeDepth ancestors (so no cycle): the mesh walk recurses down
 // the hierarchy once per scene root. Returns each node's parent.
 Result<Parents> check_nodes(const JsonValue& gltf) {
-  const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "GLB");
+  const Result<std::span<const JsonValue>> nodes = array_member(gltf, "nodes", "glTF");
   if (!nodes) return nodes.error();
   const std::size_t meshes = array_size(gltf, "meshes");
   Parents parent(nodes->size());
   for (std::size_t n = 0; n < nodes->size(); ++n) {
-    const std::string what = "GLB node " + std::to_string(n);
+    const std::string what = "glTF node " + std::to_string(n);
     if (Status s = check_index((*nodes)[n], "mesh", meshes, what); !s) return s;
     const Result<std::span<const JsonValue>> children = array_member((*nodes)[n], "children", what);
     if (!children) return children.error();
@@ -142,7 +142,7 @@ Result<Parents> check_nodes(const JsonValue& gltf) {
       }
       const auto c = static_cast<std::size_t>(*child.integer);
       if (parent[c])
-        return parse_error("GLB node " + std::to_string(c) + " has more than one parent");
+        return parse_error("glTF node " + std::to_string(c) + " has more than one parent");
       parent[c] = n;
     }
   }
@@ -150,15 +150,15 @@ Result<Parents> check_nodes(const JsonValue& gltf) {
     std::optional<std::size_t> up = parent[n];
     for (int depth = 0; up; ++depth, up = parent[*up]) {
       if (depth == kMaxNodeDepth) {
-        return parse_error("GLB node " + std::to_string(n) +
+        return parse_error("glTF node " + std::to_string(n) +
                            " is in a cycle or more than 64 levels deep");
       }
     }
   }
-  const Result<std::span<const JsonValue>> scenes = array_member(gltf, "scenes", "GLB");
+  const Result<std::span<const JsonValue>> scenes = array_member(gltf, "scenes", "glTF");
   if (!scenes) return scenes.error();
   for (std::size_t s = 0; s < scenes->size(); ++s) {
-    const std::string what = "GLB scene " + std::to_string(s);
+    const std::string what = "glTF scene " + std::to_string(s);
     const Result<std::span<const JsonValue>> roots = array_member((*scenes)[s], "nodes", what);
     if (!roots) return roots.error();
     for (const JsonValue& root : *roots) {
@@ -282,12 +282,12 @@ Status check_decoded_size(const JsonValue& gltf, const Parents& parent, std::int
   }
   const auto allowed = static_cast<std::uint64_t>(std::max<std::int64_t>(max_faces, 0));
   if (total.triangles > allowed) {
-    return limit_exceeded("the GLB decodes to " + std::to_string(total.triangles) +
+    return limit_exceeded("the glTF decodes to " + std::to_string(total.triangles) +
                           " triangles (meshes times the scene nodes that place them); at most " +
                           std::to_string(max_faces) + " are allowed");
   }
   if (total.vertices > saturating_mul(3, allowed)) {
-    return limit_exceeded("the GLB decodes to " + std::to_string(total.vertices) +
+    return limit_exceeded("the glTF decodes to " + std::to_string(total.vertices) +
                           " vertices (meshes times the scene nodes that place them); at most " +
                           "3 per allowed triangle (" + std::to_string(max_faces) +
                           " triangles) are allowed");

@@ -56,15 +56,15 @@ constexpr std::int64_t kFloatComponents = 5126;
 
 Status check_required_extensions(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> required =
-      array_member(gltf, "extensionsRequired", "GLB");
+      array_member(gltf, "extensionsRequired", "glTF");
   if (!required) return required.error();
   for (const JsonValue& name : *required) {
     if (name.kind != JsonValue::Kind::kString) {
-      return parse_error("the GLB's extensionsRequired holds something other than a name");
+      return parse_error("the glTF's extensionsRequired holds something other than a name");
     }
     const std::string& n = name.text;
     if (n == kDraco || n.starts_with("KHR_materials_") || n.starts_with("KHR_texture_")) continue;
-    return unsupported("the GLB requires the extension '" + n.substr(0, 80) +
+    return unsupported("the glTF requires the extension '" + n.substr(0, 80) +
                        "'; the mesh reader supports KHR_draco_mesh_compression and ignores "
                        "materials, nothing else");
   }
@@ -172,7 +172,7 @@ Result<PolygonSoup> accessor_primitive(const GlbAccessors& accessors, const Json
 
 // glTF mesh `index` in its own coordinates: its primitives' vertices one after the other.
 Result<PolygonSoup> build_mesh(const GlbDocument& document, std::size_t index) {
-  const std::string what_mesh = "GLB mesh " + std::to_string(index);
+  const std::string what_mesh = "glTF mesh " + std::to_string(index);
   const JsonValue& mesh = document.gltf.find("meshes")->items[index];  // checked by the node
   const Result<std::span<const JsonValue>> primitives = array_member(mesh, "primitives", what_mesh);
   if (!primitives) return primitives.error();
@@ -204,7 +204,8 @@ class Walk {
   explicit Walk(const GlbDocument& document) : document_(document), meshes_(array_size("meshes")) {}
 
   Status scenes() {
-    const Result<std::span<const JsonValue>> scenes = array_member(document_.gltf, "scenes", "GLB");
+    const Result<std::span<const JsonValue>> scenes =
+        array_member(document_.gltf, "scenes", "glTF");
     if (!scenes) return scenes.error();
     for (const JsonValue& scene : *scenes) {
       for (const JsonValue& root : scene.find("nodes") == nullptr ? std::span<const JsonValue>()
@@ -228,7 +229,7 @@ class Walk {
   // Depth first; the node forest has at most 64 levels (glb_container.h).
   Status visit(std::size_t n, const Eigen::Matrix4d& parent_world) {
     const JsonValue& node = document_.gltf.find("nodes")->items[n];
-    const Result<Eigen::Matrix4d> local = local_matrix(node, "GLB node " + std::to_string(n));
+    const Result<Eigen::Matrix4d> local = local_matrix(node, "glTF node " + std::to_string(n));
     if (!local) return local.error();
     const Eigen::Matrix4d world = parent_world * *local;
     if (const JsonValue* mesh = node.find("mesh"); mesh != nullptr) {
