@@ -1,7 +1,7 @@
 // libFuzzer target: tp::load_mesh_bytes for one mesh format, chosen at compile time with
 // -DTP_FUZZ_FORMAT=kObj|kOff|kPly|kStl|kDrc|kGlb|kGltf (tests/fuzz/build.sh builds one binary
-// per format). Every input must give a value or an error Status: no crash, leak or UB. A loaded mesh
-// must also be internally consistent (face indices in range). GLB inputs also go through
+// per format). Every input must give a value or an error Status: no crash, leak or UB. A loaded
+// mesh must also be internally consistent (face indices in range). GLB inputs also go through
 // tp::read_rig_skeleton, which the server runs on every GLB upload (skin_skeleton).
 #include <cstddef>
 #include <cstdint>
