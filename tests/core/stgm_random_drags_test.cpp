@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -156,89 +157,118 @@ Eigen::Vector3d random_offset(std::mt19937& rng, double max_length) {
   return max_length * Eigen::Vector3d(u(rng), u(rng), u(rng)) / std::sqrt(3.0);
 }
 
-// One random edit and its checks; returns what failed, empty if nothing.
-std::string random_edit(DragWorld& w, std::mt19937& rng) {
-  const double ls = w.structure->segment_length;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::uniform_int_distribution<std::size_t> any_joint(0, w.joints() - 1);
+// The joints pinned now.
+std::vector<std::size_t> pinned(const DragWorld& w) {
   std::vector<std::size_t> fixed;
   for (std::size_t j = 0; j < w.joints(); ++j)
     if (w.fixed(j)) fixed.push_back(j);
-  auto pick_fixed = [&] {
-    if (fixed.empty()) {
-      const std::size_t j = any_joint(rng);
-      w.pose.targets[j] = w.current(j);
-      fixed.push_back(j);
-    }
-    return fixed[std::uniform_int_distribution<std::size_t>(0, fixed.size() - 1)(rng)];
-  };
-  const double kind = unit(rng);
-  std::string what;
-  StgmState before = w.state;
-  Eigen::Isometry3d rigid = Eigen::Isometry3d::Identity();
-  bool check_rigid = false;
+  return fixed;
+}
+
+// A random pinned joint; when none is pinned, a random joint is pinned where it is first.
+std::size_t pick_fixed(DragWorld& w, std::mt19937& rng) {
+  std::vector<std::size_t> fixed = pinned(w);
+  if (fixed.empty()) {
+    const std::size_t j = std::uniform_int_distribution<std::size_t>(0, w.joints() - 1)(rng);
+    w.pose.targets[j] = w.current(j);
+    fixed.push_back(j);
+  }
+  return fixed[std::uniform_int_distribution<std::size_t>(0, fixed.size() - 1)(rng)];
+}
+
+// Changes w.pose by the edit `kind` selects (a draw in [0, 0.97)) and returns the edit's name;
+// a rigid motion of everything pinned also returns the motion in `rigid`.
+std::string change_pose(DragWorld& w, std::mt19937& rng, double kind,
+                        std::optional<Eigen::Isometry3d>& rigid) {
+  const double ls = w.structure->segment_length;
+  std::uniform_int_distribution<std::size_t> any_joint(0, w.joints() - 1);
   if (kind < 0.55) {  // a drag step: a small move and turn of one pinned joint
-    const std::size_t j = pick_fixed();
+    const std::size_t j = pick_fixed(w, rng);
     w.pose.targets[j]->position += random_offset(rng, 0.3 * ls);
     w.pose.targets[j]->rotation = random_turn(rng, kPi / 36) * w.pose.targets[j]->rotation;
-    what = "drag";
-  } else if (kind < 0.65) {  // pin a joint where it is
+    return "drag";
+  }
+  if (kind < 0.65) {  // pin a joint where it is
     const std::size_t j = any_joint(rng);
     w.pose.targets[j] = w.current(j);
-    what = "pin";
-  } else if (kind < 0.75) {  // unpin one
-    if (!fixed.empty()) w.pose.targets[pick_fixed()].reset();
-    what = "unpin";
-  } else if (kind < 0.83) {  // turn a pinned joint by up to 180 degrees about itself
-    const std::size_t j = pick_fixed();
-    w.pose.targets[j]->rotation = random_turn(rng, kPi) * w.pose.targets[j]->rotation;
-    what = "turn";
-  } else if (kind < 0.90) {  // a large jump: up to the skeleton's size
-    const std::size_t j = pick_fixed();
-    w.pose.targets[j]->position += random_offset(rng, w.size);
-    what = "jump";
-  } else if (kind < 0.97) {  // one rigid motion of everything pinned
-    pick_fixed();
-    rigid.linear() = random_turn(rng, kPi).toRotationMatrix();
-    rigid.translation() = random_offset(rng, w.size);
-    const Eigen::Quaterniond q(rigid.linear());
-    for (auto& target : w.pose.targets) {
-      if (!target) continue;
-      target->position = rigid * target->position;
-      target->rotation = q * target->rotation;
-    }
-    check_rigid = true;
-    what = "rigid motion";
-  } else {  // unpin all and reset; then pin all at rest and solve from where we were
-    w.pose = Pose::all_free(w.skeleton);
-    const StgmState where = w.state;
-    w.state = StgmState::rest(*w.structure);
-    if (!w.solver.solve(w.state, w.pose).converged) return "reset: no convergence";
-    if (std::string e = check_at_rest(w, 1e-9); !e.empty()) return "unpin all + reset: " + e;
-    w.state = where;
-    w.pose = Pose::all_fixed_at_rest(w.skeleton);
-    if (!w.solver.solve(w.state, w.pose).converged) return "pin all at rest: no convergence";
-    if (std::string e = check_at_rest(w, 1e-9); !e.empty()) return "pin all at rest: " + e;
-    w.pose = Pose::all_free(w.skeleton);
-    return {};
+    return "pin";
   }
+  if (kind < 0.75) {  // unpin one
+    if (!pinned(w).empty()) w.pose.targets[pick_fixed(w, rng)].reset();
+    return "unpin";
+  }
+  if (kind < 0.83) {  // turn a pinned joint by up to 180 degrees about itself
+    const std::size_t j = pick_fixed(w, rng);
+    w.pose.targets[j]->rotation = random_turn(rng, kPi) * w.pose.targets[j]->rotation;
+    return "turn";
+  }
+  if (kind < 0.90) {  // a large jump: up to the skeleton's size
+    const std::size_t j = pick_fixed(w, rng);
+    w.pose.targets[j]->position += random_offset(rng, w.size);
+    return "jump";
+  }
+  // one rigid motion of everything pinned
+  pick_fixed(w, rng);
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  motion.linear() = random_turn(rng, kPi).toRotationMatrix();
+  motion.translation() = random_offset(rng, w.size);
+  const Eigen::Quaterniond q(motion.linear());
+  for (auto& target : w.pose.targets) {
+    if (!target) continue;
+    target->position = motion * target->position;
+    target->rotation = q * target->rotation;
+  }
+  rigid = motion;
+  return "rigid motion";
+}
+
+// Unpins all and resets, then pins all at rest and solves from where the edits left the state:
+// both give the rest state. Leaves every joint free.
+std::string check_reset_and_pin_all(DragWorld& w) {
+  w.pose = Pose::all_free(w.skeleton);
+  const StgmState where = w.state;
+  w.state = StgmState::rest(*w.structure);
+  if (!w.solver.solve(w.state, w.pose).converged) return "reset: no convergence";
+  if (std::string e = check_at_rest(w, 1e-9); !e.empty()) return "unpin all + reset: " + e;
+  w.state = where;
+  w.pose = Pose::all_fixed_at_rest(w.skeleton);
+  if (!w.solver.solve(w.state, w.pose).converged) return "pin all at rest: no convergence";
+  if (std::string e = check_at_rest(w, 1e-9); !e.empty()) return "pin all at rest: " + e;
+  w.pose = Pose::all_free(w.skeleton);
+  return {};
+}
+
+// Empty when every joint of w.state is `rigid` applied to `before`; otherwise which is not.
+std::string check_moved_rigidly(const DragWorld& w, const StgmState& before,
+                                const Eigen::Isometry3d& rigid, int substeps) {
+  const double ls = w.structure->segment_length;
+  const Eigen::Quaterniond q(rigid.linear());
+  for (std::size_t j = 0; j < w.joints(); ++j) {
+    const double moved_off = (w.state.hub_position[j] - rigid * before.hub_position[j]).norm();
+    const double turned_off = w.state.hub_rotation[j].angularDistance(q * before.hub_rotation[j]);
+    if (moved_off > 1e-5 * ls || turned_off > 1e-5) {
+      return "joint " + w.skeleton.joints[j].name + " did not move rigidly (off by " +
+             std::to_string(moved_off / ls) + " l_s, " + std::to_string(turned_off) + " rad; " +
+             std::to_string(substeps) + " substeps)";
+    }
+  }
+  return {};
+}
+
+// One random edit and its checks; returns what failed, empty if nothing.
+std::string random_edit(DragWorld& w, std::mt19937& rng) {
+  const double kind = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  if (kind >= 0.97) return check_reset_and_pin_all(w);
+  const StgmState before = w.state;
+  std::optional<Eigen::Isometry3d> rigid;
+  const std::string what = change_pose(w, rng, kind, rigid);
   const StgmSolveReport report = w.solver.solve(w.state, w.pose);
   if (std::string e = check_finite(w); !e.empty()) return what + ": " + e;
   if (!report.converged) return what + ": the solve did not converge";
   if (std::string e = check_free_branches(w); !e.empty()) return what + ": " + e;
-  if (check_rigid) {
-    const Eigen::Quaterniond q(rigid.linear());
-    for (std::size_t j = 0; j < w.joints(); ++j) {
-      if ((w.state.hub_position[j] - rigid * before.hub_position[j]).norm() > 1e-5 * ls ||
-          w.state.hub_rotation[j].angularDistance(q * before.hub_rotation[j]) > 1e-5) {
-        return what + ": joint " + w.skeleton.joints[j].name + " did not move rigidly (off by " +
-               std::to_string((w.state.hub_position[j] - rigid * before.hub_position[j]).norm() /
-                              ls) +
-               " l_s, " +
-               std::to_string(w.state.hub_rotation[j].angularDistance(q * before.hub_rotation[j])) +
-               " rad; " + std::to_string(report.substeps) + " substeps)";
-      }
-    }
+  if (rigid) {
+    if (std::string e = check_moved_rigidly(w, before, *rigid, report.substeps); !e.empty())
+      return what + ": " + e;
   }
   return {};
 }

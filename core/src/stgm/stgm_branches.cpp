@@ -31,22 +31,19 @@ RigidMap best_fit_rigid(const std::vector<Eigen::Vector3d>& from,
 
 namespace {
 
-// The parts left after leaf pruning that still hang by one joint: for a hub a of the remaining
-// structure, a component of (remaining structure minus hub a) that holds no fixed hub, with its
-// units to a. Such a part (it contains a loop, or pruning would have removed it) touches the
-// rest only at a, so like a hanging tree it carries no load and moves rigidly with a. The
-// largest such part around each hub is taken, so its hubs follow a hub that is itself solved.
-// Components without any fixed hub are left to pruning and the solve. Cost: one search of the
-// structure per hub, O(joints x segments) per solve (microseconds at 25 joints).
-void hang_loops(const StgmStructure& structure,
-                const std::vector<std::vector<std::int32_t>>& units_at,
-                const std::vector<char>& hub_fixed, HangingBranches& b) {
+// The hub at the other end of unit u from hub h.
+std::size_t other_end(const StgmStructure& structure, std::int32_t u, std::size_t h) {
+  const auto& ends = structure.unit_hubs[static_cast<std::size_t>(u)];
+  return static_cast<std::size_t>(ends[0] == static_cast<std::int32_t>(h) ? ends[1] : ends[0]);
+}
+
+// For each hub of the remaining structure (hubs and units not yet hanging), whether its
+// connected component holds a fixed hub.
+std::vector<char> in_loaded_component(const StgmStructure& structure,
+                                      const std::vector<std::vector<std::int32_t>>& units_at,
+                                      const std::vector<char>& hub_fixed,
+                                      const HangingBranches& b) {
   const std::size_t hubs = structure.hubs.size();
-  auto other_end = [&](std::int32_t u, std::size_t h) {
-    const auto& ends = structure.unit_hubs[static_cast<std::size_t>(u)];
-    return static_cast<std::size_t>(ends[0] == static_cast<std::int32_t>(h) ? ends[1] : ends[0]);
-  };
-  // Components of the remaining structure, and whether each holds a fixed hub.
   std::vector<int> component(hubs, -1);
   std::vector<char> component_fixed;
   std::vector<std::size_t> stack;
@@ -62,7 +59,7 @@ void hang_loops(const StgmStructure& structure,
       if (hub_fixed[h]) component_fixed[static_cast<std::size_t>(c)] = 1;
       for (std::int32_t u : units_at[h]) {
         if (b.unit_hanging[static_cast<std::size_t>(u)]) continue;
-        const std::size_t o = other_end(u, h);
+        const std::size_t o = other_end(structure, u, h);
         if (component[o] < 0) {
           component[o] = c;
           stack.push_back(o);
@@ -70,54 +67,89 @@ void hang_loops(const StgmStructure& structure,
       }
     }
   }
-  // For every hub, the largest unloaded part hanging from it that each other hub lies in.
-  std::vector<std::int32_t> hangs_from(hubs, -1);
+  std::vector<char> loaded(hubs, 0);
+  for (std::size_t h = 0; h < hubs; ++h)
+    loaded[h] = component[h] >= 0 && component_fixed[static_cast<std::size_t>(component[h])];
+  return loaded;
+}
+
+// The part of the remaining structure reached from `start` without passing hub a, into `part`;
+// every hub reached is marked seen[h] = a. Returns whether the part holds a fixed hub.
+bool collect_part(const StgmStructure& structure,
+                  const std::vector<std::vector<std::int32_t>>& units_at,
+                  const std::vector<char>& hub_fixed, const HangingBranches& b, std::size_t a,
+                  std::size_t start, std::vector<int>& seen, std::vector<std::size_t>& part) {
+  part.assign(1, start);
+  seen[start] = static_cast<int>(a);
+  bool loaded = false;
+  for (std::size_t next = 0; next < part.size(); ++next) {
+    const std::size_t h = part[next];
+    loaded = loaded || hub_fixed[h];
+    for (std::int32_t u : units_at[h]) {
+      if (b.unit_hanging[static_cast<std::size_t>(u)]) continue;
+      const std::size_t o = other_end(structure, u, h);
+      if (seen[o] != static_cast<int>(a)) {
+        seen[o] = static_cast<int>(a);
+        part.push_back(o);
+      }
+    }
+  }
+  return loaded;
+}
+
+// For every hub, the hub it hangs from: the hub a whose largest unloaded part (a component of
+// the remaining structure minus a, holding no fixed hub) contains it; -1 where there is none.
+std::vector<std::int32_t> hangs_from(const StgmStructure& structure,
+                                     const std::vector<std::vector<std::int32_t>>& units_at,
+                                     const std::vector<char>& hub_fixed, const HangingBranches& b) {
+  const std::size_t hubs = structure.hubs.size();
+  const std::vector<char> loaded_component = in_loaded_component(structure, units_at, hub_fixed, b);
+  std::vector<std::int32_t> parent(hubs, -1);
   std::vector<std::size_t> part_size(hubs, 0);
   std::vector<int> seen(hubs, -1);
   std::vector<std::size_t> part;
   for (std::size_t a = 0; a < hubs; ++a) {
-    if (b.hub_hanging[a] || !component_fixed[static_cast<std::size_t>(component[a])]) continue;
+    if (b.hub_hanging[a] || !loaded_component[a]) continue;
     seen[a] = static_cast<int>(a);
     for (std::int32_t first : units_at[a]) {
       if (b.unit_hanging[static_cast<std::size_t>(first)]) continue;
-      const std::size_t start = other_end(first, a);
+      const std::size_t start = other_end(structure, first, a);
       if (seen[start] == static_cast<int>(a)) continue;
-      part.assign(1, start);
-      seen[start] = static_cast<int>(a);
-      bool loaded = false;
-      for (std::size_t next = 0; next < part.size(); ++next) {
-        const std::size_t h = part[next];
-        loaded = loaded || hub_fixed[h];
-        for (std::int32_t u : units_at[h]) {
-          if (b.unit_hanging[static_cast<std::size_t>(u)]) continue;
-          const std::size_t o = other_end(u, h);
-          if (seen[o] != static_cast<int>(a)) {
-            seen[o] = static_cast<int>(a);
-            part.push_back(o);
-          }
-        }
-      }
-      if (loaded) continue;
+      if (collect_part(structure, units_at, hub_fixed, b, a, start, seen, part)) continue;
       for (std::size_t h : part) {
         if (part.size() > part_size[h]) {
           part_size[h] = part.size();
-          hangs_from[h] = static_cast<std::int32_t>(a);
+          parent[h] = static_cast<std::int32_t>(a);
         }
       }
     }
   }
+  return parent;
+}
+
+// The parts left after leaf pruning that still hang by one joint: for a hub a of the remaining
+// structure, a component of (remaining structure minus hub a) that holds no fixed hub, with its
+// units to a. Such a part (it contains a loop, or pruning would have removed it) touches the
+// rest only at a, so like a hanging tree it carries no load and moves rigidly with a. The
+// largest such part around each hub is taken, so its hubs follow a hub that is itself solved.
+// Components without any fixed hub are left to pruning and the solve. Cost: one search of the
+// structure per hub, O(joints x segments) per solve (microseconds at 25 joints).
+void hang_loops(const StgmStructure& structure,
+                const std::vector<std::vector<std::int32_t>>& units_at,
+                const std::vector<char>& hub_fixed, HangingBranches& b) {
+  const std::vector<std::int32_t> parent = hangs_from(structure, units_at, hub_fixed, b);
   // The hubs that hang now come first in the placement order: pruned hubs may follow them.
   std::vector<std::int32_t> order;
-  for (std::size_t h = 0; h < hubs; ++h) {
-    if (hangs_from[h] < 0) continue;
+  for (std::size_t h = 0; h < parent.size(); ++h) {
+    if (parent[h] < 0) continue;
     b.hub_hanging[h] = 1;
-    b.follows[h] = hangs_from[h];
+    b.follows[h] = parent[h];
     order.push_back(static_cast<std::int32_t>(h));
   }
   for (std::size_t u = 0; u < structure.unit_hubs.size(); ++u) {
     if (b.unit_hanging[u]) continue;
     for (std::int32_t h : structure.unit_hubs[u]) {
-      if (hangs_from[static_cast<std::size_t>(h)] < 0) continue;
+      if (parent[static_cast<std::size_t>(h)] < 0) continue;
       b.unit_hanging[u] = 1;
       b.unit_follows[u] = h;
     }
