@@ -281,6 +281,109 @@ function stats(values) {
     max: r(s.length ? s[s.length - 1] : null), mean: r(s.length ? s.reduce((a, b) => a + b, 0) / s.length : null) };
 }
 
+// The mesh to upload: --gen-bar's generated OBJ, --mesh with --skeleton, or null for --sample.
+function readUpload(o) {
+  if (o.genBar) {
+    const g = barObj(o.genBar);
+    return { format: 'obj', bytes: new TextEncoder().encode(g.obj), skeleton: g.skeleton };
+  }
+  if (o.mesh) {
+    return { format: path.extname(o.mesh).slice(1).toLowerCase(), bytes: fs.readFileSync(o.mesh),
+      skeleton: JSON.parse(fs.readFileSync(o.skeleton, 'utf8')) };
+  }
+  return null;
+}
+
+// Timeline: every window, server RSS and the window's latency percentiles, into `timeline`
+// until the returned function is called.
+function sampleTimeline(clients, pid, o, timeline) {
+  const runStart = performance.now();
+  let lastFrames = 0;
+  const sampler = setInterval(() => {
+    const lat = clients.flatMap((c) => { const w = c.windowLat; c.windowLat = []; return w; });
+    const frames = clients.reduce((a, c) => a + c.frames, 0);
+    const mem = pid ? procMemory(pid) : null;
+    const s = stats(lat);
+    timeline.push({ t_s: Math.round((performance.now() - runStart) / 100) / 10, rss_mib: mem ? Math.round(mem.rssKiB / 102.4) / 10 : null,
+      frames_per_s: Math.round((frames - lastFrames) / o.window), p50_ms: s.p50, p99_ms: s.p99, max_ms: s.max });
+    lastFrames = frames;
+  }, o.window * 1000);
+  return () => clearInterval(sampler);
+}
+
+// The run's totals over all clients (the report's keys from run_s to timeline); the clients'
+// errors, edits never reflected and sessions without frames go into `errors`.
+function summarize(clients, o, runMs, pid, timeline, errors) {
+  const sent = clients.reduce((a, c) => a + c.nextSeq - 1, 0);
+  const reflected = clients.reduce((a, c) => a + c.reflected.size, 0);
+  const frames = clients.reduce((a, c) => a + c.frames, 0);
+  const bytes = clients.reduce((a, c) => a + c.frameBytes, 0);
+  const lost = clients.reduce((a, c) => a + (c.nextSeq - 1 - c.matchedUpTo), 0);
+  for (const c of clients) for (const e of c.errors) errors.push(`session ${c.index}: ${e}`);
+  if (lost) errors.push(`${lost} edits never reflected by a frame within ${o.drain} s`);
+  const noFrames = clients.filter((c) => c.frames === 0).length;
+  if (noFrames) errors.push(`${noFrames} sessions got no frame during the run`);
+  const mem = pid ? procMemory(pid) : null;
+  const serverStats = clients.map((c) => c.serverStats).filter(Boolean);
+  return {
+    run_s: Math.round(runMs) / 1000,
+    latency_ms: stats(clients.flatMap((c) => c.latencies)),
+    edits_sent: sent,
+    edits_per_s: Math.round(sent / (runMs / 1000)),
+    frames_delivered: frames,
+    frames_per_s: Math.round((frames / (runMs / 1000)) * 10) / 10,
+    frames_per_s_per_session: Math.round((frames / (runMs / 1000) / o.sessions) * 10) / 10,
+    distinct_seqs_reflected: reflected,
+    edits_coalesced: sent - reflected,
+    bytes_per_frame: frames ? Math.round(bytes / frames) : null,
+    reconnects: clients.reduce((a, c) => a + c.reconnects, 0),
+    reconnect_ms: stats(clients.flatMap((c) => c.reconnectMs)),
+    edits_lost_in_reconnects: clients.reduce((a, c) => a + c.lostInReconnects, 0),
+    sessions_lost: clients.filter((c) => c.lost).length,
+    // the servers' own counters, from the last `stats` message of each connection
+    server_stats: { frames: serverStats.reduce((a, m) => a + m.frames, 0), sent: serverStats.reduce((a, m) => a + m.sent, 0),
+      dropped: serverStats.reduce((a, m) => a + m.dropped, 0), coalesced: serverStats.reduce((a, m) => a + m.coalesced, 0) },
+    peak_rss_mib: mem ? Math.round(mem.hwmKiB / 102.4) / 10 : null,
+    final_rss_mib: mem ? Math.round(mem.rssKiB / 102.4) / 10 : null,
+    timeline,
+  };
+}
+
+// Creates and connects the sessions, edits for --duration, drains, and adds the setup and the
+// run's totals to `report`; the clients go into `clients` so the caller can close them.
+async function run(o, base, pid, report, errors, retrier, clients, t0) {
+  const upload = readUpload(o);
+  const setupStart = performance.now();
+  clients.push(...Array.from({ length: o.sessions }, (_, i) => new Client(i, o, t0, retrier)));
+  for (const c of clients) await c.create(base, upload);  // one at a time: weights are CPU-heavy
+  await Promise.all(clients.map((c) => c.connect()));
+  report.setup_s = Math.round(performance.now() - setupStart) / 1000;
+  report.vertices = clients[0].vertices;
+
+  const timeline = [];
+  const runStart = performance.now();
+  const stopSampling = sampleTimeline(clients, pid, o, timeline);
+  await Promise.all(clients.map((c) => c.start(o.duration * 1000)));
+  const runMs = performance.now() - runStart;
+  stopSampling();
+  await Promise.all(clients.map((c) => c.drain(o.drain * 1000)));
+  await sleep(50);
+  Object.assign(report, summarize(clients, o, runMs, pid, timeline, errors));
+}
+
+// Prints (and with --json-file writes) the report, then exits 0 when there were no errors and
+// frames arrived, 1 otherwise.
+function finish(report, errors, o) {
+  report.errors = errors.length;
+  report.error_list = errors.slice(0, 100);
+  const text = JSON.stringify(report, null, 2);
+  if (o.jsonFile) fs.writeFileSync(o.jsonFile, text + '\n');
+  if (o.json) console.log(text);
+  else printTable(report);
+  const ok = errors.length === 0 && report.frames_delivered > 0;
+  process.exit(ok ? 0 : 1);
+}
+
 async function main() {
   const o = parseArgs(process.argv.slice(2));
   if (typeof WebSocket === 'undefined') usage('run with node --experimental-websocket (Node >= 20.10)');
@@ -289,7 +392,7 @@ async function main() {
     mesh: o.genBar ? `gen-bar:${o.genBar}` : o.mesh || `sample:${o.sample}`, serverArgs: o.serverArgs } };
   const errors = [];
   const retrier = new Retrier(o.retryFor);
-  let clients = [];
+  const clients = [];
   const t0 = performance.now();
   try {
     if (o.spawn) {
@@ -298,76 +401,7 @@ async function main() {
     }
     const host = new URL(base).hostname;
     if (!['127.0.0.1', 'localhost', '[::1]', '::1'].includes(host)) usage('loopback servers only');
-
-    let upload = null;
-    if (o.genBar) {
-      const g = barObj(o.genBar);
-      upload = { format: 'obj', bytes: new TextEncoder().encode(g.obj), skeleton: g.skeleton };
-    } else if (o.mesh) {
-      upload = { format: path.extname(o.mesh).slice(1).toLowerCase(), bytes: fs.readFileSync(o.mesh),
-        skeleton: JSON.parse(fs.readFileSync(o.skeleton, 'utf8')) };
-    }
-    const setupStart = performance.now();
-    clients = Array.from({ length: o.sessions }, (_, i) => new Client(i, o, t0, retrier));
-    for (const c of clients) await c.create(base, upload);  // one at a time: weights are CPU-heavy
-    await Promise.all(clients.map((c) => c.connect()));
-    report.setup_s = Math.round(performance.now() - setupStart) / 1000;
-    report.vertices = clients[0].vertices;
-
-    // Timeline: every window, server RSS and the window's latency percentiles.
-    const timeline = [];
-    const runStart = performance.now();
-    let lastFrames = 0;
-    const sampler = setInterval(() => {
-      const lat = clients.flatMap((c) => { const w = c.windowLat; c.windowLat = []; return w; });
-      const frames = clients.reduce((a, c) => a + c.frames, 0);
-      const mem = pid ? procMemory(pid) : null;
-      const s = stats(lat);
-      timeline.push({ t_s: Math.round((performance.now() - runStart) / 100) / 10, rss_mib: mem ? Math.round(mem.rssKiB / 102.4) / 10 : null,
-        frames_per_s: Math.round((frames - lastFrames) / o.window), p50_ms: s.p50, p99_ms: s.p99, max_ms: s.max });
-      lastFrames = frames;
-    }, o.window * 1000);
-    await Promise.all(clients.map((c) => c.start(o.duration * 1000)));
-    const runMs = performance.now() - runStart;
-    clearInterval(sampler);
-    await Promise.all(clients.map((c) => c.drain(o.drain * 1000)));
-    await sleep(50);
-
-    const all = clients.flatMap((c) => c.latencies);
-    const sent = clients.reduce((a, c) => a + c.nextSeq - 1, 0);
-    const reflected = clients.reduce((a, c) => a + c.reflected.size, 0);
-    const frames = clients.reduce((a, c) => a + c.frames, 0);
-    const bytes = clients.reduce((a, c) => a + c.frameBytes, 0);
-    const lost = clients.reduce((a, c) => a + (c.nextSeq - 1 - c.matchedUpTo), 0);
-    for (const c of clients) for (const e of c.errors) errors.push(`session ${c.index}: ${e}`);
-    if (lost) errors.push(`${lost} edits never reflected by a frame within ${o.drain} s`);
-    const noFrames = clients.filter((c) => c.frames === 0).length;
-    if (noFrames) errors.push(`${noFrames} sessions got no frame during the run`);
-    const mem = pid ? procMemory(pid) : null;
-    Object.assign(report, {
-      run_s: Math.round(runMs) / 1000,
-      latency_ms: stats(all),
-      edits_sent: sent,
-      edits_per_s: Math.round(sent / (runMs / 1000)),
-      frames_delivered: frames,
-      frames_per_s: Math.round((frames / (runMs / 1000)) * 10) / 10,
-      frames_per_s_per_session: Math.round((frames / (runMs / 1000) / o.sessions) * 10) / 10,
-      distinct_seqs_reflected: reflected,
-      edits_coalesced: sent - reflected,
-      bytes_per_frame: frames ? Math.round(bytes / frames) : null,
-      reconnects: clients.reduce((a, c) => a + c.reconnects, 0),
-      reconnect_ms: stats(clients.flatMap((c) => c.reconnectMs)),
-      edits_lost_in_reconnects: clients.reduce((a, c) => a + c.lostInReconnects, 0),
-      sessions_lost: clients.filter((c) => c.lost).length,
-      server_stats: (() => {  // the servers' own counters, from the last `stats` message of each connection
-        const s = clients.map((c) => c.serverStats).filter(Boolean);
-        return { frames: s.reduce((a, m) => a + m.frames, 0), sent: s.reduce((a, m) => a + m.sent, 0),
-          dropped: s.reduce((a, m) => a + m.dropped, 0), coalesced: s.reduce((a, m) => a + m.coalesced, 0) };
-      })(),
-      peak_rss_mib: mem ? Math.round(mem.hwmKiB / 102.4) / 10 : null,
-      final_rss_mib: mem ? Math.round(mem.rssKiB / 102.4) / 10 : null,
-      timeline,
-    });
+    await run(o, base, pid, report, errors, retrier, clients, t0);
   } catch (e) {
     errors.push(`fatal: ${e.message}`);
   } finally {
@@ -379,14 +413,7 @@ async function main() {
     }
   }
   Object.assign(report, { retries: retrier.retries, retry_reasons: retrier.reasons, replicas: retrier.replicas });
-  report.errors = errors.length;
-  report.error_list = errors.slice(0, 100);
-  const text = JSON.stringify(report, null, 2);
-  if (o.jsonFile) fs.writeFileSync(o.jsonFile, text + '\n');
-  if (o.json) console.log(text);
-  else printTable(report);
-  const ok = errors.length === 0 && report.frames_delivered > 0;
-  process.exit(ok ? 0 : 1);
+  finish(report, errors, o);
 }
 
 function printTable(r) {
