@@ -4,13 +4,30 @@
 // moves the joint; Shift+click links to a joint close to the selected one, every time.
 // Shortcuts work after clicking a radio button or with the export list focused, not in a text
 // field. The status bar keeps the last frames' server times while idle and starts afresh with
-// each model. The hint matches the colour view; the file chooser offers what the server takes.
+// each model. The hint matches the colour view; the file chooser offers what the server takes:
+// a self-contained glTF (made here from the bar's GLB export) opens and its mesh is drawn, and
+// one whose buffer is the file x.bin shows the server's 415 error and changes nothing.
 
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { writeFileSync } from 'node:fs';
+import { basename } from 'node:path';
 import { BROWSER, artifactPath, skipReason, startServer } from './harness.js';
 import { WAIT, openPage } from './page.js';
+
+// The self-contained glTF text of a GLB: its JSON chunk with the BIN chunk as buffer 0's base64
+// data: URI (glTF 2.0 section 4.4: a GLB's buffer 0 without uri is the BIN chunk).
+function gltfOfGlb(bytes) {
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  assert.equal(view.getUint32(0, true), 0x46546c67, 'GLB magic');
+  const jsonLength = view.getUint32(12, true);
+  const doc = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLength)));
+  const binStart = 20 + jsonLength;
+  const binLength = view.getUint32(binStart, true);
+  const bin = bytes.subarray(binStart + 8, binStart + 8 + binLength);
+  doc.buffers[0].uri = `data:application/octet-stream;base64,${Buffer.from(bin).toString('base64')}`;
+  return doc;
+}
 
 const skip = skipReason();
 if (skip) console.log(`# e2e skipped: ${skip}`);
@@ -286,15 +303,46 @@ test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout
       assert.match(await page.textContent('[data-testid=hint]'), /colou?r/i);
       const accept = await page.getAttribute('[data-testid=file-input]', 'accept');
       assert.deepEqual(accept.split(',').sort(),
-        ['.drc', '.glb', '.json', '.obj', '.off', '.ply', '.stl', '.tpsession']);
-      const gltf = artifactPath('controls.gltf');
-      writeFileSync(gltf, '{"asset": {"version": "2.0"}}');
+        ['.drc', '.glb', '.gltf', '.json', '.obj', '.off', '.ply', '.stl', '.tpsession']);
+    });
+
+    await t.test('a self-contained glTF uploads and shows its mesh; one naming x.bin shows the 415 error', async () => {
+      const glb = await kit.serverFetch('/export?format=glb');
+      assert.equal(glb.status, 200);
+      const doc = gltfOfGlb(new Uint8Array(await glb.arrayBuffer()));
+      const position = doc.accessors[doc.meshes[0].primitives[0].attributes.POSITION];
+      const selfContained = artifactPath('controls-bar.gltf');
+      writeFileSync(selfContained, JSON.stringify(doc));
+      await kit.openFile(selfContained, { discard: true });
+      const shown = await app(() => {
+        const { meshView, state } = window.tensepose;
+        return { vertices: state.session.vertices, name: state.session.name,
+          positions: [...meshView.shownPositions()], maxError: state.session.quantization.maxError };
+      });
+      assert.equal(shown.name, basename(selfContained));
+      assert.equal(shown.vertices, position.count);
+      assert.equal(shown.positions.length, 3 * position.count, 'every vertex of the glTF is drawn');
+      // The drawn mesh spans the glTF's POSITION bounds, to the stream's quantization (protocol
+      // section 7: max_error, plus float32 rounding).
+      const bound = shown.maxError * 1.01 + 1e-5;
+      for (let axis = 0; axis < 3; axis++) {
+        const coords = shown.positions.filter((_, i) => i % 3 === axis);
+        assert.ok(Math.abs(Math.min(...coords) - position.min[axis]) <= bound, `min ${axis}`);
+        assert.ok(Math.abs(Math.max(...coords) - position.max[axis]) <= bound, `max ${axis}`);
+      }
+
+      doc.buffers[0].uri = 'x.bin';
+      const external = artifactPath('controls-external.gltf');
+      writeFileSync(external, JSON.stringify(doc));
       const before = await kit.sessionId();
+      await page.evaluate(() => document.querySelectorAll('.toast-error').forEach((toast) => toast.remove()));
       await page.click('#open');
-      await page.setInputFiles('[data-testid=file-input]', gltf);
+      await page.setInputFiles('[data-testid=file-input]', external);
       await page.waitForSelector('.toast-error', WAIT);
-      assert.match(await page.textContent('.toast-error'), /cannot be uploaded.*GLB/);
-      assert.equal(await kit.sessionId(), before);
+      const message = await page.textContent('.toast-error');
+      assert.match(message, /Could not open the model\. The glTF refers to an external file \('x\.bin'\).*pack it as GLB/, message);
+      assert.match(message, /self-contained glTF/, message);
+      assert.equal(await kit.sessionId(), before, 'the refused file leaves the session as it was');
     });
 
     assert.deepEqual(kit.problems, [], 'no script errors in the page');

@@ -12,6 +12,7 @@ import {
 test('UploadFormatComesFromTheFileExtension', () => {
   assert.equal(formatFromFileName('Horse.PLY'), 'ply');
   assert.equal(formatFromFileName('a.b.glb'), 'glb');
+  assert.equal(formatFromFileName('Scene.GLTF'), 'gltf');
   assert.equal(formatFromFileName('notes.txt'), null);
   assert.equal(formatFromFileName('noext'), null);
 });

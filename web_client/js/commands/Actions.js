@@ -5,7 +5,7 @@
 
 import { Mode, WeightsStatus, ColorView, UpAxis } from '../app/State.js';
 import { upAxisOfFormat } from '../app/UpAxis.js';
-import { describeError, formatFromFileName } from '../net/Protocol.js';
+import { describeError, formatFromFileName, UPLOAD_FORMAT_NAMES } from '../net/Protocol.js';
 import { SkeletonEditCommand } from './SkeletonEditCommand.js';
 import { PoseEditCommand } from './PoseEditCommand.js';
 import { RegionPaintCommand } from './RegionPaintCommand.js';
@@ -63,8 +63,7 @@ export class Actions {
     const session = /\.(json|tpsession)$/i.test(file.name);
     const format = formatFromFileName(file.name);
     if (!session && !format) {
-      const hint = /\.gltf$/i.test(file.name) ? ' glTF text cannot be uploaded (its buffers may be separate files): export it as GLB.' : '';
-      this.#state.notify('error', `${file.name}: unknown file type.${hint} Use OBJ, OFF, PLY, STL, DRC or GLB, or a saved session (.json).`);
+      this.#state.notify('error', `${file.name}: unknown file type. Use ${UPLOAD_FORMAT_NAMES.join(', ')}, or a saved session (.json).`);
       return false;
     }
     if (!(await this.#mayDiscard(file.name))) return false;

@@ -65,7 +65,7 @@ export function errorFromResponse(status, bodyText, retryAfter = null) {
 const ADVICE = {
   ray_miss: 'Click on the model itself.',
   parse_error: 'Check that the file is a complete, valid mesh.',
-  unsupported_format: 'Use OBJ, OFF, PLY, STL, DRC or GLB.',
+  unsupported_format: 'Use OBJ, OFF, PLY, STL, DRC, GLB or a self-contained glTF.',
   payload_too_large: 'The file is larger than the server accepts.',
   limit_exceeded: 'Use a smaller mesh or fewer joints.',
   too_many_sessions: 'The server is full; try again later.',

@@ -13,9 +13,12 @@ export {
 export const PROTOCOL_VERSION = 4;
 export const API_BASE = '/api/v1';
 
-// Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its
-// buffers may be separate files, so the server refuses it from an upload (415); GLB it takes.
-export const UPLOAD_FORMATS = ['obj', 'off', 'ply', 'stl', 'drc', 'glb'];
+// Mesh formats the server accepts on upload, by file extension (sent as ?format=). glTF text
+// (.gltf) only when self-contained: a file whose buffers are separate files is refused (415,
+// unsupported_format), since an upload carries one file.
+export const UPLOAD_FORMATS = ['obj', 'off', 'ply', 'stl', 'drc', 'glb', 'gltf'];
+// The same formats as a person reads them, for hints and messages.
+export const UPLOAD_FORMAT_NAMES = UPLOAD_FORMATS.map((f) => (f === 'gltf' ? 'glTF' : f.toUpperCase()));
 export const EXPORT_FORMATS = ['obj', 'glb', 'drc'];
 
 // The stream URL for a stream ticket: `stream` (from GET /sessions/{id} or POST /sessions)

@@ -2,10 +2,10 @@
 // step, from what is there already (no skeleton yet, joints but no segment, no weights...).
 
 import { Mode, WeightsStatus, ColorView } from '../app/State.js';
-import { UPLOAD_FORMATS } from '../net/Protocol.js';
+import { UPLOAD_FORMAT_NAMES } from '../net/Protocol.js';
 
 function hintFor(state) {
-  if (!state.session) return `Open a sample or drop a mesh file (${UPLOAD_FORMATS.map((f) => f.toUpperCase()).join(', ')}) to begin.`;
+  if (!state.session) return `Open a sample or drop a mesh file (${UPLOAD_FORMAT_NAMES.join(', ')}) to begin.`;
   const { joints, segments } = state.skeleton;
   switch (state.mode) {
     case Mode.SKELETON:

@@ -3,7 +3,7 @@
 // session file dropped anywhere on the page opens it.
 
 import { el } from './dom.js';
-import { describeError, UPLOAD_FORMATS } from '../net/Protocol.js';
+import { describeError, UPLOAD_FORMAT_NAMES, UPLOAD_FORMATS } from '../net/Protocol.js';
 
 const SESSION_FILES = ['.json', '.tpsession'];
 
@@ -14,7 +14,7 @@ export function mountStartOverlay(overlay, state, actions, api) {
   const show = () => { overlay.hidden = false; };
   // The chooser offers what the server accepts, and the text says the same.
   fileInput.accept = [...UPLOAD_FORMATS.map((format) => `.${format}`), ...SESSION_FILES].join(',');
-  overlay.querySelector('.formats').textContent = UPLOAD_FORMATS.map((f) => f.toUpperCase()).join(', ');
+  overlay.querySelector('.formats').textContent = UPLOAD_FORMAT_NAMES.join(', ');
 
   overlay.querySelector('.choose-file').addEventListener('click', () => fileInput.click());
   overlay.querySelector('.close').addEventListener('click', () => {
