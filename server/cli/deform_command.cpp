@@ -65,7 +65,7 @@ int deform(const Args& args) {
     if (!joints_out) return fail("cannot write " + j->second);
   }
   if (Status st = save_mesh_file(out_path, d.mesh(), deformed); !st)
-    return fail(out_path + ": " + st.message());
+    return fail(st.message());  // names the file
   if (joints_out.is_open()) {
     joints_out << joints_json(d).dump(2) << '\n';
     if (!joints_out) return fail("error writing " + p.options.at("--joints-out"));

@@ -13,7 +13,7 @@ int info(const Args& args) {
   const CommandLine p = parse(args, {});
   if (!p.error.empty()) return fail(p.error);
   Result<LoadedMesh> loaded = load_mesh_file(p.mesh);
-  if (!loaded) return fail(p.mesh + ": " + loaded.error().message());
+  if (!loaded) return fail(loaded.error().message());  // names the file
   const Mesh& mesh = loaded->mesh;
   const MeshTopology topology = build_topology(mesh);
   const BoundingBox box = bounding_box(mesh);

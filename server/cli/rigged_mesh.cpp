@@ -58,7 +58,7 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
 std::optional<RiggedMesh> open_rigged_mesh(const CommandLine& p, std::string& error) {
   Result<LoadedMesh> loaded = load_mesh_file(p.mesh);
   if (!loaded) {
-    error = p.mesh + ": " + loaded.error().message();
+    error = loaded.error().message();  // names the file
     return std::nullopt;
   }
   auto sk = p.options.find("--skeleton");

@@ -149,6 +149,34 @@ class CliTest(unittest.TestCase):
                 self.assertTrue(r.stderr.strip(), "a message on stderr")
                 self.assertEqual(r.stdout, "")
 
+    def test_a_mesh_file_error_names_the_file_once(self):
+        # "tensepose: PATH: what is wrong", with PATH once, for each way a mesh file can be bad,
+        # read (info, weights, deform) or written (deform -o).
+        pose = self.write("pose.json", {"joints": [{"id": "a", "fixed": True}]})
+        bad_glb = self.write("bad.glb", "glTF\x02\x00\x00\x00")
+        bad_off = self.write("bad.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n")
+        no_ext = self.write("mesh", "")
+        missing = os.path.join(self.dir.name, "missing.obj")
+        unwritable = os.path.join(self.dir.name, "no-such-dir", "o.obj")
+        out_no_ext = os.path.join(self.dir.name, "out")
+        deform = ("deform", self.mesh, "--skeleton", self.skeleton, "--pose", pose, "-o")
+        cases = {
+            "corrupt GLB": (bad_glb, ("info", bad_glb)),
+            "truncated OFF": (bad_off, ("info", bad_off)),
+            "truncated OFF for weights": (bad_off, ("weights", bad_off, "--skeleton", self.skeleton, "-o", "w.csv")),
+            "missing file": (missing, ("deform", missing, "--skeleton", self.skeleton, "--pose", pose, "-o", "o.obj")),
+            "no extension": (no_ext, ("info", no_ext)),
+            "unknown extension": ("x.fbx", ("info", "x.fbx")),
+            "output without extension": (out_no_ext, (*deform, out_no_ext)),
+            "output not writable": (unwritable, (*deform, unwritable)),
+        }
+        for name, (path, args) in cases.items():
+            with self.subTest(name):
+                r = self.run_tool(*args)
+                self.assertNotEqual(r.returncode, 0)
+                self.assertTrue(r.stderr.startswith("tensepose: " + path + ": "), r.stderr)
+                self.assertEqual(r.stderr.count(path), 1, r.stderr)
+
     def test_rig_skeleton_read_back_gives_the_same_weights(self):
         pose = self.write("pose.json", {"joints": [{"id": "a", "fixed": True},
                                                    {"id": "c", "fixed": True, "position": [5.0, 1.5, 0]}]})

@@ -44,6 +44,11 @@ Status check_writable(const Mesh& mesh, const Positions& positions) {
   return Status::ok();
 }
 
+// `error` about the file at `path`, named in front ("PATH: what is wrong").
+Status in_file(const std::string& path, const Status& error) {
+  return Status(error.code(), path + ": " + error.message());
+}
+
 }  // namespace
 
 Result<MeshFormat> mesh_format_from_name(std::string_view name) {
@@ -61,7 +66,7 @@ Result<MeshFormat> mesh_format_from_path(std::string_view path) {
   const std::size_t dot = path.find_last_of('.');
   const std::size_t slash = path.find_last_of("/\\");
   if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) {
-    return unsupported("the file name '" + std::string(path) + "' has no extension");
+    return unsupported("the file name has no extension to tell its mesh format");
   }
   return mesh_format_from_name(path.substr(dot + 1));
 }
@@ -90,12 +95,12 @@ Result<LoadedMesh> load_mesh_bytes(std::span<const std::uint8_t> bytes, MeshForm
 
 Result<LoadedMesh> load_mesh_file(const std::string& path, const LoadOptions& options) {
   const Result<MeshFormat> format = mesh_format_from_path(path);
-  if (!format) return format.error();
+  if (!format) return in_file(path, format.error());
   std::ifstream in(path, std::ios::binary);
-  if (!in) return not_found("cannot open the mesh file '" + path + "'");
+  if (!in) return not_found(path + ": cannot open the mesh file");
   const detail::Bytes bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   Result<LoadedMesh> loaded = load_mesh_bytes(bytes, *format, options);
-  if (!loaded) return Status(loaded.error().code(), path + ": " + loaded.error().message());
+  if (!loaded) return in_file(path, loaded.error());
   return loaded;
 }
 
@@ -110,13 +115,13 @@ Result<std::vector<std::uint8_t>> save_mesh_bytes(const Mesh& mesh, const Positi
 
 Status save_mesh_file(const std::string& path, const Mesh& mesh, const Positions& positions) {
   const Result<MeshFormat> format = mesh_format_from_path(path);
-  if (!format) return format.error();
+  if (!format) return in_file(path, format.error());
   const Result<std::vector<std::uint8_t>> bytes = save_mesh_bytes(mesh, positions, *format);
-  if (!bytes) return bytes.error();
+  if (!bytes) return in_file(path, bytes.error());
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes->data()),
             static_cast<std::streamsize>(bytes->size()));
-  if (!out) return not_found("cannot write the mesh file '" + path + "'");
+  if (!out) return not_found(path + ": cannot write the mesh file");
   return Status::ok();
 }
 

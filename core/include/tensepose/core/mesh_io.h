@@ -54,7 +54,7 @@ enum class MeshFormat { kObj, kOff, kPly, kStl, kDrc, kGlb, kGltf };
 
 // "obj", "off", "ply", "stl", "drc", "glb", "gltf" (case-insensitive).
 Result<MeshFormat> mesh_format_from_name(std::string_view name);
-// From the file name's extension.
+// From the file name's extension. The error does not repeat the path: the caller names it.
 Result<MeshFormat> mesh_format_from_path(std::string_view path);
 const char* mesh_format_name(MeshFormat format);
 
@@ -80,6 +80,7 @@ struct LoadOptions {
   std::int64_t max_faces = 5'000'000;  // refuse larger inputs (kLimitExceeded)
 };
 
+// Every error of the two file functions names the file once, in front: "PATH: what is wrong".
 Result<LoadedMesh> load_mesh_file(const std::string& path, const LoadOptions& options = {});
 Result<LoadedMesh> load_mesh_bytes(std::span<const std::uint8_t> bytes, MeshFormat format,
                                    const LoadOptions& options = {});
