@@ -5,7 +5,8 @@
 // to 0.8 rad along a slow sine), waits for the frame that reflects it, and repeats (closed loop,
 // so each number is one edit's full round trip: receive, solve, blend, Draco encode, send,
 // client read). Reports p50 / p99 / max latency, the server's mean solve / blend / encode times
-// and the frame payload bytes per vertex.
+// and the frame payload bytes per vertex (and the skin basis' bytes per vertex, fetched once per
+// weights computation, not per frame).
 //
 //   server_latency_bench [--edits N] [--bits B] [--speed S]
 //
@@ -96,6 +97,7 @@ double percentile(std::vector<double> v, double p) {
 struct LatencyResult {
   long vertices = 0;
   double p50 = 0, p99 = 0, max = 0, solve = 0, blend = 0, encode = 0, bytes_per_vertex = 0;
+  double skin_bytes_per_vertex = 0;
 };
 
 LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
@@ -174,6 +176,8 @@ LatencyResult run(const Scene& scene, int edits, int bits, int speed) {
   r.solve = (after.solve_ms - before.solve_ms) / frames;
   r.blend = (after.blend_ms - before.blend_ms) / frames;
   r.encode = (after.encode_ms - before.encode_ms) / frames;
+  r.skin_bytes_per_vertex =
+      static_cast<double>(session->skin()->bytes.size()) / static_cast<double>(r.vertices);
   r.bytes_per_vertex = static_cast<double>(bytes) / static_cast<double>(latencies.size()) /
                        static_cast<double>(r.vertices);
   return r;
@@ -207,12 +211,13 @@ int main(int argc, char** argv) {
   std::printf(
       "edit-to-frame latency on loopback, %d closed-loop edits, %d-bit grid, Draco speed %d\n",
       edits, bits, speed);
-  std::printf("%-17s %8s %8s %8s %8s %9s %9s %10s %8s\n", "mesh", "vertices", "p50 ms", "p99 ms",
-              "max ms", "solve ms", "blend ms", "encode ms", "B/vert");
+  std::printf("%-17s %8s %8s %8s %8s %9s %9s %10s %8s %9s\n", "mesh", "vertices", "p50 ms",
+              "p99 ms", "max ms", "solve ms", "blend ms", "encode ms", "B/vert", "skin B/v");
   for (const Scene& scene : scenes) {
     LatencyResult r = run(scene, edits, bits, speed);
-    std::printf("%-17s %8ld %8.2f %8.2f %8.2f %9.3f %9.3f %10.3f %8.3f\n", scene.name.c_str(),
-                r.vertices, r.p50, r.p99, r.max, r.solve, r.blend, r.encode, r.bytes_per_vertex);
+    std::printf("%-17s %8ld %8.2f %8.2f %8.2f %9.3f %9.3f %10.3f %8.3f %9.2f\n", scene.name.c_str(),
+                r.vertices, r.p50, r.p99, r.max, r.solve, r.blend, r.encode, r.bytes_per_vertex,
+                r.skin_bytes_per_vertex);
     std::fflush(stdout);
   }
   return 0;

@@ -1,4 +1,4 @@
-// Frame header and Draco frames of rotation-predicted displacements (README section 6).
+// Frame header and Draco frames of skin-predicted displacements (README section 6).
 #include "tensepose/protocol/frame_codec.h"
 
 #include <draco/compression/decode.h>
@@ -14,34 +14,14 @@
 #include <string>
 
 #include "draco_geometry.h"
-#include "frame_prediction.h"
+#include "little_endian.h"
+#include "skin_prediction.h"
 #include "tensepose/common/draco_values.h"
 #include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
 
 namespace tp::protocol {
 namespace {
-
-void put16(std::uint8_t* p, std::uint16_t v) {
-  p[0] = static_cast<std::uint8_t>(v);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
-}
-void put32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-void put64(std::uint8_t* p, std::uint64_t v) {
-  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-std::uint16_t get16(const std::uint8_t* p) {
-  return static_cast<std::uint16_t>(p[0] | (p[1] << 8));
-}
-std::uint32_t get32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
-}
-std::uint64_t get64(const std::uint8_t* p) {
-  return static_cast<std::uint64_t>(get32(p)) | (static_cast<std::uint64_t>(get32(p + 4)) << 32);
-}
 
 Error frame_error(std::string message) {
   return Error{ErrorCode::kParseError, std::move(message), ""};
@@ -51,15 +31,16 @@ Error frame_error(std::string message) {
 
 void write_frame_header(const FrameHeader& h, std::span<std::uint8_t, kFrameHeaderBytes> out) {
   std::copy(kFrameMagic.begin(), kFrameMagic.end(), out.begin());
-  put16(&out[4], h.version);
-  put16(&out[6], h.codec);
-  put32(&out[8], h.frame);
-  put32(&out[12], h.edit_seq);
-  put32(&out[16], h.vertex_count);
-  put32(&out[20], h.payload_bytes);
-  put64(&out[24], std::bit_cast<std::uint64_t>(h.step));
-  put32(&out[32], h.joint_count);
-  put32(&out[36], h.joint_bytes);
+  le::put16(&out[4], h.version);
+  le::put16(&out[6], h.codec);
+  le::put32(&out[8], h.frame);
+  le::put32(&out[12], h.edit_seq);
+  le::put32(&out[16], h.vertex_count);
+  le::put32(&out[20], h.payload_bytes);
+  le::put64(&out[24], std::bit_cast<std::uint64_t>(h.step));
+  le::put32(&out[32], h.joint_count);
+  le::put32(&out[36], h.joint_bytes);
+  le::put32(&out[40], h.skin_version);
 }
 
 Result<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
@@ -68,19 +49,20 @@ Result<FrameHeader> read_frame_header(std::span<const std::uint8_t> frame) {
     return frame_error("bad frame magic");
   }
   FrameHeader h;
-  h.version = get16(&frame[4]);
-  h.codec = get16(&frame[6]);
-  h.frame = get32(&frame[8]);
-  h.edit_seq = get32(&frame[12]);
-  h.vertex_count = get32(&frame[16]);
-  h.payload_bytes = get32(&frame[20]);
-  h.step = std::bit_cast<double>(get64(&frame[24]));
-  h.joint_count = get32(&frame[32]);
-  h.joint_bytes = get32(&frame[36]);
+  h.version = le::get16(&frame[4]);
+  h.codec = le::get16(&frame[6]);
+  h.frame = le::get32(&frame[8]);
+  h.edit_seq = le::get32(&frame[12]);
+  h.vertex_count = le::get32(&frame[16]);
+  h.payload_bytes = le::get32(&frame[20]);
+  h.step = std::bit_cast<double>(le::get64(&frame[24]));
+  h.joint_count = le::get32(&frame[32]);
+  h.joint_bytes = le::get32(&frame[36]);
+  h.skin_version = le::get32(&frame[40]);
   if (h.version != kProtocolVersion) {
     return frame_error("frame protocol version " + std::to_string(h.version));
   }
-  if (h.codec != kCodecDracoRotationPredicted) return frame_error("unknown frame codec");
+  if (h.codec != kCodecDracoSkinPredicted) return frame_error("unknown frame codec");
   if (!std::isfinite(h.step) || !(h.step > 0.0)) return frame_error("frame step is not positive");
   if (std::uint64_t{h.joint_bytes} != std::uint64_t{kFrameJointBytes} * h.joint_count) {
     return frame_error("frame joint bytes do not match its joint count");
@@ -98,12 +80,12 @@ Result<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> 
   for (std::size_t j = 0; j < joints.size(); ++j, p += kFrameJointBytes) {
     std::array<double, 7> values{};
     for (std::size_t i = 0; i < values.size(); ++i) {
-      values[i] = std::bit_cast<double>(get64(p + 8 * i));
+      values[i] = std::bit_cast<double>(le::get64(p + 8 * i));
       if (!std::isfinite(values[i])) {
         return frame_error("frame joint " + std::to_string(j) + " is not finite");
       }
     }
-    const std::uint32_t flags = get32(p + 56);
+    const std::uint32_t flags = le::get32(p + 56);
     if ((flags & ~kFrameJointFixed) != 0) {
       return frame_error("frame joint " + std::to_string(j) + " has unknown flags");
     }
@@ -127,7 +109,6 @@ struct FrameEncoder::Impl {
   QuantizationGrid grid;
   FrameBasis basis;
   std::uint32_t vertex_count = 0;
-  std::vector<std::int32_t> edges;      // detail::rest_edges of the basis on the grid
   std::vector<std::int32_t> residuals;  // 3 per point, in frame order
   draco::PointCloud cloud;
   draco::PointAttribute* displacements = nullptr;
@@ -143,7 +124,6 @@ FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int s
     throw std::logic_error("frame basis: rest positions and order differ in length");
   }
   impl_->basis = std::move(basis);
-  impl_->edges = detail::rest_edges(impl_->basis, grid.step());
   impl_->residuals.resize(3 * std::size_t{impl_->vertex_count});
   int id = detail::add_ints(impl_->cloud, impl_->vertex_count, 3);
   impl_->displacements = impl_->cloud.attribute(id);
@@ -163,7 +143,8 @@ std::uint32_t FrameEncoder::vertex_count() const { return impl_->vertex_count; }
 
 std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_t edit_seq,
                                                std::span<const double> xyz,
-                                               std::span<const FrameJoint> joints) {
+                                               std::span<const FrameJoint> joints,
+                                               const SkinBasis* skin) {
   Impl& m = *impl_;
   const double step = m.grid.step();
   std::array<double, 3> lo{}, hi{};
@@ -171,22 +152,22 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
     lo[static_cast<std::size_t>(a)] = m.grid.origin[a];
     hi[static_cast<std::size_t>(a)] = m.grid.origin[a] + m.grid.range;
   }
-  const std::vector<detail::RotationStep> candidates = detail::rotation_candidates(joints);
-  detail::RotationPredictor predictor(candidates, m.edges);
-  detail::Steps previous{};
+  if (skin && (skin->origins.size() != joints.size() || skin->vertex_count() != m.vertex_count)) {
+    skin = nullptr;
+  }
+  const std::vector<detail::JointMotion> motions =
+      skin ? detail::joint_motions(joints, *skin) : std::vector<detail::JointMotion>{};
   for (std::size_t k = 0; k < m.vertex_count; ++k) {
     const std::size_t v = m.basis.order[k];
-    const detail::Steps predicted = predictor.predict(k, previous);
-    detail::Steps d{}, residual{}, moved{};
+    const detail::Steps predicted =
+        skin ? detail::predict_displacement(*skin, motions, &m.basis.rest[3 * v], v, step)
+             : detail::Steps{};
     for (std::size_t a = 0; a < 3; ++a) {
       const double p = std::clamp(xyz[3 * v + a], lo[a], hi[a]);
-      d[a] = static_cast<std::int64_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
-      residual[a] = d[a] - predicted[a];
-      moved[a] = d[a] - previous[a];
-      m.residuals[3 * k + a] = static_cast<std::int32_t>(residual[a]);
+      const auto d =
+          static_cast<std::int64_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
+      m.residuals[3 * k + a] = static_cast<std::int32_t>(d - predicted[a]);
     }
-    predictor.advance(k, residual, moved);
-    previous = d;
   }
   detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.residuals));
   m.buffer.Clear();
@@ -203,25 +184,27 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
   header.step = step;
   header.joint_count = static_cast<std::uint32_t>(joints.size());
   header.joint_bytes = static_cast<std::uint32_t>(kFrameJointBytes * joints.size());
+  header.skin_version = skin ? skin->version : 0;
   std::vector<std::uint8_t> out(kFrameHeaderBytes + header.joint_bytes + m.buffer.size());
   write_frame_header(header,
                      std::span<std::uint8_t, kFrameHeaderBytes>(out.data(), kFrameHeaderBytes));
   std::uint8_t* p = out.data() + kFrameHeaderBytes;
   for (const FrameJoint& joint : joints) {
     for (std::size_t a = 0; a < 3; ++a) {
-      put64(p + 8 * a, std::bit_cast<std::uint64_t>(joint.position[a]));
+      le::put64(p + 8 * a, std::bit_cast<std::uint64_t>(joint.position[a]));
     }
     for (std::size_t a = 0; a < 4; ++a) {
-      put64(p + 24 + 8 * a, std::bit_cast<std::uint64_t>(joint.rotation[a]));
+      le::put64(p + 24 + 8 * a, std::bit_cast<std::uint64_t>(joint.rotation[a]));
     }
-    put32(p + 56, joint.fixed ? kFrameJointFixed : 0);
+    le::put32(p + 56, joint.fixed ? kFrameJointFixed : 0);
     p += kFrameJointBytes;
   }
   std::memcpy(p, m.buffer.data(), m.buffer.size());
   return out;
 }
 
-Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis) {
+Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis,
+                                  const SkinBasis* skin) {
   auto header = read_frame_header(frame);
   if (!header) return header.error();
   if (header->vertex_count != basis.order.size() ||
@@ -230,6 +213,16 @@ Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   }
   auto joints = read_frame_joints(frame, header.value());
   if (!joints) return joints.error();
+  if (header->skin_version == 0) {
+    skin = nullptr;
+  } else if (!skin || skin->version != header->skin_version) {
+    return Error{
+        ErrorCode::kConflict,
+        "frame needs skin version " + std::to_string(header->skin_version) + " (GET /skin)", ""};
+  } else if (skin->vertex_count() != header->vertex_count ||
+             skin->origins.size() != header->joint_count) {
+    return frame_error("frame joint or vertex count differs from its skin's");
+  }
   draco::DecoderBuffer buffer;
   buffer.Init(reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes + header->joint_bytes),
               header->payload_bytes);
@@ -243,23 +236,18 @@ Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
   DecodedFrame out{header.value(), std::move(joints.value()),
                    std::vector<float>(basis.rest.size())};
-  const std::vector<std::int32_t> edges = detail::rest_edges(basis, header->step);
-  const std::vector<detail::RotationStep> candidates = detail::rotation_candidates(out.joints);
-  detail::RotationPredictor predictor(candidates, edges);
-  detail::Steps previous{};  // int64: a corrupt payload may sum beyond int32
+  const std::vector<detail::JointMotion> motions =
+      skin ? detail::joint_motions(out.joints, *skin) : std::vector<detail::JointMotion>{};
   for (std::size_t k = 0; k < basis.order.size(); ++k) {
     const std::size_t v = basis.order[k];
-    const detail::Steps predicted = predictor.predict(k, previous);
-    detail::Steps d{}, residual{}, moved{};
+    const detail::Steps predicted =
+        skin ? detail::predict_displacement(*skin, motions, &basis.rest[3 * v], v, header->step)
+             : detail::Steps{};
     for (std::size_t a = 0; a < 3; ++a) {
-      residual[a] = (*steps)[3 * k + a];
-      d[a] = predicted[a] + residual[a];
-      moved[a] = d[a] - previous[a];
+      const std::int64_t d = predicted[a] + (*steps)[3 * k + a];  // int64: no overflow
       out.positions[3 * v + a] = static_cast<float>(static_cast<double>(basis.rest[3 * v + a]) +
-                                                    static_cast<double>(d[a]) * header->step);
+                                                    static_cast<double>(d) * header->step);
     }
-    predictor.advance(k, residual, moved);
-    previous = d;
   }
   return out;
 }

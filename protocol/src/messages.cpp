@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "json_read.h"
+#include "tensepose/protocol/frame_codec.h"
 #include "tensepose/protocol/version.h"
 
 namespace tp::protocol {
@@ -118,7 +119,7 @@ json to_json(const WelcomeMessage& m) {
           {"session", m.session},
           {"vertices", m.vertices},
           {"faces", m.faces},
-          {"codec", 1},
+          {"codec", kCodecDracoSkinPredicted},
           {"frame", m.frame},
           {"edit_seq", m.edit_seq},
           {"skeleton", m.skeleton},

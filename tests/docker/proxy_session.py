@@ -177,21 +177,21 @@ class WebSocket:
 
 
 def frame_header(data):
-    if len(data) < 40:
+    if len(data) < 44:
         raise Failure(f"binary frame of {len(data)} bytes, shorter than its header")
-    magic, version, codec, frame, edit_seq, vertices, length, step, joints, joint_bytes = \
-        struct.unpack("<4sHHIIIIdII", data[:40])
+    magic, version, codec, frame, edit_seq, vertices, length, step, joints, joint_bytes, skin = \
+        struct.unpack("<4sHHIIIIdIII", data[:44])
     return {"magic": magic, "version": version, "codec": codec, "frame": frame,
             "edit_seq": edit_seq, "vertices": vertices, "length": length, "step": step,
-            "joints": joints, "joint_bytes": joint_bytes, "total": len(data)}
+            "joints": joints, "joint_bytes": joint_bytes, "skin": skin, "total": len(data)}
 
 
 def check_frame(h, vertices, what):
-    expect(h["magic"] == b"TPFR" and h["version"] == 4 and h["codec"] == 3 and h["step"] > 0,
-           f"{what}: TPFR header, protocol 4, codec 3, a positive step")
+    expect(h["magic"] == b"TPFR" and h["version"] == 5 and h["codec"] == 4 and h["step"] > 0,
+           f"{what}: TPFR header, protocol 5, codec 4, a positive step")
     expect(h["vertices"] == vertices and h["joint_bytes"] == 60 * h["joints"] and
-           h["total"] == 40 + h["joint_bytes"] + h["length"],
-           f"{what}: {vertices} vertices, length 40 + 60 * {h['joints']} + {h['length']}")
+           h["total"] == 44 + h["joint_bytes"] + h["length"],
+           f"{what}: {vertices} vertices, length 44 + 60 * {h['joints']} + {h['length']}")
 
 
 def main():

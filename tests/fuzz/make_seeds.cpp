@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       R"("rotation":[0,0,0.3826834,0.9238795]},{"id":"foot","fixed":false}],"replace":false})";
   put(out / "pose", "doc", pose);
   put(out / "pose", "replace", R"({"joints":[],"replace":true})");
-  put(out / "ws_message", "hello", R"({"type":"hello","protocol":4})");
+  put(out / "ws_message", "hello", R"({"type":"hello","protocol":5})");
   put(out / "ws_message", "pose", R"({"type":"pose","seq":17,"pose":)" + pose + "}");
   put(out / "ws_message", "bad",
       R"({"type":"pose","seq":4294967296,"pose":{"joints":[{"id":"x","position":[1e308,0,0]}]}})");

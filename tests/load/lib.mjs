@@ -100,12 +100,12 @@ export async function api(base, method, p, { token, body, contentType, raw } = {
 }
 
 // The WebSocket protocol version this tool speaks (hello), and the frame header it reads.
-export const PROTOCOL = 4;
-export const FRAME_HEADER_BYTES = 40;
+export const PROTOCOL = 5;
+export const FRAME_HEADER_BYTES = 44;
 export const FRAME_JOINT_BYTES = 60;
 
-// Frame header (protocol/README.md section 6: version 4, codec 3 = Draco rotation-predicted
-// displacements, 40 bytes,
+// Frame header (protocol/README.md section 6: version 5, codec 4 = Draco residuals of the skin
+// basis' linear blend, 44 bytes, `skinVersion` the GET /skin it was predicted with, 0: none;
 // then `joints` joint records of 60 bytes) or null when it is not a valid frame.
 export function parseFrame(buf) {
   if (buf.byteLength < FRAME_HEADER_BYTES) return null;
@@ -115,12 +115,22 @@ export function parseFrame(buf) {
     version: dv.getUint16(4, true), codec: dv.getUint16(6, true), frame: dv.getUint32(8, true),
     editSeq: dv.getUint32(12, true), vertices: dv.getUint32(16, true),
     payload: dv.getUint32(20, true), step: dv.getFloat64(24, true),
-    joints: dv.getUint32(32, true), jointBytes: dv.getUint32(36, true), bytes: buf.byteLength,
+    joints: dv.getUint32(32, true), jointBytes: dv.getUint32(36, true),
+    skinVersion: dv.getUint32(40, true), bytes: buf.byteLength,
   };
-  if (h.version !== PROTOCOL || h.codec !== 3 || !(h.step > 0)
+  if (h.version !== PROTOCOL || h.codec !== 4 || !(h.step > 0)
     || h.jointBytes !== FRAME_JOINT_BYTES * h.joints
     || FRAME_HEADER_BYTES + h.jointBytes + h.payload !== buf.byteLength) return null;
   return h;
+}
+
+// The skin version of GET /skin bytes (protocol/README.md section 6.2: "TPSK", u16 protocol, u16
+// influences, u32 version), or null when they are not a skin basis of this protocol.
+export function skinVersion(buf) {
+  if (buf.byteLength < 24) return null;
+  const dv = new DataView(buf);
+  if (dv.getUint32(0, true) !== 0x4b535054 || dv.getUint16(4, true) !== PROTOCOL) return null;
+  return dv.getUint32(8, true);
 }
 
 // A capped cylinder along +x (length 6, radius 0.5, like the "bar" sample) with about `target`

@@ -53,7 +53,8 @@
 //   node --experimental-websocket tests/load/tensepose-load.mjs --url http://127.0.0.1:8080 --pid 1234
 import fs from 'node:fs';
 import path from 'node:path';
-import { PROTOCOL, barObj, parseFrame, percentile, procMemory, sleep, spawnServer } from './lib.mjs';
+import { PROTOCOL, barObj, parseFrame, percentile, procMemory, skinVersion, sleep, spawnServer }
+  from './lib.mjs';
 import { Retrier, streamLost } from './retry.mjs';
 
 function usage(msg) {
@@ -176,6 +177,7 @@ class Client {
         if (!h) return this.error('bad frame');
         if (h.vertices !== this.vertices) return this.error(`frame with ${h.vertices} vertices, expected ${this.vertices}`);
         if (h.joints !== this.jointCount) return this.error(`frame with ${h.joints} joint states, expected ${this.jointCount}`);
+        if (h.skinVersion !== 0 && h.skinVersion !== this.skinVersion) this.fetchSkin(h.skinVersion);
         if (!this.running) {
           ++this.initialFrames;
           if (welcomed) { clearTimeout(timer); resolve(); }
@@ -201,6 +203,22 @@ class Client {
         else { this.closedUnexpectedly = true; this.error(`closed by server: ${ev.code} ${ev.reason}`); }
       };
     });
+  }
+
+  // A frame names a skin basis this client does not hold: fetch GET /skin once per version
+  // named (as the page does before decoding such a frame).
+  async fetchSkin(version) {
+    if (this.skinAsked === version) return;
+    this.skinAsked = version;
+    try {
+      const r = await fetch(`${this.base}/api/v1/sessions/${this.id}/skin`,
+        { headers: { authorization: `Bearer ${this.token}` } });
+      if (!r.ok) return this.error(`GET /skin: HTTP ${r.status}`);
+      this.skinVersion = skinVersion(await r.arrayBuffer());
+      if (this.skinVersion === null) this.error('GET /skin: not a skin basis');
+    } catch (e) {
+      this.error(`GET /skin: ${e.message}`);
+    }
   }
 
   // The stream again, with the session's token (valid on every replica: a ticket lives in the

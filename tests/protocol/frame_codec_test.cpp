@@ -8,74 +8,13 @@
 #include <random>
 #include <set>
 
+#include "frame_test_mesh.h"
 #include "tensepose/protocol/frame_codec.h"
 #include "tensepose/protocol/frame_order.h"
 #include "tensepose/protocol/mesh_codec.h"
 
 namespace tp::protocol {
 namespace {
-
-const Box kBox{{-1, -1, -1}, {2, 2, 2}};
-
-// A (cols x rows) grid of vertices in [-1, 2]^2 at height z, triangulated, with its vertex
-// indices shuffled (files are rarely stored in a surface-coherent order) and `extra` vertices no
-// face uses.
-struct TestMesh {
-  std::vector<double> xyz;
-  std::vector<std::int32_t> faces;
-};
-TestMesh shuffled_grid(int cols, int rows, int extra, unsigned seed) {
-  const int n = cols * rows;
-  std::vector<std::int32_t> label(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) label[static_cast<std::size_t>(i)] = i;
-  std::mt19937 rng(seed);
-  std::shuffle(label.begin(), label.end(), rng);
-  TestMesh m;
-  m.xyz.resize(3 * static_cast<std::size_t>(n + extra));
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const auto v = static_cast<std::size_t>(label[static_cast<std::size_t>(r * cols + c)]);
-      m.xyz[3 * v] = -1.0 + 3.0 * c / (cols - 1);
-      m.xyz[3 * v + 1] = -1.0 + 3.0 * r / (rows - 1);
-      m.xyz[3 * v + 2] = 0.3 * std::sin(2.0 * c / cols) * std::cos(3.0 * r / rows);
-    }
-  }
-  for (int e = 0; e < extra; ++e) m.xyz[3 * static_cast<std::size_t>(n + e)] = 0.5;
-  auto at = [&](int r, int c) { return label[static_cast<std::size_t>(r * cols + c)]; };
-  for (int r = 0; r + 1 < rows; ++r) {
-    for (int c = 0; c + 1 < cols; ++c) {
-      m.faces.insert(m.faces.end(), {at(r, c), at(r, c + 1), at(r + 1, c + 1)});
-      m.faces.insert(m.faces.end(), {at(r, c), at(r + 1, c + 1), at(r + 1, c)});
-    }
-  }
-  return m;
-}
-
-// What a session serves (GET /mesh with its frame order) and the basis a client reads from it.
-struct Served {
-  std::vector<std::uint8_t> mesh_drc;
-  FrameBasis basis;
-};
-Served serve(const TestMesh& m, const QuantizationGrid& grid) {
-  const auto vertices = static_cast<std::uint32_t>(m.xyz.size() / 3);
-  Served s;
-  s.mesh_drc = encode_draco_mesh(m.xyz, m.faces, &grid, coherent_vertex_order(m.faces, vertices));
-  auto basis = read_frame_basis(s.mesh_drc);
-  EXPECT_TRUE(basis.is_ok()) << basis.error().message;
-  if (basis) s.basis = std::move(basis.value());
-  return s;
-}
-
-// The largest |decoded - expected| over every coordinate (a frame is exact to its grid:
-// step / 2, plus float32 rounding of the decoded values, about 1e-6 at magnitudes <= 8).
-double worst_error(const std::vector<float>& decoded, const std::vector<double>& expected) {
-  EXPECT_EQ(decoded.size(), expected.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < decoded.size() && i < expected.size(); ++i) {
-    worst = std::max(worst, std::abs(decoded[i] - expected[i]));
-  }
-  return worst;
-}
 
 TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   FrameHeader h;
@@ -86,11 +25,12 @@ TEST(FrameHeader, LayoutIsLittleEndianByteForByte) {
   h.step = 0.5;  // IEEE 754 double 0x3FE0000000000000
   h.joint_count = 3;
   h.joint_bytes = 180;
+  h.skin_version = 0x01020304;
   std::array<std::uint8_t, kFrameHeaderBytes> bytes{};
   write_frame_header(h, bytes);
   const std::array<std::uint8_t, kFrameHeaderBytes> expected = {
-      'T',  'P',  'F', 'R', 4, 0, 3, 0, 14, 0, 0,    0,    41, 0, 0, 0, 0xa2, 0x05, 0, 0,
-      0xa2, 0x08, 0,   0,   0, 0, 0, 0, 0,  0, 0xe0, 0x3f, 3,  0, 0, 0, 180,  0,    0, 0};
+      'T', 'P', 'F', 'R', 5, 0, 4, 0, 14,   0,    0, 0, 41, 0, 0,   0, 0xa2, 0x05, 0, 0, 0xa2, 0x08,
+      0,   0,   0,   0,   0, 0, 0, 0, 0xe0, 0x3f, 3, 0, 0,  0, 180, 0, 0,    0,    4, 3, 2,    1};
   EXPECT_EQ(bytes, expected);
 }
 
@@ -241,7 +181,7 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   bad_magic[0] = 'X';
   EXPECT_FALSE(decode_frame(bad_magic, served.basis).is_ok());
   auto old_version = bytes;
-  old_version[4] = 3;  // a protocol 3 frame: the payload would be misread
+  old_version[4] = 4;  // a protocol 4 frame: the payload would be misread
   EXPECT_FALSE(decode_frame(old_version, served.basis).is_ok());
   auto bad_step = bytes;
   bad_step[31] = 0xff;  // NaN
@@ -254,83 +194,6 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   other.order.pop_back();
   other.rest.resize(3 * other.order.size());
   EXPECT_FALSE(decode_frame(bytes, other).is_ok());
-}
-
-// The grid of shuffled_grid with its part x > 0.5 turned rigidly by `angle` about the y axis
-// through (0.5, 0, 0) and lifted, and the frame's joints: joint 0 at rest, joint 1 the rotation.
-struct TurnedGrid {
-  std::vector<double> xyz;
-  std::vector<FrameJoint> joints;
-};
-TurnedGrid turned(const TestMesh& mesh, double angle) {
-  TurnedGrid t{mesh.xyz,
-               {{{0, 0, 0}, kIdentityRotation, true},
-                {{0.5, 0, 0}, {0.0, std::sin(angle / 2), 0.0, std::cos(angle / 2)}, false}}};
-  for (std::size_t v = 0; 3 * v < t.xyz.size(); ++v) {
-    const double x = mesh.xyz[3 * v] - 0.5, z = mesh.xyz[3 * v + 2];
-    if (x <= 0) continue;
-    t.xyz[3 * v] = 0.5 + std::cos(angle) * x + std::sin(angle) * z;
-    t.xyz[3 * v + 2] = 0.2 - std::sin(angle) * x + std::cos(angle) * z;
-  }
-  return t;
-}
-
-TEST(FramePrediction, RotatedPartCostsLessWithItsJointRotationAndDecodesWithinTheBound) {
-  // A plain difference of displacements predicts only translation: in a turned part consecutive
-  // differences are (R - I) e, many steps. With the turning joint's rotation in the frame the
-  // residuals there are quantization noise, so the payload shrinks by more than half.
-  const TestMesh mesh = shuffled_grid(40, 40, 0, 10);
-  auto grid = QuantizationGrid::around(kBox, 14);
-  Served served = serve(mesh, grid);
-  const TurnedGrid t = turned(mesh, 0.8);
-  FrameEncoder encoder(grid, served.basis);
-  const auto with_rotation = encoder.encode(1, 1, t.xyz, t.joints);
-  const auto rest_only = encoder.encode(1, 1, t.xyz, std::span(t.joints).first(1));
-  const auto payload = [](const std::vector<std::uint8_t>& frame) {
-    return read_frame_header(frame).value().payload_bytes;
-  };
-  EXPECT_LT(2 * payload(with_rotation), payload(rest_only))
-      << payload(with_rotation) << " vs " << payload(rest_only) << " payload bytes";
-  auto decoded = decode_frame(with_rotation, served.basis);
-  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
-  EXPECT_LE(worst_error(decoded->positions, t.xyz), grid.max_error() + 1e-6);
-}
-
-TEST(FramePrediction, AbsurdJointRotationDecodesWithoutOverflow) {
-  // A corrupt rotation (finite, far from unit norm) only makes the prediction wrong: the matrix
-  // entries are clamped and NaN taken as 0, so the integers stay bounded (UBSan would flag an
-  // overflowing cast).
-  const TestMesh mesh = shuffled_grid(10, 10, 0, 12);
-  auto grid = QuantizationGrid::around(kBox, 14);
-  Served served = serve(mesh, grid);
-  std::vector<FrameJoint> joints = {{{0, 0, 0}, {1e300, -1e300, 3.0, 1e200}, false},
-                                    {{0, 0, 0}, {1e300, 1e300, 1e300, 1e300}, false}};  // inf - inf
-  auto decoded =
-      decode_frame(FrameEncoder(grid, served.basis).encode(1, 1, mesh.xyz, joints), served.basis);
-  ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
-  // Encoder and decoder predict alike, so the frame is still exact to the grid.
-  EXPECT_LE(worst_error(decoded->positions, mesh.xyz), grid.max_error() + 1e-6);
-}
-
-TEST(FramePrediction, WrongJointRotationsDecodeElsewhere) {
-  // The decoder predicts from the frame's own joint records: swapping in another rotation moves
-  // the turned part by many steps (so the prediction really is used, and a frame needs no state
-  // from an earlier one).
-  const TestMesh mesh = shuffled_grid(30, 30, 0, 11);
-  auto grid = QuantizationGrid::around(kBox, 14);
-  Served served = serve(mesh, grid);
-  const TurnedGrid t = turned(mesh, 0.6);
-  auto bytes = FrameEncoder(grid, served.basis).encode(1, 1, t.xyz, t.joints);
-  const std::size_t w = kFrameHeaderBytes + kFrameJointBytes + 24 + 24;  // joint 1's w
-  const std::uint64_t one = std::bit_cast<std::uint64_t>(1.0);
-  const std::uint64_t y_zero = 0;
-  for (std::size_t i = 0; i < 8; ++i) {
-    bytes[w + i] = static_cast<std::uint8_t>(one >> (8 * i));
-    bytes[w - 16 + i] = static_cast<std::uint8_t>(y_zero >> (8 * i));  // joint 1's y
-  }
-  auto decoded = decode_frame(bytes, served.basis);
-  ASSERT_TRUE(decoded.is_ok());
-  EXPECT_GT(worst_error(decoded->positions, t.xyz), 10 * grid.max_error());
 }
 
 TEST(FrameOrder, IsAPermutationWhoseNeighboursInOrderAreNeighboursOnTheSurface) {
@@ -355,24 +218,6 @@ TEST(FrameOrder, IsAPermutationWhoseNeighboursInOrderAreNeighboursOnTheSurface) 
   // The walk leaves the surface only at dead ends; the shuffled file order almost never is an
   // edge. 90% leaves room for the dead ends of a 4,800-vertex grid (a few dozen).
   EXPECT_GE(static_cast<double>(adjacent), 0.9 * (n - 12));
-}
-
-TEST(FrameCodec, CoherentOrderMakesAMovedPatchCheaperThanFileOrder) {
-  // Half the surface displaced rigidly: in file (shuffled) order consecutive displacements jump
-  // between moved and still vertices; in the frame order they mostly do not.
-  const TestMesh mesh = shuffled_grid(100, 100, 0, 7);
-  const auto n = static_cast<std::uint32_t>(mesh.xyz.size() / 3);
-  auto grid = QuantizationGrid::around(kBox, 14);
-  Served served = serve(mesh, grid);
-  FrameBasis file_order = served.basis;
-  for (std::uint32_t v = 0; v < n; ++v) file_order.order[v] = v;
-  auto xyz = mesh.xyz;
-  for (std::size_t v = 0; v < n; ++v) {
-    if (xyz[3 * v] > 0.5) xyz[3 * v + 2] += 0.1 * (xyz[3 * v] - 0.5);
-  }
-  const auto coherent = FrameEncoder(grid, served.basis).encode(1, 1, xyz).size();
-  const auto shuffled = FrameEncoder(grid, file_order).encode(1, 1, xyz).size();
-  EXPECT_LT(2 * coherent, shuffled) << coherent << " vs " << shuffled << " bytes";
 }
 
 TEST(MeshCodec, SequentialMeshKeepsVertexOrderFacesAndFrameOrder) {

@@ -4,7 +4,7 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_executable(server_service_tests bridge_test.cpp frame_scheduling_test.cpp origin_check_test.cpp
-  service_test.cpp stgm_history_test.cpp thread_priority_test.cpp)
+  service_test.cpp skin_frames_test.cpp stgm_history_test.cpp thread_priority_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
 # Persistence and containment (issue 12); SQLite to age and inspect databases.
 find_package(SQLite3 REQUIRED)
@@ -18,7 +18,8 @@ if(PostgreSQL_FOUND)
   target_link_libraries(server_service_tests PRIVATE PostgreSQL::PostgreSQL)
 endif()
 # The browser-decoder check runs tests/server/browser_decoder_check.cjs with web_client's three.
-target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TENSEPOSE_SHARED_MESHES="${TENSEPOSE_SHARED_MESHES}")
 tensepose_warnings(server_service_tests)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 

@@ -22,7 +22,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   Api api(server.port());
   auto health = api.call("GET", "/api/v1/health");
   ASSERT_TRUE(health);
-  EXPECT_EQ(json::parse(health->body)["protocol"], 4);
+  EXPECT_EQ(json::parse(health->body)["protocol"], 5);
   auto samples = json::parse(api.call("GET", "/api/v1/samples")->body);
   ASSERT_GE(samples["samples"].size(), 2u);
 
@@ -45,10 +45,20 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto basis =
       protocol::read_frame_basis(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
   ASSERT_TRUE(basis.is_ok());
+  // The skin basis frames are predicted with; its version is the ETag (304 when unchanged).
+  auto skin_bytes = api.call("GET", base + "/skin", s.token);
+  ASSERT_EQ(skin_bytes->status, 200);
+  auto skin = protocol::read_skin_basis(
+      std::vector<std::uint8_t>(skin_bytes->body.begin(), skin_bytes->body.end()));
+  ASSERT_TRUE(skin.is_ok()) << skin.error().message;
+  const std::string etag = skin_bytes->get_header_value("ETag");
+  EXPECT_EQ(etag, "\"" + std::to_string(skin->version) + "\"");
+  EXPECT_EQ(api.call("GET", base + "/skin", s.token, "", "", {{"If-None-Match", etag}})->status,
+            304);
 
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":4})");
+  ws.send_text(R"({"type":"hello","protocol":5})");
   auto welcome =
       ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
   ASSERT_TRUE(welcome);
@@ -64,13 +74,14 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
       joints_text = joints_text || m.json()["type"] == "joints";
       return false;
     }
-    auto f = protocol::decode_frame(m.bytes(), basis.value());
+    auto f = protocol::decode_frame(m.bytes(), basis.value(), &skin.value());
     return f.is_ok() && f->header.edit_seq == 7;
   });
   ASSERT_TRUE(frame);
   EXPECT_FALSE(joints_text);
-  auto decoded = protocol::decode_frame(frame->bytes(), basis.value());
+  auto decoded = protocol::decode_frame(frame->bytes(), basis.value(), &skin.value());
   ASSERT_TRUE(decoded.is_ok());
+  EXPECT_EQ(decoded->header.skin_version, skin->version);
   ASSERT_EQ(decoded->joints.size(), ids.size());
   for (std::size_t j = 0; j < ids.size(); ++j) {
     // pose_for pins the first and the last joint; the others follow them.
@@ -85,11 +96,12 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
                       {{"Accept", "application/octet-stream"}});
   ASSERT_EQ(put->status, 200) << put->body;
   auto http_frame = protocol::decode_frame(
-      std::vector<std::uint8_t>(put->body.begin(), put->body.end()), basis.value());
+      std::vector<std::uint8_t>(put->body.begin(), put->body.end()), basis.value(), &skin.value());
   ASSERT_TRUE(http_frame.is_ok());
   EXPECT_EQ(http_frame->header.edit_seq, 8u);  // previous + 1
   auto pushed = ws.read_until([&](const WsMessage& m) {
-    return m.binary && protocol::decode_frame(m.bytes(), basis.value())->header.edit_seq == 8;
+    return m.binary &&
+           protocol::decode_frame(m.bytes(), basis.value(), &skin.value())->header.edit_seq == 8;
   });
   EXPECT_TRUE(pushed);
   auto stats =
@@ -105,6 +117,20 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
     return !m.binary && m.json()["type"] == "progress" && m.json()["fraction"] == 1.0;
   });
   EXPECT_TRUE(progress);
+  // Other weights, another skin: frames name it, and the one the client holds no longer decodes
+  // them (never a mis-decode: the client fetches GET /skin again).
+  auto reweighted = ws.read_until([&](const WsMessage& m) {
+    return m.binary && protocol::read_frame_header(m.bytes())->skin_version != skin->version;
+  });
+  ASSERT_TRUE(reweighted);
+  EXPECT_EQ(protocol::decode_frame(reweighted->bytes(), basis.value(), &skin.value()).error().code,
+            protocol::ErrorCode::kConflict);
+  auto refetched = api.call("GET", base + "/skin", s.token, "", "", {{"If-None-Match", etag}});
+  ASSERT_EQ(refetched->status, 200);
+  auto new_skin = protocol::read_skin_basis(
+      std::vector<std::uint8_t>(refetched->body.begin(), refetched->body.end()));
+  ASSERT_TRUE(new_skin.is_ok());
+  EXPECT_TRUE(protocol::decode_frame(reweighted->bytes(), basis.value(), &new_skin.value()));
 
   auto weights = api.call("GET", base + "/weights?joint=" + ids.back(), s.token);
   ASSERT_EQ(weights->status, 200);
@@ -130,7 +156,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
   WsClient last;
   ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
-  last.send_text(R"({"type":"hello","protocol":4})");
+  last.send_text(R"({"type":"hello","protocol":5})");
   ASSERT_TRUE(last.read_until(
       [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
@@ -339,7 +365,7 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
   ASSERT_TRUE(early);
   EXPECT_EQ(early->json()["error"]["code"], "conflict");
-  ws.send_text(R"({"type":"hello","protocol":4})");
+  ws.send_text(R"({"type":"hello","protocol":5})");
   ws.send_text("not json");
   ws.send_binary("\x01\x02");
   ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");

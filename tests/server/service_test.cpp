@@ -58,6 +58,16 @@ protocol::FrameBasis basis_of(const Session& session) {
   return basis ? std::move(basis.value()) : protocol::FrameBasis{};
 }
 
+// What a client reads from GET /skin (the session has weights).
+protocol::SkinBasis skin_of(const Session& session) {
+  auto skin = session.skin();
+  EXPECT_NE(skin, nullptr);
+  if (!skin) return {};
+  auto read = protocol::read_skin_basis(skin->bytes);
+  EXPECT_TRUE(read.is_ok());
+  return read ? std::move(read.value()) : protocol::SkinBasis{};
+}
+
 FramePtr edit_and_wait(Session& session, const protocol::PoseDoc& doc) {
   auto ticket = session.apply_edit(doc, std::nullopt);
   EXPECT_TRUE(ticket.is_ok()) << (ticket ? "" : ticket.error().message);
@@ -77,7 +87,8 @@ TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
   EXPECT_TRUE(s.summary().weights);
   FramePtr frame = edit_and_wait(s, bar_pose(s, 1.2));
   ASSERT_NE(frame, nullptr);
-  auto decoded = protocol::decode_frame(frame->bytes, basis_of(s));
+  const protocol::SkinBasis skin = skin_of(s);
+  auto decoded = protocol::decode_frame(frame->bytes, basis_of(s), &skin);
   ASSERT_TRUE(decoded.is_ok()) << decoded.error().message;
   EXPECT_EQ(decoded->header.vertex_count, s.mesh().num_vertices());
   EXPECT_EQ(decoded->header.edit_seq, 1u);
@@ -131,7 +142,8 @@ TEST_F(ServiceTest, FrameMatchesTheCoreDeformationWithinTheQuantizationBound) {
   ASSERT_TRUE(session.is_ok());
   FrameAndCore fc = frame_and_core(*session.value(), 0.8);
   ASSERT_NE(fc.frame, nullptr);
-  auto decoded = protocol::decode_frame(fc.frame->bytes, basis_of(*session.value()));
+  const protocol::SkinBasis skin = skin_of(*session.value());
+  auto decoded = protocol::decode_frame(fc.frame->bytes, basis_of(*session.value()), &skin);
   ASSERT_TRUE(decoded.is_ok());
   double worst = 0.0;
   for (Eigen::Index v = 0; v < fc.expected.rows(); ++v) {
@@ -164,14 +176,19 @@ TEST_F(ServiceTest, BrowserDecoderDecodesTheFrameToTheCoreDeformation) {
     const auto& served = *session.value()->mesh_draco();
     mesh.write(reinterpret_cast<const char*>(served.data()),
                static_cast<std::streamsize>(served.size()));
+    std::ofstream skin(dir / "skin.bin", std::ios::binary);
+    const auto& basis = session.value()->skin()->bytes;
+    skin.write(reinterpret_cast<const char*>(basis.data()),
+               static_cast<std::streamsize>(basis.size()));
     std::ofstream expected(dir / "expected.f64", std::ios::binary);
     expected.write(reinterpret_cast<const char*>(fc.expected.data()),
                    static_cast<std::streamsize>(fc.expected.size() * sizeof(double)));
   }
   const std::string command =
       "node " + std::string(TENSEPOSE_SOURCE_DIR) + "/tests/server/browser_decoder_check.cjs " +
-      (dir / "mesh.drc").string() + " " + (dir / "frame.bin").string() + " " +
-      (dir / "expected.f64").string() + " " + std::to_string(fc.bound) + " " + decoder.string();
+      (dir / "mesh.drc").string() + " " + (dir / "skin.bin").string() + " " +
+      (dir / "frame.bin").string() + " " + (dir / "expected.f64").string() + " " +
+      std::to_string(fc.bound) + " " + decoder.string();
   EXPECT_EQ(std::system(command.c_str()), 0) << command;
   std::filesystem::remove_all(dir);
 }

@@ -23,7 +23,7 @@ TEST(ServerIntegration, TwoClientsOnTwoSessionsSeeOnlyTheirOwnFrames) {
   WsClient wa, wb;
   ASSERT_EQ(wa.connect(server.ws_port(), stream_target(a)), 101);
   ASSERT_EQ(wb.connect(server.ws_port(), stream_target(b)), 101);
-  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":4})");
+  for (WsClient* w : {&wa, &wb}) w->send_text(R"({"type":"hello","protocol":5})");
   auto ids = joint_ids(api, a);
   wa.send_text(json{{"type", "pose"}, {"seq", 100}, {"pose", pose_for(ids, 0.9)}}.dump());
   wb.send_text(json{{"type", "pose"}, {"seq", 200}, {"pose", pose_for(ids, -0.9)}}.dump());
@@ -56,7 +56,7 @@ TEST(ServerIntegration, BurstOfEditsGetsFewerFramesEndingWithTheLastSeq) {
   auto ids = joint_ids(api, s);
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":4})");
+  ws.send_text(R"({"type":"hello","protocol":5})");
   const int edits = 200;
   for (int i = 1; i <= edits; ++i) {
     json pose = {{"joints",
@@ -108,7 +108,7 @@ TEST(ServerIntegration, AStreamTicketOpensOneStreamOfItsSessionOnce) {
   {
     WsClient ws;
     ASSERT_EQ(ws.connect(server.ws_port(), target), 101);
-    ws.send_text(R"({"type":"hello","protocol":4})");
+    ws.send_text(R"({"type":"hello","protocol":5})");
     auto welcome = ws.read_until([](const WsMessage& m) { return !m.binary; });
     ASSERT_TRUE(welcome);
     EXPECT_EQ(welcome->json()["type"], "welcome");

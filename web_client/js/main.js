@@ -52,6 +52,7 @@ let session = null;
 const pipeline = new FramePipeline(worker, {
   onFrame: (result) => session.showFrame(result),
   onError: (message) => session.frameFailed(message),
+  fetchSkin: () => api.skin(),
 });
 session = new Session(state, api, pipeline);
 const history = new History(() => state.signals.historyChanged.dispatch());

@@ -1,11 +1,11 @@
 // Draco decoding with three's examples/jsm/libs/draco decoder under node, on fixtures written by
 // the server's own protocol library (testkit/fixtures/make_fixtures.cc): the served mesh with its
-// frame order, and frame payloads of rotation-predicted displacements.
+// frame order, the skin basis, and frame payloads of residuals of the skin's linear blend.
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { DracoGeometryDecoder } from '../js/net/DracoGeometry.js';
 import { instantiateDraco } from '../js/net/FrameDecoding.js';
-import { applyPredictedFrame, restEdges } from '../js/net/FramePrediction.js';
+import { applySkinFrame, parseSkinBasis } from '../js/net/SkinBasis.js';
 import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm } from '../testkit/helpers.js';
 
 const info = fixtureInfo();
@@ -35,25 +35,30 @@ test('MeshWithoutFrameOrderHasNone', () => {
   assert.equal(decoder.decodeMesh(fixture(info.grid.plain)).frameOrder, null);
 });
 
-function applied(rest, frameOrder, residuals, joints) {
-  return applyPredictedFrame(rest, frameOrder, restEdges(rest, frameOrder, info.grid.step),
-    residuals, info.grid.step, joints, new Float32Array(3 * count));
+const skin = parseSkinBasis(fixture(info.skin.file).slice().buffer);
+
+function applied(rest, frameOrder, residuals, joints, withSkin = skin) {
+  return applySkinFrame(rest, frameOrder, residuals, info.grid.step, withSkin, joints,
+    new Float32Array(3 * count));
 }
 
 test('FrameDecodesToThePosedPositionsWithinTheQuantizationBound', () => {
   // Any reordering (frame order vs vertex order), axis swap or prediction differing from the
-  // server's (protocol/src/frame_prediction.h) would be off by steps, far beyond the bound.
+  // server's (protocol/src/skin_prediction.h) would be off by steps, far beyond the bound.
   const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
   const residuals = decoder.decodeDisplacements(fixture(info.frame.file), count);
   near(applied(rest, frameOrder, residuals, info.frame.joints), info.frame.positions);
 });
 
-test('FrameNeedsItsOwnJointRotationsToDecode', () => {
-  // The turned layer is predicted with joint 1's rotation: without it the prediction differs,
-  // so the same residuals land elsewhere.
+test('FrameNeedsItsSkinAndItsOwnJointStatesToDecode', () => {
+  // The turned layer is predicted by the blend of joint 1's motion: without the skin, or with
+  // the joints at rest, the prediction differs, so the same residuals land elsewhere.
   const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
   const residuals = decoder.decodeDisplacements(fixture(info.frame.file), count);
-  const positions = applied(rest, frameOrder, residuals, []);
+  const atRest = applied(rest, frameOrder, residuals, info.frame.rest_joints);
+  const worstAtRest = Math.max(...info.frame.positions.map((p, i) => Math.abs(atRest[i] - p)));
+  assert.ok(worstAtRest > 10 * bound, `worst error ${worstAtRest}`);
+  const positions = applied(rest, frameOrder, residuals, info.frame.joints, null);
   const worst = Math.max(...info.frame.positions.map((p, i) => Math.abs(positions[i] - p)));
   assert.ok(worst > 10 * bound, `worst error ${worst}`);
 });
@@ -70,7 +75,7 @@ test('RestFrameMovesNoVertex', () => {
   const { positions: rest, frameOrder } = decoder.decodeMesh(fixture(info.grid.file));
   const residuals = decoder.decodeDisplacements(fixture(info.frame.rest), count);
   assert.ok(residuals.every((d) => d === 0));
-  assert.deepEqual([...applied(rest, frameOrder, residuals, info.frame.joints)], [...rest]);
+  assert.deepEqual([...applied(rest, frameOrder, residuals, info.frame.rest_joints)], [...rest]);
 });
 
 test('PointCountDifferentFromTheHeaderIsRefused', () => {

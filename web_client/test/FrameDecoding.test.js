@@ -1,5 +1,6 @@
-// The frame worker's message protocol, driven without a Worker: init, frames decoded and
-// transferred, buffers recycled, errors reported as messages (never thrown into the worker).
+// The frame worker's message protocol, driven without a Worker: init, the skin basis taken,
+// frames decoded and transferred (or handed back when they name a skin it does not hold),
+// buffers recycled, errors reported as messages (never thrown into the worker).
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { FrameDecodingCore, instantiateDraco } from '../js/net/FrameDecoding.js';
@@ -8,7 +9,7 @@ import { fixture, fixtureInfo, dracoWrapperSource, dracoWasm, frameBytes } from 
 const info = fixtureInfo();
 const count = info.grid.positions.length / 3;
 
-async function readyCore() {
+async function readyCore(withSkin = true) {
   const sent = [];
   const core = new FrameDecodingCore((message, transfer) => sent.push({ message, transfer }),
     async (path) => {
@@ -19,12 +20,16 @@ async function readyCore() {
   assert.deepEqual(sent.shift().message, { type: 'ready' });
   await core.handle({ type: 'mesh', id: 1, buffer: fixture(info.grid.file).buffer });
   assert.equal(sent.shift().message.type, 'mesh');
+  if (withSkin) {
+    await core.handle({ type: 'skin', buffer: fixture(info.skin.file).buffer });
+    assert.deepEqual(sent.shift().message, { type: 'skin', version: info.skin.version });
+  }
   return { core, sent };
 }
 
-function pointsFrame(frame, editSeq) {
+function pointsFrame(frame, editSeq, skinVersion = info.skin.version) {
   return frameBytes({ frame, editSeq, vertexCount: count, payload: fixture(info.frame.file),
-    joints: info.frame.joints });
+    joints: info.frame.joints, skinVersion });
 }
 
 test('FrameIsDecodedAndItsPositionsTransferred', async () => {
@@ -46,6 +51,30 @@ test('FrameIsDecodedAndItsPositionsTransferred', async () => {
   // The grid's first layer is flat in z up to the small x-dependent tilt: normals near +-z.
   assert.ok(Math.abs(message.normals[2]) > 0.99, `normal z ${message.normals[2]}`);
   assert.ok(message.bounds.radius > 0);
+});
+
+test('FrameNamingASkinTheWorkerDoesNotHoldIsHandedBackUndecoded', async () => {
+  // Before any skin, or after the weights changed (another version): never decoded against the
+  // wrong prediction; the frame comes back (transferred) for the main thread to send again.
+  for (const [withSkin, version] of [[false, info.skin.version], [true, info.skin.version ^ 1]]) {
+    const { core, sent } = await readyCore(withSkin);
+    const buffer = pointsFrame(2, 2, version);
+    await core.handle({ type: 'frame', buffer });
+    const [{ message, transfer }] = sent;
+    assert.equal(message.type, 'needSkin');
+    assert.equal(message.version, version);
+    assert.equal(message.buffer, buffer);
+    assert.deepEqual(transfer, [buffer]);
+  }
+});
+
+test('SkinThatIsCorruptOrOfAnotherMeshIsReported', async () => {
+  const { core, sent } = await readyCore(false);
+  const bytes = fixture(info.skin.file);
+  bytes[bytes.length - 1] ^= 1;
+  await core.handle({ type: 'skin', buffer: bytes.buffer });
+  assert.equal(sent[0].message.type, 'skinError');
+  assert.match(sent[0].message.message, /not the hash/);
 });
 
 test('RecycledBuffersAreReusedForTheNextFrame', async () => {

@@ -10,15 +10,17 @@ const payload = new Uint8Array([1, 2, 3, 4, 5]);
 
 test('HeaderFieldsAreReadLittleEndianAtTheirOffsets', () => {
   const buffer = frameBytes({ frame: 0x01020304, editSeq: 77, vertexCount: 100000, payload,
-    step: 0.125 });
+    step: 0.125, skinVersion: 0x0a0b0c0d });
   const bytes = new Uint8Array(buffer);
   assert.deepEqual([...bytes.subarray(0, 4)], [0x54, 0x50, 0x46, 0x52]); // "TPFR"
   assert.equal(bytes[8], 0x04); // low byte first
   const header = parseFrameHeader(buffer);
   assert.deepEqual(header, {
-    version: 4, codec: 3, frame: 0x01020304, editSeq: 77, vertexCount: 100000, jointCount: 0,
+    version: 5, codec: 4, frame: 0x01020304, editSeq: 77, vertexCount: 100000, jointCount: 0,
     payloadOffset: FRAME_HEADER_BYTES, payloadLength: payload.byteLength, step: 0.125,
+    skinVersion: 0x0a0b0c0d,
   });
+  assert.deepEqual([...bytes.subarray(40, 44)], [0x0d, 0x0c, 0x0b, 0x0a]);
 });
 
 test('StepIsTheLittleEndianDoubleAtOffset24', () => {
@@ -34,15 +36,15 @@ test('StepThatIsNotPositiveIsRefused', () => {
   }
 });
 
-test('HeaderIsFortyBytes', () => {
-  assert.equal(FRAME_HEADER_BYTES, 40);
+test('HeaderIsFortyFourBytes', () => {
+  assert.equal(FRAME_HEADER_BYTES, 44);
   const header = parseFrameHeader(frameBytes({ frame: 1, editSeq: 0, vertexCount: 0,
     payload: new Uint8Array() }));
   assert.equal(header.payloadLength, 0);
 });
 
 test('ShortBufferIsRefused', () => {
-  assert.throws(() => parseFrameHeader(new ArrayBuffer(39)), FrameError);
+  assert.throws(() => parseFrameHeader(new ArrayBuffer(43)), FrameError);
 });
 
 test('NonBinaryFrameIsRefused', () => {

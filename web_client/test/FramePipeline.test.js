@@ -1,5 +1,6 @@
 // The main thread's frame slot: one frame in the worker, the newest one waiting, older ones
-// dropped; results older than the shown frame dropped; each result carries its joint states.
+// dropped; results older than the shown frame dropped; each result carries its joint states; a
+// frame naming a skin the worker lacks waits for GET /skin, then goes again.
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { FramePipeline } from '../js/net/FramePipeline.js';
@@ -16,16 +17,23 @@ function result(frame) {
     normals: new Float32Array(3), bounds: null, decodeMs: 1 };
 }
 
-function harness() {
+function harness(fetchSkin = async () => new ArrayBuffer(8)) {
   const worker = new FakeWorker();
   const shown = [];
   const errors = [];
+  const skinFetches = [];
   const pipeline = new FramePipeline(worker, {
     onFrame: (frame) => shown.push({ frame: frame.frame, result: frame }),
     onError: (message) => errors.push(message),
+    fetchSkin: () => {
+      skinFetches.push(1);
+      return fetchSkin();
+    },
   });
-  return { worker, pipeline, shown, errors };
+  return { worker, pipeline, shown, errors, skinFetches };
 }
+
+const settle = () => new Promise((resolve) => setImmediate(resolve));
 
 test('InitResolvesOnReadyAndRejectsOnFailure', async () => {
   const a = harness();
@@ -93,6 +101,44 @@ test('FrameErrorIsReportedAndTheNextFrameStillGoes', () => {
   worker.reply({ type: 'frameError', message: 'bad frame magic' });
   assert.deepEqual(errors, ['bad frame magic']);
   assert.equal(worker.frames().length, 2);
+});
+
+test('FrameNeedingASkinFetchesItThenGoesAgainOrANewerOneDoes', async () => {
+  const { worker, pipeline, shown, skinFetches } = harness();
+  const first = new ArrayBuffer(10);
+  pipeline.pushFrame(first);
+  worker.reply({ type: 'needSkin', version: 7, buffer: first });
+  await settle();
+  assert.equal(skinFetches.length, 1);
+  const skin = worker.posted.find((p) => p.message.type === 'skin');
+  assert.ok(skin, 'the fetched skin goes to the worker');
+  assert.deepEqual(skin.transfer, [skin.message.buffer]);
+  const newer = new ArrayBuffer(11);
+  pipeline.pushFrame(newer); // arrives while the skin is on its way: it replaces the first
+  worker.reply({ type: 'skin', version: 7 });
+  assert.equal(worker.frames().length, 2);
+  assert.equal(worker.frames()[1].message.buffer, newer);
+  worker.reply(result(2));
+  assert.deepEqual(shown.map((s) => s.frame), [2]);
+  // The same version named again (the fetched skin was already another one): dropped, no loop.
+  const stale = new ArrayBuffer(12);
+  pipeline.pushFrame(stale);
+  worker.reply({ type: 'needSkin', version: 7, buffer: stale });
+  await settle();
+  assert.equal(skinFetches.length, 1);
+  assert.equal(pipeline.counters.dropped, 2);
+});
+
+test('SkinThatCannotBeFetchedIsReportedAndStreamingGoesOn', async () => {
+  const { worker, pipeline, errors } = harness(async () => {
+    throw new Error('HTTP 409');
+  });
+  const first = new ArrayBuffer(10);
+  pipeline.pushFrame(first);
+  worker.reply({ type: 'needSkin', version: 3, buffer: first });
+  await settle();
+  assert.deepEqual(errors, ['skin basis: HTTP 409']);
+  assert.equal(worker.frames().length, 2, 'the frame goes again (it will ask no more)');
 });
 
 test('RestMeshRequestsResolveByTheirId', async () => {

@@ -124,7 +124,7 @@ test('PoseDocumentIsAPartialUpdateUnlessReplace', () => {
 });
 
 test('HelloAndPoseMessagesHaveTheWireShape', () => {
-  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 4 });
+  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 5 });
   assert.deepEqual(JSON.parse(poseMessage(7, { joints: [] })),
     { type: 'pose', seq: 7, pose: { joints: [] } });
 });
@@ -132,7 +132,7 @@ test('HelloAndPoseMessagesHaveTheWireShape', () => {
 const quantization = { bits: 14, origin: [-6, -6, -6], range: 18, step: 0.0011, max_error: 0.00055 };
 
 test('WelcomeIsParsedWithItsQuantizationGrid', () => {
-  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 4, session: 'abc',
+  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 5, session: 'abc',
     vertices: 1442, faces: 2880, codec: 1, frame: 13, edit_seq: 40, skeleton: true, weights: true,
     quantization }));
   assert.equal(welcome.editSeq, 40);

@@ -24,7 +24,7 @@ class FakeSocket {
   drop(code = 1006, reason = '') { this.onclose({ code, reason }); }
 }
 
-const welcome = (editSeq = 0) => ({ type: 'welcome', protocol: 4, session: 's', vertices: 3,
+const welcome = (editSeq = 0) => ({ type: 'welcome', protocol: 5, session: 's', vertices: 3,
   faces: 1, codec: 1, frame: 1, edit_seq: editSeq, skeleton: true, weights: false,
   quantization: { bits: 14, origin: [0, 0, 0], range: 1, step: 1e-4, max_error: 5e-5 } });
 
@@ -52,7 +52,7 @@ test('HelloIsTheFirstMessageAndTheStreamOpensOnWelcome', () => {
   assert.equal(socket().binaryType, 'arraybuffer');
   assert.equal(stream.state, StreamState.CONNECTING);
   socket().accept();
-  assert.deepEqual(socket().sent, [{ type: 'hello', protocol: 4 }]);
+  assert.deepEqual(socket().sent, [{ type: 'hello', protocol: 5 }]);
   assert.equal(stream.sendPose({ joints: [] }), null, 'no edits before the welcome');
   socket().say(welcome());
   assert.equal(stream.state, StreamState.OPEN);

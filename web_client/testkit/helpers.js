@@ -25,10 +25,10 @@ export function dracoWasm() {
 }
 
 // A frame (protocol/README.md section 6) around `payload` with the joint states `joints`
-// ([{position, rotation, fixed}], or flags in place of fixed); step defaults to the fixtures'
-// grid.
-export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], version = 4,
-  codec = 3, step = fixtureInfo().grid.step }) {
+// ([{position, rotation, fixed}], or flags in place of fixed) naming skin `skinVersion` (0:
+// none); step defaults to the fixtures' grid.
+export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], version = 5,
+  codec = 4, step = fixtureInfo().grid.step, skinVersion = 0 }) {
   const jointBytes = FRAME_JOINT_BYTES * joints.length;
   const bytes = new Uint8Array(FRAME_HEADER_BYTES + jointBytes + payload.byteLength);
   const view = new DataView(bytes.buffer);
@@ -42,6 +42,7 @@ export function frameBytes({ frame, editSeq, vertexCount, payload, joints = [], 
   view.setFloat64(24, step, true);
   view.setUint32(32, joints.length, true);
   view.setUint32(36, jointBytes, true);
+  view.setUint32(40, skinVersion, true);
   joints.forEach((joint, j) => {
     const at = FRAME_HEADER_BYTES + j * FRAME_JOINT_BYTES;
     [...joint.position, ...joint.rotation].forEach((v, i) => view.setFloat64(at + 8 * i, v, true));

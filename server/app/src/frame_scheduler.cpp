@@ -120,7 +120,8 @@ void FrameScheduler::run_frame_job() {
   for (const auto& joint : solved.joints) {
     joints.push_back({joint.position, joint.rotation, joint.fixed});
   }
-  frame->bytes = encoder_.encode(frame->number, frame->edit_seq, flat(*scratch_), joints);
+  frame->bytes = encoder_.encode(frame->number, frame->edit_seq, flat(*scratch_), joints,
+                                 solved.skin ? &solved.skin->basis : nullptr);
   frame->joints = solved.joints;
   const double encode_ms = ms_since(start);
   bool again = false;

@@ -91,6 +91,7 @@ protocol::Result<protocol::SkeletonResponse> PosingModel::set_skeleton(
     stiffness_ = doc.stiffness;
     gamma_ = doc.gamma;
     has_weights_ = false;
+    skin_.reset();
     painted_ = std::move(painted.value());
     target_ = Pose::all_free(*skeleton_);
     history_.clear();
@@ -136,6 +137,11 @@ bool PosingModel::has_weights() const {
   return has_weights_;
 }
 
+std::shared_ptr<const SessionSkin> PosingModel::skin() const {
+  std::lock_guard lock(pose_mutex_);
+  return skin_;
+}
+
 protocol::Result<protocol::WeightsResponse> PosingModel::compute_weights(
     const protocol::WeightsRequest& request, const std::function<void(double)>& progress) {
   return run_weights(request, nullptr, progress);
@@ -154,6 +160,7 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
   std::uint64_t generation = 0;
   Skeleton updated;
   double segment_length = 0.0;
+  std::vector<protocol::Vec3> origins;  // the rest frame origins c_k of the skin basis
   {
     std::lock_guard state(state_mutex_);
     if (!deformer_) return conflict("the session has no skeleton");
@@ -186,6 +193,9 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
       joints[k].beta = updated.joints[k].beta;
     }
     segment_length = deformer_->segment_length();
+    for (const JointFrame& f : deformer_->rest_frames()) {
+      origins.push_back({f.origin.x(), f.origin.y(), f.origin.z()});
+    }
     generation = skeleton_generation_;
   }
   struct Running {
@@ -212,6 +222,10 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
   for (std::int32_t j : result->regionless_joints) {
     response.regionless_joints.push_back(updated.joints[static_cast<std::size_t>(j)].name);
   }
+  const SkinWeights& w = result->weights;
+  auto skin = std::make_shared<SessionSkin>();
+  skin->basis = protocol::make_skin_basis({w.offsets, w.joint, w.weight}, std::move(origins));
+  skin->bytes = protocol::encode_skin_basis(skin->basis);
   std::lock_guard state(state_mutex_);
   if (generation != skeleton_generation_) return conflict("the skeleton changed meanwhile");
   if (Status s = deformer_->set_weights(std::move(result.value())); !s.is_ok()) {
@@ -222,6 +236,7 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
   gamma_ = options.gamma;
   painted_ = std::move(options.region_overrides);
   has_weights_ = true;
+  skin_ = std::move(skin);
   return response;
 }
 
@@ -321,6 +336,7 @@ FrameSolve PosingModel::solve_into(Positions& out) {
   std::vector<JointState> states = joint_states_of(*deformer_);
   std::lock_guard lock(pose_mutex_);
   solved.joints = joint_docs(states);
+  solved.skin = skin_;
   current_ = std::move(states);
   return solved;
 }

@@ -29,6 +29,7 @@
 #include "tensepose/protocol/responses.h"
 #include "tensepose/protocol/session_doc.h"
 #include "tensepose/protocol/skeleton_doc.h"
+#include "tensepose/protocol/skin_basis.h"
 
 namespace tp::server {
 
@@ -41,9 +42,16 @@ struct SessionLimits {
   int encode_speed = 5;
 };
 
+// The skin basis of the session's weights (protocol/skin_basis.h) and its bytes for GET /skin.
+struct SessionSkin {
+  protocol::SkinBasis basis;
+  std::vector<std::uint8_t> bytes;
+};
+
 // What the frame job's solve produced, for the frame and the statistics.
 struct FrameSolve {
   std::vector<protocol::JointStateDoc> joints;  // empty without a skeleton
+  std::shared_ptr<const SessionSkin> skin;      // of the weights blended; null without weights
   double solve_ms = 0.0, blend_ms = 0.0;
   MaybeError error;  // the deformer refused the target pose (the frame shows the previous one)
 };
@@ -73,6 +81,8 @@ class PosingModel {
       const protocol::RegionsRequest& request, const std::function<void(double)>& progress);
   std::int64_t painted_vertices() const;
   bool has_weights() const;
+  // The skin basis of the current weights; null without weights.
+  std::shared_ptr<const SessionSkin> skin() const;
   bool weights_running() const { return weights_running_.load(); }
   // Abandons a running weights computation for good (the session was deleted): it answers
   // not_found and changes nothing.
@@ -119,6 +129,7 @@ class PosingModel {
   double stiffness_ = 1.0, gamma_ = 1.5;
   PaintedVertices painted_;   // of skeleton_; the weights (when computed) smooth these
   bool has_weights_ = false;  // mirrors the deformer, for callers that must not wait for it
+  std::shared_ptr<const SessionSkin> skin_;  // of the deformer's weights (set under both locks)
   Pose target_;
   std::vector<JointState> current_;  // solved states of the latest frame
   PoseHistory history_;              // saved states for undo / redo / reset (leaf lock)

@@ -58,6 +58,8 @@ class Session {
   protocol::Result<protocol::WeightsResponse> paint_regions(
       const protocol::RegionsRequest& request);
   protocol::Result<protocol::WeightsDump> weights() const;
+  // GET /skin: the skin basis of the current weights (frames name its version); null without.
+  std::shared_ptr<const SessionSkin> skin() const { return model_->skin(); }
   protocol::Result<protocol::JointWeightsDump> joint_weights(const std::string& joint) const;
 
   // A pose edit: validated, merged into the target pose, frame scheduled. seq: the client's

@@ -29,6 +29,23 @@ void add_session_itself(httplib::Server& http, BodyLimits& bodies, const Routes&
              res.set_content(reinterpret_cast<const char*>(bytes->data()), bytes->size(),
                              "application/x-draco");
            }));
+  // The skin basis frames are predicted with (protocol/README.md section 6.2); its version is
+  // the ETag, so a client that already has it gets 304 Not Modified.
+  http.Get(kSession + "/skin", r.session_route([](const Routes& self, const SessionPtr& s,
+                                                  const Request& req, Response& res) {
+    auto skin = s->skin();
+    if (!skin) {
+      return self.send_error(res, {ErrorCode::kConflict, "the session has no weights yet", ""});
+    }
+    const std::string etag = "\"" + std::to_string(skin->basis.version) + "\"";
+    res.set_header("ETag", etag);
+    if (req.get_header_value("If-None-Match") == etag) {
+      res.status = 304;
+      return;
+    }
+    res.set_content(reinterpret_cast<const char*>(skin->bytes.data()), skin->bytes.size(),
+                    "application/octet-stream");
+  }));
   bodies.Post(kSession + "/pick", r.session_route([](const Routes& self, const SessionPtr& s,
                                                      const Request& req, Response& res) {
     auto body = self.body_json(req, res);

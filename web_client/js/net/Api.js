@@ -126,6 +126,13 @@ export class Api {
     return response.arrayBuffer();
   }
 
+  // The skin basis frames are predicted with (protocol/README.md section 6.2), as bytes.
+  async skin() {
+    const response = await this.#request('GET', this.#sessionPath('/skin'),
+      { accept: 'application/octet-stream' });
+    return response.arrayBuffer();
+  }
+
   async pick(origin, direction) {
     return parsePick(await this.#json('POST', '/pick', { json: { origin, direction } }));
   }

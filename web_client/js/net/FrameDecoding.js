@@ -1,25 +1,29 @@
 // FrameDecoding: the frame worker's logic, apart from the Worker global so node can test it.
-// The worker owns the Draco decoder and the rest mesh (positions, triangles and frame order: a
+// The worker owns the Draco decoder, the rest mesh (positions, triangles and frame order: a
 // frame is each vertex's displacement from rest in grid steps, listed in frame order, as the
-// residual of a rotation-aware prediction, FramePrediction.js; protocol/README.md section 6); the
-// main thread sends it
-// binary frames (transferred, not copied) and gets back positions, vertex normals and bounds in
-// buffers it hands back for reuse, so steady streaming allocates nothing per frame and the main
-// thread only copies arrays into the existing geometry.
+// residual of the linear blend the skin basis predicts, SkinBasis.js; protocol/README.md section
+// 6) and the skin basis of GET /skin; the main thread sends it binary frames (transferred, not
+// copied) and gets back positions, vertex normals and bounds in buffers it hands back for reuse,
+// so steady streaming allocates nothing per frame and the main thread only copies arrays into
+// the existing geometry. A frame naming a skin version the worker does not hold is handed back
+// undecoded (needSkin): the main thread fetches GET /skin, sends it, and sends the frame again.
 //
 // Messages in:  {type:'init', decoderPath}          load draco_wasm_wrapper.js + draco_decoder.wasm
 //               {type:'mesh', id, buffer}           the rest mesh (Draco triangle mesh)
+//               {type:'skin', buffer}               GET /skin of the session (after its mesh)
 //               {type:'frame', buffer}              a binary WebSocket frame (header + Draco)
 //               {type:'recycle', positions, normals} arrays the main thread is done with
 // Messages out: {type:'ready'} | {type:'failed', message}
 //               {type:'mesh', id, positions, normals, indices, bounds} | {type:'meshError', id, message}
 //               {type:'frame', frame, editSeq, vertexCount, joints, positions, normals, bounds,
 //                decodeMs}  joints: the frame's joint states in the skeleton's order
+//               {type:'skin', version} | {type:'skinError', message}
+//               {type:'needSkin', version, buffer}   the frame, undecoded, and the skin it names
 //               {type:'frameError', message}
 
 import { parseFrameHeader, parseFrameJoints } from './FrameHeader.js';
 import { DracoGeometryDecoder } from './DracoGeometry.js';
-import { applyPredictedFrame, restEdges } from './FramePrediction.js';
+import { applySkinFrame, parseSkinBasis } from './SkinBasis.js';
 import { computeVertexNormals, computeBounds } from './VertexNormals.js';
 
 // Evaluates three's Emscripten wrapper source and instantiates it on the given wasm bytes.
@@ -55,8 +59,7 @@ export class FrameDecodingCore {
   #rest = null;
   #order = null;
   #steps = null;
-  #edges = null; // restEdges of the rest mesh for #edgesStep
-  #edgesStep = 0;
+  #skin = null; // parseSkinBasis of GET /skin, for the rest mesh held
   #vertexCount = 0;
   #spare = [];
 
@@ -79,6 +82,9 @@ export class FrameDecodingCore {
         break;
       case 'mesh':
         this.#decodeMesh(message.id, message.buffer);
+        break;
+      case 'skin':
+        this.#takeSkin(message.buffer);
         break;
       case 'frame':
         this.#decodeFrame(message.buffer);
@@ -103,13 +109,26 @@ export class FrameDecodingCore {
       this.#rest = positions.slice();
       this.#order = frameOrder;
       this.#steps = null;
-      this.#edges = null;
+      this.#skin = null;
       this.#vertexCount = positions.length / 3;
       this.#spare = [];
       this.#post({ type: 'mesh', id, positions, normals, indices, bounds: computeBounds(positions) },
         [positions.buffer, normals.buffer, indices.buffer]);
     } catch (error) {
       this.#post({ type: 'meshError', id, message: String(error.message ?? error) }, []);
+    }
+  }
+
+  #takeSkin(buffer) {
+    try {
+      const skin = parseSkinBasis(buffer);
+      if (skin.vertexCount !== this.#vertexCount) {
+        throw new Error(`skin of ${skin.vertexCount} vertices for a mesh of ${this.#vertexCount}`);
+      }
+      this.#skin = skin;
+      this.#post({ type: 'skin', version: skin.version }, []);
+    } catch (error) {
+      this.#post({ type: 'skinError', message: String(error.message ?? error) }, []);
     }
   }
 
@@ -123,17 +142,21 @@ export class FrameDecodingCore {
         throw new Error(`frame of ${header.vertexCount} vertices for a mesh of ${this.#vertexCount}`);
       }
       const joints = parseFrameJoints(buffer, header);
+      const skin = header.skinVersion === 0 ? null : this.#skin;
+      if (header.skinVersion !== 0 && skin?.version !== header.skinVersion) {
+        this.#post({ type: 'needSkin', version: header.skinVersion, buffer }, [buffer]);
+        return;
+      }
+      if (skin && skin.jointCount !== header.jointCount) {
+        throw new Error(`frame of ${header.jointCount} joints for a skin of ${skin.jointCount}`);
+      }
       const payload = new Uint8Array(buffer, header.payloadOffset, header.payloadLength);
       const length = header.vertexCount * 3;
       const index = this.#spare.findIndex((set) => set.positions.length === length);
       const reuse = index >= 0 ? this.#spare.splice(index, 1)[0] : null;
       this.#steps = this.#decoder.decodeDisplacements(payload, header.vertexCount, this.#steps);
-      if (!this.#edges || this.#edgesStep !== header.step) {
-        this.#edges = restEdges(this.#rest, this.#order, header.step);
-        this.#edgesStep = header.step;
-      }
-      const positions = applyPredictedFrame(this.#rest, this.#order, this.#edges, this.#steps,
-        header.step, joints, reuse?.positions ?? new Float32Array(length));
+      const positions = applySkinFrame(this.#rest, this.#order, this.#steps, header.step, skin,
+        joints, reuse?.positions ?? new Float32Array(length));
       const normals = computeVertexNormals(positions, this.#indices,
         reuse?.normals ?? new Float32Array(length));
       this.#post({

@@ -1,16 +1,17 @@
-// FrameHeader: the 40-byte little-endian header in front of every binary frame on the WebSocket,
+// FrameHeader: the 44-byte little-endian header in front of every binary frame on the WebSocket,
 // and the joint section after it. Layout (protocol/README.md section 6): magic "TPFR", u16
-// version (4), u16 codec (3), u32 frame number, u32 last edit seq, u32 vertex count, u32 payload
-// length, f64 grid step, u32 joint count, u32 joint bytes (60 per joint); then one 60-byte record
-// per joint in the skeleton's order (f64 position xyz, f64 rotation xyzw, u32 flags, bit 0 =
-// fixed), then the Draco payload of predicted displacements' residuals.
+// version (5), u16 codec (4), u32 frame number, u32 last edit seq, u32 vertex count, u32 payload
+// length, f64 grid step, u32 joint count, u32 joint bytes (60 per joint), u32 skin version (of
+// GET /skin, 0: none); then one 60-byte record per joint in the skeleton's order (f64 position
+// xyz, f64 rotation xyzw, u32 flags, bit 0 = fixed), then the Draco payload of the residuals of
+// the skin's linear blend.
 // Shared by the decoding worker and the unit tests, so it imports nothing.
 
 export const FRAME_MAGIC = 'TPFR';
-export const FRAME_HEADER_BYTES = 40;
+export const FRAME_HEADER_BYTES = 44;
 export const FRAME_JOINT_BYTES = 60;
-export const FRAME_VERSION = 4;
-export const CODEC_DRACO_ROTATION_PREDICTED = 3;
+export const FRAME_VERSION = 5;
+export const CODEC_DRACO_SKIN_PREDICTED = 4;
 
 export class FrameError extends Error {
   constructor(message) {
@@ -20,7 +21,8 @@ export class FrameError extends Error {
 }
 
 // Parses and checks the header of `buffer` (an ArrayBuffer). Returns
-// {version, codec, frame, editSeq, vertexCount, jointCount, payloadOffset, payloadLength, step};
+// {version, codec, frame, editSeq, vertexCount, jointCount, payloadOffset, payloadLength, step,
+// skinVersion};
 // throws FrameError for anything a decoder could not trust.
 export function parseFrameHeader(buffer) {
   if (!(buffer instanceof ArrayBuffer)) throw new FrameError('frame is not binary');
@@ -41,12 +43,13 @@ export function parseFrameHeader(buffer) {
     payloadOffset: FRAME_HEADER_BYTES + view.getUint32(36, true),
     payloadLength: view.getUint32(20, true),
     step: view.getFloat64(24, true),
+    skinVersion: view.getUint32(40, true),
   };
   const jointBytes = header.payloadOffset - FRAME_HEADER_BYTES;
   if (header.version !== FRAME_VERSION) {
     throw new FrameError(`unsupported frame version ${header.version}`);
   }
-  if (header.codec !== CODEC_DRACO_ROTATION_PREDICTED) {
+  if (header.codec !== CODEC_DRACO_SKIN_PREDICTED) {
     throw new FrameError(`unsupported codec ${header.codec}`);
   }
   if (!(Number.isFinite(header.step) && header.step > 0)) {

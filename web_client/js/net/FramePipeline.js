@@ -1,7 +1,11 @@
 // FramePipeline: the main thread's side of frame decoding. Keeps at most one frame in the worker
 // and one waiting (a newer arrival replaces the waiting one: stale frames are dropped, never
 // queued), drops results older than what is shown, and recycles the typed arrays once the view
-// has copied them. Each frame carries its own joint states (decoded by the worker).
+// has copied them. Each frame carries its own joint states (decoded by the worker). A frame that
+// names a skin basis the worker does not hold comes back undecoded: the pipeline fetches GET
+// /skin (fetchSkin), hands it to the worker and sends the frame again (or a newer one that came
+// meanwhile); a version it already fetched without getting it (the weights changed again) drops
+// the frame instead of asking again: a newer frame names the newer skin.
 
 export class FramePipeline {
   #worker;
@@ -14,13 +18,17 @@ export class FramePipeline {
   #inFlight = false;
   #pending = null;
   #lastShown = 0;
+  #fetchSkin;
+  #skinAsked = 0; // the skin version last fetched for a frame that needed it
   counters = { received: 0, dropped: 0, shown: 0, errors: 0 };
 
   // worker: {postMessage(message, transfer), onmessage}; onFrame(result) gets
   // {frame, editSeq, vertexCount, joints, positions, normals, bounds, decodeMs} and must call
-  // recycle(result) when done with its arrays; onError(message) for a frame that failed.
-  constructor(worker, { onFrame, onError }) {
+  // recycle(result) when done with its arrays; onError(message) for a frame that failed;
+  // fetchSkin() resolves to the bytes (ArrayBuffer) of the session's GET /skin.
+  constructor(worker, { onFrame, onError, fetchSkin }) {
     this.#worker = worker;
+    this.#fetchSkin = fetchSkin;
     this.#onFrame = onFrame;
     this.#onError = onError;
     worker.onmessage = (event) => this.#receive(event.data);
@@ -55,6 +63,7 @@ export class FramePipeline {
 
   // A new connection (or a restarted server) may number frames from 1 again.
   resetSequence() {
+    this.#skinAsked = 0;
     this.#lastShown = 0;
   }
 
@@ -87,6 +96,25 @@ export class FramePipeline {
     }
   }
 
+  // Still in flight while the skin is fetched: newer frames wait as #pending, the newest wins.
+  #needSkin({ version, buffer }) {
+    if (version === this.#skinAsked) {
+      this.counters.dropped += 1;
+      this.#next();
+      return;
+    }
+    this.#skinAsked = version;
+    if (!this.#pending) this.#pending = buffer;
+    else this.counters.dropped += 1;
+    this.#fetchSkin().then(
+      (skin) => this.#worker.postMessage({ type: 'skin', buffer: skin }, [skin]),
+      (error) => {
+        this.counters.errors += 1;
+        this.#onError(`skin basis: ${error.message ?? error}`);
+        this.#next();
+      });
+  }
+
   #receive(message) {
     switch (message.type) {
       case 'ready':
@@ -114,7 +142,14 @@ export class FramePipeline {
         this.counters.shown += 1;
         this.#onFrame(message);
         break;
+      case 'needSkin':
+        this.#needSkin(message);
+        break;
+      case 'skin':
+        this.#next();
+        break;
       case 'frameError':
+      case 'skinError':
         this.#next();
         this.counters.errors += 1;
         this.#onError(message.message);

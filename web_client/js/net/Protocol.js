@@ -10,7 +10,7 @@ export {
   ApiError, ProtocolError, describeError, errorFromResponse, isRetryable, retryAfterMs,
 } from './ApiErrors.js';
 
-export const PROTOCOL_VERSION = 4;
+export const PROTOCOL_VERSION = 5;
 export const API_BASE = '/api/v1';
 
 // Mesh formats the server accepts on upload, by file extension. Not glTF text (.gltf): its

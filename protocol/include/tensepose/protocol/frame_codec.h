@@ -1,25 +1,25 @@
-// Binary frames (README section 6): a 40-byte little-endian header, the joint states of the
+// Binary frames (README section 6): a 44-byte little-endian header, the joint states of the
 // frame, then a Draco point cloud of each vertex's displacement from its rest position, in grid
-// steps, in the session's frame order, as the residual of a rotation-aware prediction.
+// steps, in the session's frame order, as the residual of the linear blend the client computes
+// from the skin basis (skin_basis.h) and the frame's joint states.
 //
 // Header: "TPFR" | u16 version | u16 codec | u32 frame | u32 edit seq | u32 vertices |
-//         u32 payload | f64 step | u32 joints | u32 joint bytes.
+//         u32 payload | f64 step | u32 joints | u32 joint bytes | u32 skin version.
 // Joint section: `joints` records of 60 bytes in the skeleton's joint order: f64 position xyz,
 // f64 rotation quaternion xyzw, u32 flags (bit 0: fixed). float64 because these are the solver's
 // joint states exactly as GET /pose and the pose documents carry them (JSON doubles): a page that
 // sends a joint back as it read it from a frame pins it where the solver put it, not 1e-7 off.
 // At 15 joints the section is 900 bytes; joint bytes = 60 * joints lets a reader check the count.
-// Payload (codec 3): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
-// no prediction scheme, of one 3 x int32 GENERIC attribute. Point k stands for vertex order[k]
-// (frame_order.h) whose displacement is d_k = round((p - rest) / step) per axis, where rest is
-// the vertex as GET /mesh decodes (on the session's fixed QuantizationGrid) and p the deformed
-// position clamped to the grid's cube. The point holds d_k minus its prediction d_(k-1) +
-// round((R - I) e_k): e_k the rest edge from the previous point in grid steps, R the rotation of
-// one of the frame's joints (or none), chosen from the already decoded points
-// (frame_prediction.h, README section 6.1). The decoder predicts the same and computes
-// rest + d * step: within step / 2 of p, the grid's max_error. Joint by joint a posed mesh moves
-// nearly rigidly, so the residuals are mostly 0 or +-1. Every frame decodes on its own, given
-// the rest mesh.
+// Payload (codec 4): POINT_CLOUD_SEQUENTIAL_ENCODING (the kd-tree encoder reorders points),
+// no prediction scheme, of one 3 x int32 GENERIC attribute. Point k stands for vertex v =
+// order[k] (frame_order.h) whose displacement is d_v = round((p - rest) / step) per axis, where
+// rest is the vertex as GET /mesh decodes (on the session's fixed QuantizationGrid) and p the
+// deformed position clamped to the grid's cube. The point holds d_v minus the prediction of
+// section 6.1 (skin_prediction.h): the linear blend of Eqn. 3.8 of the frame's joints with the
+// skin basis named by the header's skin version, or 0 when the version is 0 (no weights: the
+// server's frames are then the rest mesh, which a zero prediction gives exactly). The decoder
+// predicts the same and computes rest + d * step: within step / 2 of p, the grid's max_error.
+// Every frame decodes on its own, given the rest mesh and the skin basis it names.
 #pragma once
 
 #include <array>
@@ -31,27 +31,29 @@
 
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/quantization.h"
+#include "tensepose/protocol/skin_basis.h"
 #include "tensepose/protocol/types.h"
 #include "tensepose/protocol/version.h"
 
 namespace tp::protocol {
 
-inline constexpr std::size_t kFrameHeaderBytes = 40;
+inline constexpr std::size_t kFrameHeaderBytes = 44;
 inline constexpr std::size_t kFrameJointBytes = 60;
 inline constexpr std::uint32_t kFrameJointFixed = 1;  // the only flag a joint record may carry
 inline constexpr std::array<std::uint8_t, 4> kFrameMagic = {'T', 'P', 'F', 'R'};
-inline constexpr std::uint16_t kCodecDracoRotationPredicted = 3;
+inline constexpr std::uint16_t kCodecDracoSkinPredicted = 4;
 
 struct FrameHeader {
   std::uint16_t version = kProtocolVersion;
-  std::uint16_t codec = kCodecDracoRotationPredicted;
+  std::uint16_t codec = kCodecDracoSkinPredicted;
   std::uint32_t frame = 0;
   std::uint32_t edit_seq = 0;
   std::uint32_t vertex_count = 0;
   std::uint32_t payload_bytes = 0;
   double step = 0.0;  // the grid step displacements count in, > 0
   std::uint32_t joint_count = 0;
-  std::uint32_t joint_bytes = 0;  // kFrameJointBytes * joint_count
+  std::uint32_t joint_bytes = 0;   // kFrameJointBytes * joint_count
+  std::uint32_t skin_version = 0;  // SkinBasis::version the payload is predicted with, 0: none
 };
 
 // One joint's solved state in a frame; the id is the skeleton's joint at the same index.
@@ -89,9 +91,12 @@ class FrameEncoder {
 
   // xyz: 3 * vertex_count coordinates (x0 y0 z0 x1 ...) in vertex order. Coordinates outside the
   // grid are clamped. joints: the solved joint states in the skeleton's order (empty without one).
+  // skin: the session's skin basis (null without weights); one of another joint or vertex count
+  // than the frame's is not used (the frame names skin version 0).
   std::vector<std::uint8_t> encode(std::uint32_t frame, std::uint32_t edit_seq,
                                    std::span<const double> xyz,
-                                   std::span<const FrameJoint> joints = {});
+                                   std::span<const FrameJoint> joints = {},
+                                   const SkinBasis* skin = nullptr);
 
   const QuantizationGrid& grid() const;
   std::uint32_t vertex_count() const;
@@ -113,7 +118,10 @@ Result<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> 
                                                   const FrameHeader& header);
 
 // Full check: header, joint section, vertex count equal to the basis', Draco point cloud with one
-// 3 x int32 attribute and exactly vertex_count points.
-Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis);
+// 3 x int32 attribute and exactly vertex_count points. A frame naming a skin version needs that
+// skin (same version, vertex and joint counts): without it the answer is kConflict, the caller
+// fetches GET /skin and decodes again; nothing is decoded against another skin.
+Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis,
+                                  const SkinBasis* skin = nullptr);
 
 }  // namespace tp::protocol
