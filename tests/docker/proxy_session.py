@@ -207,7 +207,7 @@ def main():
 
     # HTTP: health, the UI and its three.js module, through the proxy.
     headers, health = api.json("GET", "/api/v1/health")
-    expect(health.get("status") == "ok" and health.get("protocol") == 4,
+    expect(health.get("status") == "ok" and health.get("protocol") == 5,
            f"GET /api/v1/health via nginx: {health}")
     expect(headers.get("content-type", "").startswith("application/json"), "  ... as application/json")
     code, headers, body = api.request("GET", "/")
@@ -236,11 +236,11 @@ def main():
     ws = WebSocket(stream, t)
     expect(ws.status == 101 and ws.accept_ok, f"WebSocket upgrade via nginx: {ws.status_line}")
     try:
-        ws.send_json({"type": "hello", "protocol": 4})
+        ws.send_json({"type": "hello", "protocol": 5})
         _, welcome, _ = ws.wait_for("welcome", lambda k, m: k == "text" and m.get("type") in
                                     ("welcome", "error"), t)
         expect(welcome.get("type") == "welcome" and welcome.get("session") == sid and
-               welcome.get("protocol") == 4 and welcome.get("vertices") == vertices,
+               welcome.get("protocol") == 5 and welcome.get("vertices") == vertices,
                f"welcome for session {sid[:8]}..., {vertices} vertices")
         _, first, _ = ws.wait_for("first binary frame", lambda k, m: k == "binary", t)
         h0 = frame_header(first)
