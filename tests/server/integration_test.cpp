@@ -200,6 +200,10 @@ TEST(ServerIntegration, LimitsFromFlagsAreEnforced) {
           R"({"joints":[{"id":"a","position":[0.5,0.5,0.2]},{"id":"b","position":[0.5,0.5,0.5]},
                                       {"id":"c","position":[0.5,0.5,0.8]}],"segments":[]})"),
       422, "limit_exceeded", "/joints");
+  // No weights (no skeleton even): no skin basis; its frames name skin version 0.
+  expect_error(
+      api.call("GET", "/api/v1/sessions/" + body["id"].get<std::string>() + "/skin", body["token"]),
+      409, "conflict");
   EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
 }
 
@@ -344,11 +348,12 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   WsClient no_token;
   EXPECT_EQ(no_token.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream"), 401);
 
-  // A protocol 3 client (it would read codec 3 payloads as plain differences) is refused with the
-  // documented error and a protocol-error close, before any frame reaches it.
+  // A protocol 4 client (it would read codec 4 residuals as codec 3's rotation-predicted ones and
+  // a 44-byte header as 40) is refused with the documented error and a protocol-error close,
+  // before any frame reaches it.
   WsClient old_client;
   ASSERT_EQ(old_client.connect(server.ws_port(), stream_target(s)), 101);
-  old_client.send_text(R"({"type":"hello","protocol":3})");
+  old_client.send_text(R"({"type":"hello","protocol":4})");
   auto refusal = old_client.read();
   ASSERT_TRUE(refusal);
   ASSERT_FALSE(refusal->binary);

@@ -17,8 +17,8 @@ export class DracoGeometryDecoder {
   }
 
   // Decodes a frame payload: a point cloud of `expectedCount` points with one 3 x int32
-  // attribute (in grid steps, in frame order: the residuals FramePrediction.js turns into
-  // displacements). Writes into `out` (Int32Array of expectedCount * 3) when it has the right
+  // attribute (in grid steps, in frame order: the residuals SkinBasis.js's applySkinFrame turns
+  // into displacements). Writes into `out` (Int32Array of expectedCount * 3) when it has the right
   // length; returns the array written.
   decodeDisplacements(bytes, expectedCount, out) {
     const draco = this.#draco;
