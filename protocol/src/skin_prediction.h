@@ -38,10 +38,11 @@ struct JointMotion {
 // One per joint record, joints.size() == skin.origins.size() (the caller checks).
 std::vector<JointMotion> joint_motions(std::span<const FrameJoint> joints, const SkinBasis& skin);
 
-// Grid steps x rounded as floor(x + 0.5); 0 when x is NaN or beyond +-2^31 (a corrupt frame's
-// joints: the integers stay bounded, the decoded positions are then wrong but finite).
+// Grid steps x rounded as floor(x + 0.5); 0 when x is NaN or beyond +-2^30 (a corrupt frame's
+// joints: the integers stay bounded, the decoded positions are then wrong but finite; and a
+// displacement on a grid of at most 20 bits minus a prediction fits the payload's int32).
 inline std::int64_t round_steps(double x) {
-  if (!(std::fabs(x) < 2147483648.0)) return 0;
+  if (!(std::fabs(x) < 1073741824.0)) return 0;
   return static_cast<std::int64_t>(std::floor(x + 0.5));
 }
 

@@ -104,9 +104,9 @@ export function jointMotions(joints, skin) {
   return out;
 }
 
-// floor(x + 0.5), 0 when x is NaN or beyond +-2^31 (a corrupt frame's joints).
+// floor(x + 0.5), 0 when x is NaN or beyond +-2^30 (a corrupt frame's joints).
 function roundSteps(x) {
-  if (!(Math.abs(x) < 2147483648)) return 0;
+  if (!(Math.abs(x) < 1073741824)) return 0;
   return Math.floor(x + 0.5);
 }
 
