@@ -4,7 +4,8 @@
 find_package(Boost 1.74 REQUIRED)
 
 add_executable(server_service_tests bridge_test.cpp frame_scheduling_test.cpp origin_check_test.cpp
-  service_test.cpp skin_frames_test.cpp stgm_history_test.cpp thread_priority_test.cpp)
+  service_restart_test.cpp service_test.cpp skin_frames_test.cpp stgm_history_test.cpp
+  thread_priority_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
 # Persistence and containment (issue 12); SQLite to age and inspect databases.
 find_package(SQLite3 REQUIRED)
@@ -26,7 +27,7 @@ gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 find_package(ZLIB REQUIRED)
 add_executable(server_integration_tests integration_test.cpp streaming_test.cpp server_process.cpp
   free_port.cpp durability_test.cpp liveness_test.cpp overload_test.cpp region_brush_test.cpp
-  transport_limits_test.cpp ws_client.cpp)
+  transport_limits_test.cpp upload_test.cpp ws_client.cpp)
 target_link_libraries(server_integration_tests PRIVATE
   tensepose::protocol PkgConfig::HTTPLIB Boost::headers Threads::Threads ZLIB::ZLIB SQLite::SQLite3
   GTest::gtest_main)

@@ -1,5 +1,6 @@
 // Service and sessions without sockets: frames reflect edits and match the core's own
-// deformation, bad input changes nothing, bursts coalesce, sessions persist and expire.
+// deformation, bad input changes nothing, bursts coalesce, documents round-trip, sessions
+// expire (restarts in service_restart_test.cpp).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -9,7 +10,7 @@
 #include <thread>
 
 #include "ids.h"
-#include "service.h"
+#include "service_support.h"
 #include "tensepose/bridge/pose_convert.h"
 #include "tensepose/bridge/skeleton_convert.h"
 #include "tensepose/core/rig.h"
@@ -20,64 +21,6 @@ namespace tp::server {
 namespace {
 
 using namespace std::chrono_literals;
-
-std::filesystem::path temp_dir(const std::string& name) {
-  std::mt19937_64 rng(std::random_device{}());
-  auto dir =
-      std::filesystem::temp_directory_path() / ("tensepose-" + name + "-" + std::to_string(rng()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-ServiceOptions options(const std::string& data_dir = "") {
-  ServiceOptions o;
-  o.data_dir = data_dir;
-  o.workers = 2;
-  return o;
-}
-
-protocol::PoseDoc bend(const std::string& joint, double angle) {
-  protocol::PoseDoc doc;
-  doc.joints.push_back(
-      {joint, true, std::nullopt, protocol::Quat{0, 0, std::sin(angle / 2), std::cos(angle / 2)}});
-  return doc;
-}
-
-// Fixes the bar's first joint at rest and turns its last one.
-protocol::PoseDoc bar_pose(const Session& session, double angle) {
-  auto skeleton = session.skeleton_doc();
-  protocol::PoseDoc doc = bend(skeleton->joints.back().id, angle);
-  doc.joints.push_back({skeleton->joints.front().id, true, std::nullopt, std::nullopt});
-  return doc;
-}
-
-// What a client reads from GET /mesh to decode frames.
-protocol::FrameBasis basis_of(const Session& session) {
-  auto basis = protocol::read_frame_basis(*session.mesh_draco());
-  EXPECT_TRUE(basis.is_ok());
-  return basis ? std::move(basis.value()) : protocol::FrameBasis{};
-}
-
-// What a client reads from GET /skin (the session has weights).
-protocol::SkinBasis skin_of(const Session& session) {
-  auto skin = session.skin();
-  EXPECT_NE(skin, nullptr);
-  if (!skin) return {};
-  auto read = protocol::read_skin_basis(skin->bytes);
-  EXPECT_TRUE(read.is_ok());
-  return read ? std::move(read.value()) : protocol::SkinBasis{};
-}
-
-FramePtr edit_and_wait(Session& session, const protocol::PoseDoc& doc) {
-  auto ticket = session.apply_edit(doc, std::nullopt);
-  EXPECT_TRUE(ticket.is_ok()) << (ticket ? "" : ticket.error().message);
-  return ticket ? session.wait_for_frame(ticket.value(), 30s) : nullptr;
-}
-
-class ServiceTest : public ::testing::Test {
- protected:
-  Metrics metrics;
-};
 
 TEST_F(ServiceTest, SampleSessionIsReadyToPoseAndFramesFollowEdits) {
   Service service(options(), metrics);
@@ -360,75 +303,6 @@ TEST_F(ServiceTest, BadDocumentLeavesTheSessionAsItWas) {
   ASSERT_FALSE(replaced.is_ok());
   EXPECT_EQ(replaced.error().path, "/pose/joints/0/id");
   EXPECT_EQ(service.find(session.value()->id(), token), session.value());
-}
-
-TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
-  const auto dir = temp_dir("service");
-  std::string id, token;
-  nlohmann::json pose;
-  {
-    Service service(options(dir.string()), metrics);
-    auto session = service.create_from_sample("bar", &token);
-    ASSERT_TRUE(session.is_ok());
-    Session& s = *session.value();
-    ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
-    id = s.id();
-    pose = protocol::to_json(s.pose().pose);
-    service.shutdown();  // saves the unsaved pose
-  }
-  Service restarted(options(dir.string()), metrics);
-  EXPECT_EQ(restarted.restore(), 1u);
-  auto session = restarted.find(id, token);
-  ASSERT_NE(session, nullptr);
-  EXPECT_TRUE(session->summary().weights);
-  // Positions went through float32 storage: compare with a relative tolerance of 1e-6.
-  const auto restored = protocol::to_json(session->pose().pose)["joints"];
-  ASSERT_EQ(restored.size(), pose["joints"].size());
-  for (std::size_t j = 0; j < restored.size(); ++j) {
-    EXPECT_EQ(restored[j]["id"], pose["joints"][j]["id"]);
-    for (std::size_t a = 0; a < 3; ++a) {
-      EXPECT_NEAR(restored[j]["position"][a].get<double>(),
-                  pose["joints"][j]["position"][a].get<double>(), 1e-5);
-    }
-  }
-  std::filesystem::remove_all(dir);
-}
-
-// The stored mesh keeps float32 positions (drc_mesh.h); a session built from the file or sample's
-// double positions would segment ties differently from its restored self (issue 15's brush
-// found 253 of the bar's 1,442 regions moved by a restart). Exact equality: the same positions
-// give the same arithmetic.
-TEST_F(ServiceTest, ARestartGivesTheSameWeights) {
-  const auto dir = temp_dir("service-weights");
-  std::string id, token;
-  protocol::WeightsDump before;
-  {
-    Service service(options(dir.string()), metrics);
-    auto session = service.create_from_sample("bar", &token);
-    ASSERT_TRUE(session.is_ok());
-    id = session.value()->id();
-    auto weights = session.value()->weights();
-    ASSERT_TRUE(weights.is_ok());
-    before = weights.value();
-    service.shutdown();
-  }
-  Service restarted(options(dir.string()), metrics);
-  EXPECT_EQ(restarted.restore(), 1u);
-  auto session = restarted.find(id, token);
-  ASSERT_NE(session, nullptr);
-  auto after = session->weights();
-  ASSERT_TRUE(after.is_ok());
-  EXPECT_EQ(after.value().joints, before.joints);
-  std::size_t moved = 0;
-  for (std::size_t v = 0; v < before.region.size() && v < after.value().region.size(); ++v) {
-    moved += before.region[v] != after.value().region[v];
-  }
-  EXPECT_EQ(after.value().region.size(), before.region.size());
-  EXPECT_EQ(moved, 0u) << "vertices whose region a restart changed";
-  EXPECT_EQ(after.value().offsets, before.offsets);
-  EXPECT_EQ(after.value().joint, before.joint);
-  EXPECT_EQ(after.value().weight, before.weight);
-  std::filesystem::remove_all(dir);
 }
 
 // GET /rig: conflict before there are weights; after an edit, a skinned GLB whose skin gives

@@ -35,6 +35,8 @@ if (skip) console.log(`# e2e skipped: ${skip}`);
 // A stats message every 200 ms, so "idle for a few stats messages" takes under a second.
 const STATS_INTERVAL_MS = 200;
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`ClicksKeysStatusAndHintsLand (${BROWSER})`, { skip: skip ?? false, timeout: 180000 }, async (t) => {
   const server = await startServer({ logName: 'controls-server.log',
     args: ['--stats-interval', String(STATS_INTERVAL_MS)] });

@@ -18,6 +18,8 @@ if (skip) console.log(`# e2e skipped: ${skip}`);
 
 const WAIT = { timeout: 30000 };
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`PosingSessionInTheBrowserMatchesTheServer (${BROWSER})`, { skip: skip ?? false, timeout: 240000 }, async (t) => {
   let server = await startServer();
   const browser = await launchBrowser();

@@ -29,6 +29,8 @@ function changedRows(a, b) {
   return changed;
 }
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`RegionBrushPaintsWhereItIsDraggedAndKeepsThePaint (${BROWSER})`, { skip: skip ?? false, timeout: 180000 }, async (t) => {
   const dataDir = mkdtempSync(join(tmpdir(), 'tensepose-e2e-brush-'));
   let server = await startServer({ dataDir, logName: 'brush-server.log' });

@@ -17,6 +17,8 @@ import { WAIT, openPage, screenVersusExport } from './page.js';
 const skip = skipReason();
 if (skip) console.log(`# e2e skipped: ${skip}`);
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`NoWorkIsLostAcrossReloadsAndOpens (${BROWSER})`, { skip: skip ?? false, timeout: 180000 }, async (t) => {
   // A data directory of the test's own: the server is restarted on it.
   const dataDir = mkdtempSync(join(tmpdir(), 'tensepose-e2e-resume-'));

@@ -165,6 +165,8 @@ function compare(three, server, diagonal, bounds) {
   return { worst, truncated };
 }
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`RigPlaysInThreeJsAsTheServerPosesIt (${BROWSER})`, { skip: skip ?? false, timeout: 300000 }, async (t) => {
   const server = await startServer({ logName: 'rig-server.log' });
   const browser = await launchBrowser();

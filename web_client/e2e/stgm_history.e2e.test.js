@@ -14,6 +14,8 @@ if (skip) console.log(`# e2e skipped: ${skip}`);
 // Generous: the creature's weights take seconds on a loaded machine.
 const WAIT = { timeout: 90000 };
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`StgmHistoryUndoRedoAndResetAreExact (${BROWSER})`, { skip: skip ?? false, timeout: 400000 }, async (t) => {
   const server = await startServer({ logName: 'server-stgm-history.log' });
   const browser = await launchBrowser();

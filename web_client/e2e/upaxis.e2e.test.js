@@ -37,6 +37,8 @@ function towerObj() {
   return `${lines.join('\n')}\n`;
 }
 
+// One browser, server and page shared by the named subtests below: the body is longer than 80
+// lines on purpose; no subtest is.
 test(`ZUpFilesStandUpright (${BROWSER})`, { skip: skip ?? false, timeout: 180000 }, async (t) => {
   const server = await startServer({ logName: 'upaxis-server.log' });
   const kit = await openPage(server);

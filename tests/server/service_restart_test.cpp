@@ -1,0 +1,83 @@
+// Sessions across a restart of the service on the same data directory: the pose comes back, and
+// the weights come back bit for bit (the store keeps float32 positions).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "service_support.h"
+#include "tensepose/protocol/pose_doc.h"
+
+namespace tp::server {
+namespace {
+
+TEST_F(ServiceTest, SessionsSurviveARestartWithTheirPose) {
+  const auto dir = temp_dir("service");
+  std::string id, token;
+  nlohmann::json pose;
+  {
+    Service service(options(dir.string()), metrics);
+    auto session = service.create_from_sample("bar", &token);
+    ASSERT_TRUE(session.is_ok());
+    Session& s = *session.value();
+    ASSERT_NE(edit_and_wait(s, bar_pose(s, 0.9)), nullptr);
+    id = s.id();
+    pose = protocol::to_json(s.pose().pose);
+    service.shutdown();  // saves the unsaved pose
+  }
+  Service restarted(options(dir.string()), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  auto session = restarted.find(id, token);
+  ASSERT_NE(session, nullptr);
+  EXPECT_TRUE(session->summary().weights);
+  // Positions went through float32 storage: compare with a relative tolerance of 1e-6.
+  const auto restored = protocol::to_json(session->pose().pose)["joints"];
+  ASSERT_EQ(restored.size(), pose["joints"].size());
+  for (std::size_t j = 0; j < restored.size(); ++j) {
+    EXPECT_EQ(restored[j]["id"], pose["joints"][j]["id"]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      EXPECT_NEAR(restored[j]["position"][a].get<double>(),
+                  pose["joints"][j]["position"][a].get<double>(), 1e-5);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// The stored mesh keeps float32 positions (drc_mesh.h); a session built from the file or sample's
+// double positions would segment ties differently from its restored self (issue 15's brush
+// found 253 of the bar's 1,442 regions moved by a restart). Exact equality: the same positions
+// give the same arithmetic.
+TEST_F(ServiceTest, ARestartGivesTheSameWeights) {
+  const auto dir = temp_dir("service-weights");
+  std::string id, token;
+  protocol::WeightsDump before;
+  {
+    Service service(options(dir.string()), metrics);
+    auto session = service.create_from_sample("bar", &token);
+    ASSERT_TRUE(session.is_ok());
+    id = session.value()->id();
+    auto weights = session.value()->weights();
+    ASSERT_TRUE(weights.is_ok());
+    before = weights.value();
+    service.shutdown();
+  }
+  Service restarted(options(dir.string()), metrics);
+  EXPECT_EQ(restarted.restore(), 1u);
+  auto session = restarted.find(id, token);
+  ASSERT_NE(session, nullptr);
+  auto after = session->weights();
+  ASSERT_TRUE(after.is_ok());
+  EXPECT_EQ(after.value().joints, before.joints);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < before.region.size() && v < after.value().region.size(); ++v) {
+    moved += before.region[v] != after.value().region[v];
+  }
+  EXPECT_EQ(after.value().region.size(), before.region.size());
+  EXPECT_EQ(moved, 0u) << "vertices whose region a restart changed";
+  EXPECT_EQ(after.value().offsets, before.offsets);
+  EXPECT_EQ(after.value().joint, before.joint);
+  EXPECT_EQ(after.value().weight, before.weight);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tp::server
