@@ -97,6 +97,9 @@ struct StgmSolver::Impl {
   // over the free blocks: positions in segment lengths, rotations in radians.
   double jacobi_step(double ls) const;
 
+  // The largest component of `step`: positions in segment lengths, rotations in radians.
+  double largest_step(double ls) const;
+
   // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
   int relax(StgmState& s, bool& converged);
 

@@ -21,6 +21,11 @@ namespace {
 // fraction of the segment length (1e-6 l_s: far under the 14-bit frame quantization).
 constexpr double kStallStep = 1e-6;
 
+// Damping (relative to the mean Hessian diagonal) at or below which a step is a Newton step for
+// the stopping test: the Levenberg term shortens it by a relative 1e-6 at most on every
+// direction stiffer than 1e-6 of the mean.
+constexpr double kNewtonDamping = 1e-12;
+
 }  // namespace
 
 void StgmSolver::Impl::add_block(int size, int hub) {
@@ -112,6 +117,18 @@ std::pair<double, double> StgmSolver::Impl::energy() const {
   return {e, rel};
 }
 
+// The largest component of `step`: positions in segment lengths, rotations in radians.
+double StgmSolver::Impl::largest_step(double ls) const {
+  double largest = 0.0;
+  for (std::size_t b = 0; b < block_size.size(); ++b) {
+    const int off = block_offset[b];
+    largest = std::max(largest, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
+    if (block_size[b] == 6)
+      largest = std::max(largest, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
+  }
+  return largest;
+}
+
 // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
 int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
   const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
@@ -142,15 +159,17 @@ int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
         update_world(trial);
         std::tie(et, relt) = energy();
       }
+      if (definite) max_step = largest_step(ls);
+      if (definite && lambda <= kNewtonDamping && max_step < opt.step_tolerance) {
+        // A (nearly) undamped Newton step below the step tolerance: the equilibrium is reached
+        // to that precision, whatever the energy says (at the minimum, E changes by round-off
+        // only, so raising the damping until it "decreases" would cost several more solves).
+        if (et <= e) s = trial;
+        converged = true;
+        break;
+      }
       if (definite && et <= e) {
         accepted = true;
-        max_step = 0.0;
-        for (std::size_t b = 0; b < block_size.size(); ++b) {
-          const int off = block_offset[b];
-          max_step = std::max(max_step, step.segment<3>(off).cwiseAbs().maxCoeff() / ls);
-          if (block_size[b] == 6)
-            max_step = std::max(max_step, step.segment<3>(off + 3).cwiseAbs().maxCoeff());
-        }
         s = trial;
         const double decrease = e - et;
         e = et;
