@@ -37,35 +37,61 @@ struct MemberForce {
   double k, tension, l;
 };
 
+// J^T M for a node's Jacobian J: M itself at an interior node (W = 3, J = I).
+template <int W, int C>
+Eigen::Matrix<double, W, C> jacobian_transpose_times(const MemberJacobian<W>& J,
+                                                     const Eigen::Matrix<double, 3, C>& M) {
+  if constexpr (W == 3) {
+    return M;
+  } else {
+    return J.transpose().lazyProduct(M);
+  }
+}
+
+// M J for a node's Jacobian J: M itself at an interior node (W = 3, J = I).
+template <int W>
+Eigen::Matrix<double, 3, W> times_jacobian(const Eigen::Matrix3d& M, const MemberJacobian<W>& J) {
+  if constexpr (W == 3) {
+    return M;
+  } else {
+    return M.lazyProduct(J);
+  }
+}
+
 template <int WA, int WB>
 void add_member_terms(StgmCondensation::UnitMatrix& K, StgmCondensation::UnitVector& g,
                       const MemberPlaces& at, const MemberJacobian<WA>& Ja,
                       const MemberJacobian<WB>& Jb, const Eigen::Vector3d& qa,
                       const Eigen::Vector3d& qb, const MemberForce& force) {
   const Eigen::Vector3d& n = force.n;
-  const Eigen::Matrix<double, WA, 1> ga = Ja.transpose() * n;
-  const Eigen::Matrix<double, WB, 1> gb = -(Jb.transpose() * n);
+  const Eigen::Matrix<double, WA, 1> ga = jacobian_transpose_times<WA, 1>(Ja, n);
+  const Eigen::Matrix<double, WB, 1> gb = -jacobian_transpose_times<WB, 1>(Jb, n);
   const Eigen::Matrix3d G =
       force.tension / force.l * (Eigen::Matrix3d::Identity() - n * n.transpose());
+  // G Ja and G Jb, shared by the three blocks below.
+  const Eigen::Matrix<double, 3, WA> GJa = times_jacobian<WA>(G, Ja);
+  const Eigen::Matrix<double, 3, WB> GJb = times_jacobian<WB>(G, Jb);
   auto rotation_term = [](auto& block, const Eigen::Vector3d& f, const Eigen::Vector3d& q) {
     block.template bottomRightCorner<3, 3>() +=
         0.5 * (f * q.transpose() + q * f.transpose()) - f.dot(q) * Eigen::Matrix3d::Identity();
   };
   if (!at.fixed_a) {
-    Eigen::Matrix<double, WA, WA> haa = force.k * ga * ga.transpose() + Ja.transpose() * G * Ja;
+    Eigen::Matrix<double, WA, WA> haa =
+        force.k * ga.lazyProduct(ga.transpose()) + jacobian_transpose_times<WA, WA>(Ja, GJa);
     if constexpr (WA == 6) rotation_term(haa, force.tension * n, qa);
     K.template block<WA, WA>(at.la, at.la) += haa;
     g.template segment<WA>(at.la) += force.tension * ga;
   }
   if (!at.fixed_b) {
-    Eigen::Matrix<double, WB, WB> hbb = force.k * gb * gb.transpose() + Jb.transpose() * G * Jb;
+    Eigen::Matrix<double, WB, WB> hbb =
+        force.k * gb.lazyProduct(gb.transpose()) + jacobian_transpose_times<WB, WB>(Jb, GJb);
     if constexpr (WB == 6) rotation_term(hbb, -force.tension * n, qb);
     K.template block<WB, WB>(at.lb, at.lb) += hbb;
     g.template segment<WB>(at.lb) += force.tension * gb;
   }
   if (!at.fixed_a && !at.fixed_b) {
     const Eigen::Matrix<double, WA, WB> hab =
-        force.k * ga * gb.transpose() - Ja.transpose() * G * Jb;
+        force.k * ga.lazyProduct(gb.transpose()) - jacobian_transpose_times<WA, WB>(Ja, GJb);
     K.template block<WA, WB>(at.la, at.lb) += hab;
     K.template block<WB, WA>(at.lb, at.la) += hab.transpose();
   }

@@ -1,10 +1,55 @@
 // Static condensation of the STGM Newton system (see stgm_condensation.h).
 #include "stgm/stgm_condensation.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 
 namespace tp {
+namespace {
+
+using Interior = Eigen::Matrix<double, 18, 18>;
+
+// In-place Cholesky K_ii = L L^T of a unit's interior block (lower triangle of `a` becomes L; the
+// upper triangle is left as it was). False at the first pivot that is not positive (the matrix
+// is not positive definite). Written out for the fixed size: Eigen's LLT runs its
+// general-size kernels here, which cost several times the 1,140 multiply-adds it needs.
+bool cholesky_in_place(Interior& a) {
+  for (int j = 0; j < 18; ++j) {
+    for (int k = 0; k < j; ++k) {
+      const double ljk = a(j, k);
+      for (int i = j; i < 18; ++i) a(i, j) -= a(i, k) * ljk;
+    }
+    const double pivot = a(j, j);
+    if (!(pivot > 0.0)) return false;
+    const double d = std::sqrt(pivot);
+    a(j, j) = d;
+    for (int i = j + 1; i < 18; ++i) a(i, j) /= d;
+  }
+  return true;
+}
+
+// z = L^-1 z, column by column (forward substitution).
+template <int C>
+void forward_substitute(const Interior& l, Eigen::Matrix<double, 18, C>& z) {
+  for (int c = 0; c < C; ++c) {
+    for (int k = 0; k < 18; ++k) {
+      const double zk = z(k, c) / l(k, k);
+      z(k, c) = zk;
+      for (int i = k + 1; i < 18; ++i) z(i, c) -= l(i, k) * zk;
+    }
+  }
+}
+
+// x = L^-T x (back substitution).
+void back_substitute(const Interior& l, StgmCondensation::InteriorStep& x) {
+  for (int k = 17; k >= 0; --k) {
+    double v = x[k];
+    for (int i = k + 1; i < 18; ++i) v -= l(i, k) * x[i];
+    x[k] = v / l(k, k);
+  }
+}
+
+}  // namespace
 
 StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structure) {
   const auto units = static_cast<std::size_t>(structure.num_units);
@@ -13,6 +58,7 @@ StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structu
   unit_skipped.assign(units, 0);
   hub_held.assign(structure.hubs.size(), 0);
   eliminated_.resize(units);
+  factor_.resize(units);
   const int n = 6 * static_cast<int>(structure.hubs.size());
   std::vector<Eigen::Triplet<double>> triplets;
   auto block = [&](int a, int b) {
@@ -55,18 +101,19 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
   for (std::size_t u = 0; u < hessian.size(); ++u) {
     if (unit_skipped[u]) continue;
     const UnitMatrix& K = hessian[u];
-    Eigen::Matrix<double, 18, 18> kii = K.bottomRightCorner<18, 18>();
-    kii.diagonal().array() += damping;
-    const Eigen::LLT<Eigen::Matrix<double, 18, 18>> llt(kii);
-    if (llt.info() != Eigen::Success) return false;
-    Eigen::Matrix<double, 18, 13> right;
-    right.leftCols<12>() = K.bottomLeftCorner<18, 12>();
-    right.col(12) = gradient[u].tail<18>();
-    eliminated_[u] = llt.solve(right);
+    Interior& l = factor_[u];
+    l = K.bottomRightCorner<18, 18>();
+    l.diagonal().array() += damping;
+    if (!cholesky_in_place(l)) return false;
+    // With K_ii = L L^T and [Y, y] = L^-1 [K_ih, g_i]: S_u = K_hh - Y^T Y, r_u = g_h - Y^T y.
+    Eigen::Matrix<double, 18, 13>& z = eliminated_[u];
+    z.leftCols<12>() = K.bottomLeftCorner<18, 12>();
+    z.col(12) = gradient[u].tail<18>();
+    forward_substitute(l, z);
     const Eigen::Matrix<double, 12, 12> s =
-        K.topLeftCorner<12, 12>() - K.topRightCorner<12, 18>() * eliminated_[u].leftCols<12>();
+        K.topLeftCorner<12, 12>() - z.leftCols<12>().transpose().lazyProduct(z.leftCols<12>());
     const Eigen::Matrix<double, 12, 1> r =
-        gradient[u].head<12>() - K.topRightCorner<12, 18>() * eliminated_[u].col(12);
+        gradient[u].head<12>() - z.leftCols<12>().transpose().lazyProduct(z.col(12));
     const auto [a, b] = st_.unit_hubs[u];
     const int hubs[2] = {a, b};
     for (int i = 0; i < 2; ++i) {
@@ -107,7 +154,9 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
     const auto [a, b] = st_.unit_hubs[u];
     Eigen::Matrix<double, 12, 1> dh;
     dh << hub_step.segment<6>(6 * a), hub_step.segment<6>(6 * b);
-    interior_step[u] = -eliminated_[u].col(12) - eliminated_[u].leftCols<12>() * dh;
+    // x_i = -K_ii^-1 (g_i + K_ih dh) = -L^-T (y + Y dh).
+    interior_step[u] = -eliminated_[u].col(12) - eliminated_[u].leftCols<12>().lazyProduct(dh);
+    back_substitute(factor_[u], interior_step[u]);
   }
   return true;
 }

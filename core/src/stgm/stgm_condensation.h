@@ -8,8 +8,9 @@
 // and the hub system sum_u S_u (6 unknowns per joint, as sparse as the skeleton). The damped
 // Hessian is positive definite exactly when every K_ii is and the hub system is, so the
 // Levenberg test is the same as on the full system. The work per iteration is one 18 x 18
-// Cholesky per unit plus a sparse LDL^T of the hub system (symbolic analysis done once): linear
-// in the number of joints, where the full system's sparse factorisation of 18 unknowns more per
+// Cholesky K_ii = L L^T per unit (then S_u = K_hh - Y^T Y with Y = L^-1 K_ih, one triangular
+// solve) plus a sparse LDL^T of the hub system (symbolic analysis done once): linear in the
+// number of joints, where the full system's sparse factorisation of 18 unknowns more per
 // segment cost most of the time.
 #pragma once
 
@@ -50,7 +51,8 @@ class StgmCondensation {
   std::vector<std::array<int, 24>> slots_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   bool analysed_ = false;
-  std::vector<Eigen::Matrix<double, 18, 13>> eliminated_;  // K_ii^-1 [K_ih, g_i] per unit
+  std::vector<Eigen::Matrix<double, 18, 18>> factor_;      // L of K_ii = L L^T per unit
+  std::vector<Eigen::Matrix<double, 18, 13>> eliminated_;  // L^-1 [K_ih, g_i] per unit
   Eigen::VectorXd rhs_;
 
   int slot(int row, int col) const;
