@@ -29,12 +29,16 @@ struct JointFrame {
 JointFrame joint_frame(const Eigen::Vector3d& p, const Eigen::Vector3d& e1,
                        const Eigen::Vector3d& e2);
 
+// Per (vertex, joint) entry, contiguous per vertex. The linear blend (3.8) is taken apart as
+//     q' = sum_k wt_k (p'_k + [U' V' W'] (u, v, w)_k) / sum_k wt_k = sum_k [U' V' W' | p'_k] t_k
+// with t_k = w_k ((u, v, w)_k, 1) and w_k = wt_k / sum wt the vertex's normalised weight: one
+// 3 x 4 product per entry, no division per vertex.
 struct Parametrization {
   std::vector<std::int32_t> offsets;  // #V+1, same rows as the weights
   std::vector<std::int32_t> joint;
-  std::vector<double> weight;
-  std::vector<Eigen::Vector3d> local;   // (u, v, w) per (vertex, joint) entry
-  std::vector<JointFrame> rest_frames;  // per joint
+  std::vector<double> weight;             // the weights as given (the dual-quaternion blend)
+  std::vector<Eigen::Vector4d> weighted;  // t = w (u, v, w, 1) per entry (3.4, 3.8)
+  std::vector<JointFrame> rest_frames;    // per joint
 };
 
 // rest_frames: one per joint. Vertices without weights keep their rest position on restore.
