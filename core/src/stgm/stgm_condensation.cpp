@@ -10,10 +10,12 @@ namespace {
 using Interior = Eigen::Matrix<double, 18, 18>;
 
 // In-place Cholesky K_ii = L L^T of a unit's interior block (lower triangle of `a` becomes L; the
-// upper triangle is left as it was). False at the first pivot that is not positive (the matrix
-// is not positive definite). Written out for the fixed size: Eigen's LLT runs its
-// general-size kernels here, which cost several times the 1,140 multiply-adds it needs.
-bool cholesky_in_place(Interior& a) {
+// upper triangle is left as it was), and the reciprocals of L's diagonal in `inverse`. False at
+// the first pivot that is not positive (the matrix is not positive definite). Written out for
+// the fixed size: Eigen's LLT runs its general-size kernels here, which cost several times the
+// 1,140 multiply-adds it needs; divisions are multiplications by the reciprocals (a division's
+// latency would sit on the substitutions' dependency chains).
+bool cholesky_in_place(Interior& a, Eigen::Matrix<double, 18, 1>& inverse) {
   for (int j = 0; j < 18; ++j) {
     for (int k = 0; k < j; ++k) {
       const double ljk = a(j, k);
@@ -23,17 +25,19 @@ bool cholesky_in_place(Interior& a) {
     if (!(pivot > 0.0)) return false;
     const double d = std::sqrt(pivot);
     a(j, j) = d;
-    for (int i = j + 1; i < 18; ++i) a(i, j) /= d;
+    inverse[j] = 1.0 / d;
+    for (int i = j + 1; i < 18; ++i) a(i, j) *= inverse[j];
   }
   return true;
 }
 
-// z = L^-1 z, column by column (forward substitution).
+// z = L^-1 z (forward substitution), all columns at each step (independent chains).
 template <int C>
-void forward_substitute(const Interior& l, Eigen::Matrix<double, 18, C>& z) {
-  for (int c = 0; c < C; ++c) {
-    for (int k = 0; k < 18; ++k) {
-      const double zk = z(k, c) / l(k, k);
+void forward_substitute(const Interior& l, const Eigen::Matrix<double, 18, 1>& inverse,
+                        Eigen::Matrix<double, 18, C>& z) {
+  for (int k = 0; k < 18; ++k) {
+    for (int c = 0; c < C; ++c) {
+      const double zk = z(k, c) * inverse[k];
       z(k, c) = zk;
       for (int i = k + 1; i < 18; ++i) z(i, c) -= l(i, k) * zk;
     }
@@ -41,11 +45,12 @@ void forward_substitute(const Interior& l, Eigen::Matrix<double, 18, C>& z) {
 }
 
 // x = L^-T x (back substitution).
-void back_substitute(const Interior& l, StgmCondensation::InteriorStep& x) {
+void back_substitute(const Interior& l, const Eigen::Matrix<double, 18, 1>& inverse,
+                     StgmCondensation::InteriorStep& x) {
   for (int k = 17; k >= 0; --k) {
     double v = x[k];
     for (int i = k + 1; i < 18; ++i) v -= l(i, k) * x[i];
-    x[k] = v / l(k, k);
+    x[k] = v * inverse[k];
   }
 }
 
@@ -59,6 +64,7 @@ StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structu
   hub_held.assign(structure.hubs.size(), 0);
   eliminated_.resize(units);
   factor_.resize(units);
+  inverse_diagonal_.resize(units);
   const int n = 6 * static_cast<int>(structure.hubs.size());
   std::vector<Eigen::Triplet<double>> triplets;
   auto block = [&](int a, int b) {
@@ -104,12 +110,12 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
     Interior& l = factor_[u];
     l = K.bottomRightCorner<18, 18>();
     l.diagonal().array() += damping;
-    if (!cholesky_in_place(l)) return false;
+    if (!cholesky_in_place(l, inverse_diagonal_[u])) return false;
     // With K_ii = L L^T and [Y, y] = L^-1 [K_ih, g_i]: S_u = K_hh - Y^T Y, r_u = g_h - Y^T y.
     Eigen::Matrix<double, 18, 13>& z = eliminated_[u];
     z.leftCols<12>() = K.bottomLeftCorner<18, 12>();
     z.col(12) = gradient[u].tail<18>();
-    forward_substitute(l, z);
+    forward_substitute(l, inverse_diagonal_[u], z);
     const Eigen::Matrix<double, 12, 12> s =
         K.topLeftCorner<12, 12>() - z.leftCols<12>().transpose().lazyProduct(z.leftCols<12>());
     const Eigen::Matrix<double, 12, 1> r =
@@ -156,7 +162,7 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
     dh << hub_step.segment<6>(6 * a), hub_step.segment<6>(6 * b);
     // x_i = -K_ii^-1 (g_i + K_ih dh) = -L^-T (y + Y dh).
     interior_step[u] = -eliminated_[u].col(12) - eliminated_[u].leftCols<12>().lazyProduct(dh);
-    back_substitute(factor_[u], interior_step[u]);
+    back_substitute(factor_[u], inverse_diagonal_[u], interior_step[u]);
   }
   return true;
 }

@@ -51,8 +51,9 @@ class StgmCondensation {
   std::vector<std::array<int, 24>> slots_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
   bool analysed_ = false;
-  std::vector<Eigen::Matrix<double, 18, 18>> factor_;      // L of K_ii = L L^T per unit
-  std::vector<Eigen::Matrix<double, 18, 13>> eliminated_;  // L^-1 [K_ih, g_i] per unit
+  std::vector<Eigen::Matrix<double, 18, 18>> factor_;           // L of K_ii = L L^T per unit
+  std::vector<Eigen::Matrix<double, 18, 1>> inverse_diagonal_;  // 1 / L_kk per unit
+  std::vector<Eigen::Matrix<double, 18, 13>> eliminated_;       // L^-1 [K_ih, g_i] per unit
   Eigen::VectorXd rhs_;
 
   int slot(int row, int col) const;
