@@ -1,6 +1,7 @@
 // Static condensation of the STGM Newton system (see stgm_condensation.h).
 #include "stgm/stgm_condensation.h"
 
+#include <Eigen/OrderingMethods>
 #include <algorithm>
 #include <cmath>
 
@@ -65,14 +66,30 @@ StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structu
   eliminated_.resize(units);
   factor_.resize(units);
   inverse_diagonal_.resize(units);
-  const int n = 6 * static_cast<int>(structure.hubs.size());
+  const auto hubs = static_cast<int>(structure.hubs.size());
+  const int n = 6 * hubs;
+  // Fill-reducing order of the hubs (AMD on the skeleton's graph), fixed once: each hub's 6
+  // unknowns stay together, and the factorisation needs no permutation per solve.
+  {
+    std::vector<Eigen::Triplet<double>> graph;
+    for (int h = 0; h < hubs; ++h) graph.emplace_back(h, h, 1.0);
+    for (const auto& [a, b] : structure.unit_hubs) {
+      graph.emplace_back(a, b, 1.0);
+      graph.emplace_back(b, a, 1.0);
+    }
+    Eigen::SparseMatrix<double> pattern(hubs, hubs);
+    pattern.setFromTriplets(graph.begin(), graph.end());
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> inverse;
+    Eigen::AMDOrdering<int>()(pattern, inverse);
+    const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> order = inverse.inverse();
+    position_.assign(order.indices().data(), order.indices().data() + hubs);
+  }
   std::vector<Eigen::Triplet<double>> triplets;
   auto block = [&](int a, int b) {
     for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) triplets.emplace_back(6 * a + r, 6 * b + c, 0.0);
+      for (int c = 0; c < 6; ++c) triplets.emplace_back(at(a) + r, at(b) + c, 0.0);
   };
-  for (std::size_t h = 0; h < structure.hubs.size(); ++h)
-    block(static_cast<int>(h), static_cast<int>(h));
+  for (int h = 0; h < hubs; ++h) block(h, h);
   for (const auto& [a, b] : structure.unit_hubs) {
     block(a, b);
     block(b, a);
@@ -81,16 +98,26 @@ StgmCondensation::StgmCondensation(const StgmStructure& structure) : st_(structu
   hubs_.setFromTriplets(triplets.begin(), triplets.end());
   hubs_.makeCompressed();
   for (const auto& [a, b] : structure.unit_hubs) {
-    const int hubs[2] = {a, b};
+    const int ends[2] = {a, b};
     std::array<int, 24> first{};
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
         for (int c = 0; c < 6; ++c)
-          first[static_cast<std::size_t>(12 * i + 6 * j + c)] = slot(6 * hubs[i], 6 * hubs[j] + c);
+          first[static_cast<std::size_t>(12 * i + 6 * j + c)] = slot(at(ends[i]), at(ends[j]) + c);
     slots_.push_back(first);
   }
+  for (int h = 0; h < hubs; ++h) {
+    std::array<int, 6> diagonal{};
+    for (int v = 0; v < 6; ++v) diagonal[static_cast<std::size_t>(v)] = slot(at(h) + v, at(h) + v);
+    diagonal_slots_.push_back(diagonal);
+  }
+  ldlt_.analyzePattern(hubs_);
+  solution_.resize(n);
   rhs_.resize(n);
 }
+
+// First row of hub h's unknowns in the hub system.
+int StgmCondensation::at(int h) const { return 6 * position_[static_cast<std::size_t>(h)]; }
 
 // Value index of (row, col); a 6 x 6 block's column c starts at slot(row0, col0 + c).
 int StgmCondensation::slot(int row, int col) const {
@@ -121,9 +148,9 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
     const Eigen::Matrix<double, 12, 1> r =
         gradient[u].head<12>() - z.leftCols<12>().transpose().lazyProduct(z.col(12));
     const auto [a, b] = st_.unit_hubs[u];
-    const int hubs[2] = {a, b};
+    const int ends[2] = {a, b};
     for (int i = 0; i < 2; ++i) {
-      rhs_.segment<6>(6 * hubs[i]) -= r.segment<6>(6 * i);
+      rhs_.segment<6>(at(ends[i])) -= r.segment<6>(6 * i);
       for (int j = 0; j < 2; ++j) {
         // Block (hub i, hub j): its column c holds 6 consecutive values (column-major).
         for (int c = 0; c < 6; ++c) {
@@ -135,22 +162,23 @@ bool StgmCondensation::solve(double damping, Eigen::VectorXd& hub_step,
   }
   for (std::size_t h = 0; h < hub_held.size(); ++h) {
     for (int v = 0; v < 6; ++v) {
-      const int d = slot(6 * static_cast<int>(h) + v, 6 * static_cast<int>(h) + v);
+      const int d = diagonal_slots_[h][static_cast<std::size_t>(v)];
       if (hub_held[h]) {
         values[d] = 1.0;
-        rhs_[6 * static_cast<Eigen::Index>(h) + v] = 0.0;
+        rhs_[at(static_cast<int>(h)) + v] = 0.0;
       } else {
         values[d] += damping;
       }
     }
   }
-  if (!analysed_) {
-    ldlt_.analyzePattern(hubs_);
-    analysed_ = true;
-  }
   ldlt_.factorize(hubs_);
   if (ldlt_.info() != Eigen::Success || ldlt_.vectorD().minCoeff() <= 0) return false;
-  hub_step = ldlt_.solve(rhs_);
+  solution_ = ldlt_.solve(rhs_);
+  hub_step.resize(solution_.size());
+  for (std::size_t h = 0; h < hub_held.size(); ++h) {
+    hub_step.segment<6>(6 * static_cast<Eigen::Index>(h)) =
+        solution_.segment<6>(at(static_cast<int>(h)));
+  }
   interior_step.resize(hessian.size());
   for (std::size_t u = 0; u < hessian.size(); ++u) {
     if (unit_skipped[u]) {

@@ -46,16 +46,22 @@ class StgmCondensation {
 
  private:
   const StgmStructure& st_;
+  // The hub system, its hubs in a fill-reducing order: hub h's unknowns at rows at(h)..+5.
+  std::vector<int> position_;
   Eigen::SparseMatrix<double> hubs_;
   // Per unit: value index where column c of hub block (i, j) starts, at 12 i + 6 j + c.
   std::vector<std::array<int, 24>> slots_;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;
-  bool analysed_ = false;
+  std::vector<std::array<int, 6>> diagonal_slots_;  // per hub, its 6 diagonal values
+  // Upper triangle read in place: no copy or permutation of the matrix per factorisation.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
+      ldlt_;
+  Eigen::VectorXd solution_;                                    // in the hub system's order
   std::vector<Eigen::Matrix<double, 18, 18>> factor_;           // L of K_ii = L L^T per unit
   std::vector<Eigen::Matrix<double, 18, 1>> inverse_diagonal_;  // 1 / L_kk per unit
   std::vector<Eigen::Matrix<double, 18, 13>> eliminated_;       // L^-1 [K_ih, g_i] per unit
   Eigen::VectorXd rhs_;
 
+  int at(int h) const;
   int slot(int row, int col) const;
 };
 
