@@ -37,7 +37,8 @@ Parametrization parametrize(const Positions& rest, const SkinWeights& weights,
     for (std::size_t e = begin; e < end; ++e) {
       const JointFrame& f = par.rest_frames[static_cast<std::size_t>(weights.joint[e])];
       const double w = weights.weight[e] / total;
-      par.weighted[e] << w * (f.axes.transpose() * (q - f.origin)), w;  // (u, v, w) of Eqn. 3.4
+      const Eigen::Vector3d local = f.axes.transpose() * (q - f.origin);  // (u, v, w), Eqn. 3.4
+      par.weighted[e] << (w * local).cast<float>(), static_cast<float>(w);
     }
   }
   return par;
@@ -68,10 +69,17 @@ void restore(const Parametrization& par, const std::vector<JointFrame>& frames, 
   const auto n = static_cast<Eigen::Index>(par.offsets.size()) - 1;
   out.resize(n, 3);
   std::vector<DualQuaternion> dq;
-  std::vector<Eigen::Matrix<double, 3, 4>> affine;  // [U' V' W' | p'] per joint
+  // [U' V' W' | p' - c] per joint, a zero last row (parametrization.h).
+  std::vector<Eigen::Matrix4f> affine;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
   if (mode == BlendMode::kLinear) {
+    for (const JointFrame& f : frames) c += f.origin / static_cast<double>(frames.size());
     affine.resize(frames.size());
-    for (std::size_t k = 0; k < frames.size(); ++k) affine[k] << frames[k].axes, frames[k].origin;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      affine[k].setZero();
+      affine[k].topLeftCorner<3, 3>() = frames[k].axes.cast<float>();
+      affine[k].topRightCorner<3, 1>() = (frames[k].origin - c).cast<float>();
+    }
   } else {
     dq.reserve(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k)
@@ -85,12 +93,12 @@ void restore(const Parametrization& par, const std::vector<JointFrame>& frames, 
       continue;
     }
     if (mode == BlendMode::kLinear) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Vector4f sum = Eigen::Vector4f::Zero();
       for (std::size_t e = begin; e < end; ++e) {
-        // w_k q'_k (Eqn. 3.4 reversed), summed: Eqn. 3.8.
+        // w_k (q'_k - c) (Eqn. 3.4 reversed), summed: Eqn. 3.8.
         sum.noalias() += affine[static_cast<std::size_t>(par.joint[e])] * par.weighted[e];
       }
-      out.row(v) = sum.transpose();
+      out.row(v) = (c + sum.head<3>().cast<double>()).transpose();
       continue;
     }
     // Dual-quaternion blend of the joints' rigid motions, antipodality resolved against the

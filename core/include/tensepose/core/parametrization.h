@@ -30,14 +30,18 @@ JointFrame joint_frame(const Eigen::Vector3d& p, const Eigen::Vector3d& e1,
                        const Eigen::Vector3d& e2);
 
 // Per (vertex, joint) entry, contiguous per vertex. The linear blend (3.8) is taken apart as
-//     q' = sum_k wt_k (p'_k + [U' V' W'] (u, v, w)_k) / sum_k wt_k = sum_k [U' V' W' | p'_k] t_k
-// with t_k = w_k ((u, v, w)_k, 1) and w_k = wt_k / sum wt the vertex's normalised weight: one
-// 3 x 4 product per entry, no division per vertex.
+//     q' = sum_k wt_k (p'_k + [U' V' W'] (u, v, w)_k) / sum_k wt_k
+//        = c + sum_k [U' V' W' | p'_k - c] t_k
+// with t_k = w_k ((u, v, w)_k, 1), w_k = wt_k / sum wt the vertex's normalised weight and c the
+// mean of the joints' origins: one 4 x 4 float product per entry, no division per vertex. t and
+// the products are single precision (half the memory the blend streams through; it is bound by
+// that): |(u, v, w)| and |p'_k - c| are within the mesh's extent, so the error is a few 1e-7 of
+// the bounding-box diagonal, a hundredth of the frames' quantization step (2^-14 of the box).
 struct Parametrization {
   std::vector<std::int32_t> offsets;  // #V+1, same rows as the weights
   std::vector<std::int32_t> joint;
   std::vector<double> weight;             // the weights as given (the dual-quaternion blend)
-  std::vector<Eigen::Vector4d> weighted;  // t = w (u, v, w, 1) per entry (3.4, 3.8)
+  std::vector<Eigen::Vector4f> weighted;  // t = w (u, v, w, 1) per entry (3.4, 3.8)
   std::vector<JointFrame> rest_frames;    // per joint
 };
 
