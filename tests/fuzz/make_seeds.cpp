@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   tet.faces.resize(4, 3);
   tet.faces << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
   const std::pair<const char*, tp::MeshFormat> formats[] = {
-      {"obj", tp::MeshFormat::kObj}, {"off", tp::MeshFormat::kOff}, {"ply", tp::MeshFormat::kPly},
-      {"stl", tp::MeshFormat::kStl}, {"drc", tp::MeshFormat::kDrc}, {"glb", tp::MeshFormat::kGlb}};
+      {"obj", tp::MeshFormat::kObj},  {"off", tp::MeshFormat::kOff}, {"ply", tp::MeshFormat::kPly},
+      {"stl", tp::MeshFormat::kStl},  {"drc", tp::MeshFormat::kDrc}, {"glb", tp::MeshFormat::kGlb},
+      {"gltf", tp::MeshFormat::kGltf}};
   for (auto [name, format] : formats) {
     int n = 0;
     for (const tp::Mesh* m : {&bar, &tet}) {
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
       R"("rotation":[0,0,0.3826834,0.9238795]},{"id":"foot","fixed":false}],"replace":false})";
   put(out / "pose", "doc", pose);
   put(out / "pose", "replace", R"({"joints":[],"replace":true})");
-  put(out / "ws_message", "hello", R"({"type":"hello","protocol":4})");
+  put(out / "ws_message", "hello", R"({"type":"hello","protocol":5})");
   put(out / "ws_message", "pose", R"({"type":"pose","seq":17,"pose":)" + pose + "}");
   put(out / "ws_message", "bad",
       R"({"type":"pose","seq":4294967296,"pose":{"joints":[{"id":"x","position":[1e308,0,0]}]}})");

@@ -5,10 +5,13 @@
 #include <httplib.h>
 
 #include <array>
+#include <bit>
 #include <cmath>
+#include <vector>
 
 #include "http_api.h"
 #include "server_process.h"
+#include "tensepose/common/base64.h"
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/frame_codec.h"
 #include "tensepose/protocol/mesh_codec.h"
@@ -17,12 +20,15 @@
 namespace tp::test {
 namespace {
 
+// One session's whole life against the real binary, in the order a client lives it (create,
+// mesh, stream, pose, export, document, delete): longer than 80 lines on purpose, since each step
+// checks the state the steps before it left.
 TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   ServerProcess server;
   Api api(server.port());
   auto health = api.call("GET", "/api/v1/health");
   ASSERT_TRUE(health);
-  EXPECT_EQ(json::parse(health->body)["protocol"], 4);
+  EXPECT_EQ(json::parse(health->body)["protocol"], 5);
   auto samples = json::parse(api.call("GET", "/api/v1/samples")->body);
   ASSERT_GE(samples["samples"].size(), 2u);
 
@@ -45,10 +51,20 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   auto basis =
       protocol::read_frame_basis(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
   ASSERT_TRUE(basis.is_ok());
+  // The skin basis frames are predicted with; its version is the ETag (304 when unchanged).
+  auto skin_bytes = api.call("GET", base + "/skin", s.token);
+  ASSERT_EQ(skin_bytes->status, 200);
+  auto skin = protocol::read_skin_basis(
+      std::vector<std::uint8_t>(skin_bytes->body.begin(), skin_bytes->body.end()));
+  ASSERT_TRUE(skin.is_ok()) << skin.error().message;
+  const std::string etag = skin_bytes->get_header_value("ETag");
+  EXPECT_EQ(etag, "\"" + std::to_string(skin->version) + "\"");
+  EXPECT_EQ(api.call("GET", base + "/skin", s.token, "", "", {{"If-None-Match", etag}})->status,
+            304);
 
   WsClient ws;
   ASSERT_EQ(ws.connect(server.ws_port(), stream_target(s)), 101);
-  ws.send_text(R"({"type":"hello","protocol":4})");
+  ws.send_text(R"({"type":"hello","protocol":5})");
   auto welcome =
       ws.read_until([](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; });
   ASSERT_TRUE(welcome);
@@ -64,13 +80,14 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
       joints_text = joints_text || m.json()["type"] == "joints";
       return false;
     }
-    auto f = protocol::decode_frame(m.bytes(), basis.value());
+    auto f = protocol::decode_frame(m.bytes(), basis.value(), &skin.value());
     return f.is_ok() && f->header.edit_seq == 7;
   });
   ASSERT_TRUE(frame);
   EXPECT_FALSE(joints_text);
-  auto decoded = protocol::decode_frame(frame->bytes(), basis.value());
+  auto decoded = protocol::decode_frame(frame->bytes(), basis.value(), &skin.value());
   ASSERT_TRUE(decoded.is_ok());
+  EXPECT_EQ(decoded->header.skin_version, skin->version);
   ASSERT_EQ(decoded->joints.size(), ids.size());
   for (std::size_t j = 0; j < ids.size(); ++j) {
     // pose_for pins the first and the last joint; the others follow them.
@@ -85,11 +102,12 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
                       {{"Accept", "application/octet-stream"}});
   ASSERT_EQ(put->status, 200) << put->body;
   auto http_frame = protocol::decode_frame(
-      std::vector<std::uint8_t>(put->body.begin(), put->body.end()), basis.value());
+      std::vector<std::uint8_t>(put->body.begin(), put->body.end()), basis.value(), &skin.value());
   ASSERT_TRUE(http_frame.is_ok());
   EXPECT_EQ(http_frame->header.edit_seq, 8u);  // previous + 1
   auto pushed = ws.read_until([&](const WsMessage& m) {
-    return m.binary && protocol::decode_frame(m.bytes(), basis.value())->header.edit_seq == 8;
+    return m.binary &&
+           protocol::decode_frame(m.bytes(), basis.value(), &skin.value())->header.edit_seq == 8;
   });
   EXPECT_TRUE(pushed);
   auto stats =
@@ -105,6 +123,20 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
     return !m.binary && m.json()["type"] == "progress" && m.json()["fraction"] == 1.0;
   });
   EXPECT_TRUE(progress);
+  // Other weights, another skin: frames name it, and the one the client holds no longer decodes
+  // them (never a mis-decode: the client fetches GET /skin again).
+  auto reweighted = ws.read_until([&](const WsMessage& m) {
+    return m.binary && protocol::read_frame_header(m.bytes())->skin_version != skin->version;
+  });
+  ASSERT_TRUE(reweighted);
+  EXPECT_EQ(protocol::decode_frame(reweighted->bytes(), basis.value(), &skin.value()).error().code,
+            protocol::ErrorCode::kConflict);
+  auto refetched = api.call("GET", base + "/skin", s.token, "", "", {{"If-None-Match", etag}});
+  ASSERT_EQ(refetched->status, 200);
+  auto new_skin = protocol::read_skin_basis(
+      std::vector<std::uint8_t>(refetched->body.begin(), refetched->body.end()));
+  ASSERT_TRUE(new_skin.is_ok());
+  EXPECT_TRUE(protocol::decode_frame(reweighted->bytes(), basis.value(), &new_skin.value()));
 
   auto weights = api.call("GET", base + "/weights?joint=" + ids.back(), s.token);
   ASSERT_EQ(weights->status, 200);
@@ -130,7 +162,7 @@ TEST(ServerIntegration, SessionWholeLifeOverHttpAndWebSocket) {
   // The document PUT replaced the session: its WebSocket was closed; a new one sees the delete.
   WsClient last;
   ASSERT_EQ(last.connect(server.ws_port(), stream_target(s)), 101);
-  last.send_text(R"({"type":"hello","protocol":4})");
+  last.send_text(R"({"type":"hello","protocol":5})");
   ASSERT_TRUE(last.read_until(
       [](const WsMessage& m) { return !m.binary && m.json()["type"] == "welcome"; }));
   auto removed = api.call("DELETE", base, s.token);
@@ -155,6 +187,43 @@ TEST(ServerIntegration, UploadedMeshBecomesASession) {
   EXPECT_EQ(by_type->status, 201) << by_type->body;
 }
 
+// A tetrahedron as self-contained glTF text: float32 positions and uint32 indices in one buffer,
+// given as `uri` (a base64 data: URI unless a test names a file).
+std::string tetrahedron_gltf(const std::string& uri = "") {
+  std::vector<std::uint8_t> bin;
+  const auto put = [&bin](std::uint32_t x) {
+    for (int i = 0; i < 4; ++i) bin.push_back(static_cast<std::uint8_t>(x >> (8 * i)));
+  };
+  const std::array<float, 12> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const std::array<std::uint32_t, 12> indices = {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3};
+  for (const float x : positions) put(std::bit_cast<std::uint32_t>(x));
+  for (const std::uint32_t i : indices) put(i);
+  const std::string data = "data:application/octet-stream;base64," + common::base64_encode(bin);
+  return R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],)"
+         R"("buffers":[{"byteLength":96,"uri":")" +
+         (uri.empty() ? data : uri) +
+         R"("}],"bufferViews":[{"buffer":0,"byteLength":48},)"
+         R"({"buffer":0,"byteOffset":48,"byteLength":48}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3",)"
+         R"("min":[0,0,0],"max":[1,1,1]},)"
+         R"({"bufferView":1,"componentType":5125,"count":12,"type":"SCALAR"}]})";
+}
+
+TEST(ServerIntegration, ASelfContainedGltfUploadBecomesASessionAndOneNamingAFileIs415) {
+  ServerProcess server;
+  Api api(server.port());
+  auto res = api.call("POST", "/api/v1/sessions?format=gltf", "", tetrahedron_gltf(),
+                      "application/octet-stream");
+  ASSERT_EQ(res->status, 201) << res->body;
+  EXPECT_EQ(json::parse(res->body)["vertices"], 4);
+  auto by_type = api.call("POST", "/api/v1/sessions", "", tetrahedron_gltf(), "model/gltf+json");
+  EXPECT_EQ(by_type->status, 201) << by_type->body;
+  expect_error(api.call("POST", "/api/v1/sessions?format=gltf", "", tetrahedron_gltf("t.bin"),
+                        "application/octet-stream"),
+               415, "unsupported_format");
+}
+
 TEST(ServerIntegration, LimitsFromFlagsAreEnforced) {
   ServerProcess server({"--max-faces", "100", "--max-sessions", "1", "--max-joints", "2"});
   Api api(server.port());
@@ -174,6 +243,10 @@ TEST(ServerIntegration, LimitsFromFlagsAreEnforced) {
           R"({"joints":[{"id":"a","position":[0.5,0.5,0.2]},{"id":"b","position":[0.5,0.5,0.5]},
                                       {"id":"c","position":[0.5,0.5,0.8]}],"segments":[]})"),
       422, "limit_exceeded", "/joints");
+  // No weights (no skeleton even): no skin basis; its frames name skin version 0.
+  expect_error(
+      api.call("GET", "/api/v1/sessions/" + body["id"].get<std::string>() + "/skin", body["token"]),
+      409, "conflict");
   EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
 }
 
@@ -237,6 +310,8 @@ TEST(ServerIntegration, KillNineKeepsTheSessionItself) {
   std::filesystem::remove_all(dir);
 }
 
+// A list of bad requests against one session, then one check that none changed it: longer than
+// 80 lines on purpose, one line or two per bad request.
 TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   ServerProcess server({"--max-body-bytes", "200000"});
   Api api(server.port());
@@ -318,11 +393,12 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   WsClient no_token;
   EXPECT_EQ(no_token.connect(server.ws_port(), "/api/v1/sessions/" + s.id + "/stream"), 401);
 
-  // A protocol 3 client (it would read codec 3 payloads as plain differences) is refused with the
-  // documented error and a protocol-error close, before any frame reaches it.
+  // A protocol 4 client (it would read codec 4 residuals as codec 3's rotation-predicted ones and
+  // a 44-byte header as 40) is refused with the documented error and a protocol-error close,
+  // before any frame reaches it.
   WsClient old_client;
   ASSERT_EQ(old_client.connect(server.ws_port(), stream_target(s)), 101);
-  old_client.send_text(R"({"type":"hello","protocol":3})");
+  old_client.send_text(R"({"type":"hello","protocol":4})");
   auto refusal = old_client.read();
   ASSERT_TRUE(refusal);
   ASSERT_FALSE(refusal->binary);
@@ -339,7 +415,7 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   auto early = ws.read_until([](const WsMessage& m) { return !m.binary; });
   ASSERT_TRUE(early);
   EXPECT_EQ(early->json()["error"]["code"], "conflict");
-  ws.send_text(R"({"type":"hello","protocol":4})");
+  ws.send_text(R"({"type":"hello","protocol":5})");
   ws.send_text("not json");
   ws.send_binary("\x01\x02");
   ws.send_text(R"({"type":"pose","seq":5,"pose":{"joints":[{"id":"kne"}]}})");

@@ -12,6 +12,7 @@ import {
 test('UploadFormatComesFromTheFileExtension', () => {
   assert.equal(formatFromFileName('Horse.PLY'), 'ply');
   assert.equal(formatFromFileName('a.b.glb'), 'glb');
+  assert.equal(formatFromFileName('Scene.GLTF'), 'gltf');
   assert.equal(formatFromFileName('notes.txt'), null);
   assert.equal(formatFromFileName('noext'), null);
 });
@@ -124,7 +125,7 @@ test('PoseDocumentIsAPartialUpdateUnlessReplace', () => {
 });
 
 test('HelloAndPoseMessagesHaveTheWireShape', () => {
-  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 4 });
+  assert.deepEqual(JSON.parse(helloMessage()), { type: 'hello', protocol: 5 });
   assert.deepEqual(JSON.parse(poseMessage(7, { joints: [] })),
     { type: 'pose', seq: 7, pose: { joints: [] } });
 });
@@ -132,7 +133,7 @@ test('HelloAndPoseMessagesHaveTheWireShape', () => {
 const quantization = { bits: 14, origin: [-6, -6, -6], range: 18, step: 0.0011, max_error: 0.00055 };
 
 test('WelcomeIsParsedWithItsQuantizationGrid', () => {
-  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 4, session: 'abc',
+  const welcome = parseServerMessage(JSON.stringify({ type: 'welcome', protocol: 5, session: 'abc',
     vertices: 1442, faces: 2880, codec: 1, frame: 13, edit_seq: 40, skeleton: true, weights: true,
     quantization }));
   assert.equal(welcome.editSeq, 40);

@@ -1,6 +1,9 @@
-// GLB read by our own walk of its document: read_glb_document (glb_container.h) checks the
-// container, the references and every accessor's byte range once, and the walk below builds the
-// mesh from the same tree and accessors. No glTF library parses the bytes again.
+// GLB and glTF text read by our own walk of the document: read_glb_document or
+// read_gltf_document (glb_container.h) checks the container, the references and every
+// accessor's byte range once, and the walk below builds the mesh from the same tree and
+// accessors. No glTF library parses the bytes again. The two formats differ only in where the
+// document and its buffers are: a GLB's JSON and BIN chunks, or a .gltf's whole text with every
+// buffer a base64 data: URI.
 //
 // What the walk reads (glTF 2.0 sections 3.5 and 3.7):
 // - every scene, each of its root nodes in order, depth first, children in order; a node's
@@ -27,9 +30,9 @@
 // vertices kept as OBJ, OFF, PLY and DRC keep them. glTF exporters split a vertex wherever its
 // normal or texture coordinate changes; the engine reads positions only, so an unwelded seam
 // would be a crack that the weights see as a boundary and a pose would tear open. Draco's glTF
-// decoder merged points only when all their attributes were equal and dropped unreferenced
-// ones: for a file of positions only the two rules give the same vertices but for the
-// unreferenced ones, which are now kept.
+// decoder merges points only when all their attributes are equal and drops unreferenced ones:
+// for a file of positions only the two rules give the same vertices but for the unreferenced
+// ones, which the walk keeps.
 #include <Eigen/Core>
 #include <array>
 #include <bit>
@@ -53,15 +56,15 @@ constexpr std::int64_t kFloatComponents = 5126;
 
 Status check_required_extensions(const JsonValue& gltf) {
   const Result<std::span<const JsonValue>> required =
-      array_member(gltf, "extensionsRequired", "GLB");
+      array_member(gltf, "extensionsRequired", "glTF");
   if (!required) return required.error();
   for (const JsonValue& name : *required) {
     if (name.kind != JsonValue::Kind::kString) {
-      return parse_error("the GLB's extensionsRequired holds something other than a name");
+      return parse_error("the glTF's extensionsRequired holds something other than a name");
     }
     const std::string& n = name.text;
     if (n == kDraco || n.starts_with("KHR_materials_") || n.starts_with("KHR_texture_")) continue;
-    return unsupported("the GLB requires the extension '" + n.substr(0, 80) +
+    return unsupported("the glTF requires the extension '" + n.substr(0, 80) +
                        "'; the mesh reader supports KHR_draco_mesh_compression and ignores "
                        "materials, nothing else");
   }
@@ -169,7 +172,7 @@ Result<PolygonSoup> accessor_primitive(const GlbAccessors& accessors, const Json
 
 // glTF mesh `index` in its own coordinates: its primitives' vertices one after the other.
 Result<PolygonSoup> build_mesh(const GlbDocument& document, std::size_t index) {
-  const std::string what_mesh = "GLB mesh " + std::to_string(index);
+  const std::string what_mesh = "glTF mesh " + std::to_string(index);
   const JsonValue& mesh = document.gltf.find("meshes")->items[index];  // checked by the node
   const Result<std::span<const JsonValue>> primitives = array_member(mesh, "primitives", what_mesh);
   if (!primitives) return primitives.error();
@@ -201,7 +204,8 @@ class Walk {
   explicit Walk(const GlbDocument& document) : document_(document), meshes_(array_size("meshes")) {}
 
   Status scenes() {
-    const Result<std::span<const JsonValue>> scenes = array_member(document_.gltf, "scenes", "GLB");
+    const Result<std::span<const JsonValue>> scenes =
+        array_member(document_.gltf, "scenes", "glTF");
     if (!scenes) return scenes.error();
     for (const JsonValue& scene : *scenes) {
       for (const JsonValue& root : scene.find("nodes") == nullptr ? std::span<const JsonValue>()
@@ -225,7 +229,7 @@ class Walk {
   // Depth first; the node forest has at most 64 levels (glb_container.h).
   Status visit(std::size_t n, const Eigen::Matrix4d& parent_world) {
     const JsonValue& node = document_.gltf.find("nodes")->items[n];
-    const Result<Eigen::Matrix4d> local = local_matrix(node, "GLB node " + std::to_string(n));
+    const Result<Eigen::Matrix4d> local = local_matrix(node, "glTF node " + std::to_string(n));
     if (!local) return local.error();
     const Eigen::Matrix4d world = parent_world * *local;
     if (const JsonValue* mesh = node.find("mesh"); mesh != nullptr) {
@@ -289,16 +293,28 @@ class Walk {
 
 }  // namespace
 
-Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
-  const Result<GlbDocument> document = read_glb_document(bytes, max_faces);
+namespace {
+
+Result<PolygonSoup> walk_document(const Result<GlbDocument>& document) {
   if (!document) return document.error();
   if (Status s = check_required_extensions(document->gltf); !s) return s;
   Walk walk(*document);
   if (Status s = walk.scenes(); !s) return s;
   if (walk.mesh().positions.empty()) {
-    return parse_error("the GLB has no mesh placed by a scene node");
+    return parse_error("the glTF has no mesh placed by a scene node");
   }
   return std::move(walk.mesh());
+}
+
+}  // namespace
+
+Result<PolygonSoup> read_glb(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  return walk_document(read_glb_document(bytes, max_faces));
+}
+
+Result<PolygonSoup> read_gltf(std::span<const std::uint8_t> bytes, std::int64_t max_faces) {
+  const std::string_view json(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  return walk_document(read_gltf_document(json, std::nullopt, max_faces));
 }
 
 }  // namespace tp::detail
