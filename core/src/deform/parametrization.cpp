@@ -26,14 +26,19 @@ Parametrization parametrize(const Positions& rest, const SkinWeights& weights,
   par.joint = weights.joint;
   par.weight = weights.weight;
   par.rest_frames = std::move(rest_frames);
-  par.local.resize(weights.joint.size());
+  par.weighted.resize(weights.joint.size());
   const auto n = static_cast<Eigen::Index>(weights.offsets.size()) - 1;
   for (Eigen::Index v = 0; v < n; ++v) {
     const Eigen::Vector3d q = rest.row(v).transpose();
-    for (auto e = static_cast<std::size_t>(weights.offsets[static_cast<std::size_t>(v)]);
-         e < static_cast<std::size_t>(weights.offsets[static_cast<std::size_t>(v) + 1]); ++e) {
+    const auto begin = static_cast<std::size_t>(weights.offsets[static_cast<std::size_t>(v)]);
+    const auto end = static_cast<std::size_t>(weights.offsets[static_cast<std::size_t>(v) + 1]);
+    double total = 0.0;
+    for (std::size_t e = begin; e < end; ++e) total += weights.weight[e];
+    for (std::size_t e = begin; e < end; ++e) {
       const JointFrame& f = par.rest_frames[static_cast<std::size_t>(weights.joint[e])];
-      par.local[e] = f.axes.transpose() * (q - f.origin);  // (u, v, w) of Eqn. 3.4
+      const double w = weights.weight[e] / total;
+      const Eigen::Vector3d local = f.axes.transpose() * (q - f.origin);  // (u, v, w), Eqn. 3.4
+      par.weighted[e] << (w * local).cast<float>(), static_cast<float>(w);
     }
   }
   return par;
@@ -64,7 +69,18 @@ void restore(const Parametrization& par, const std::vector<JointFrame>& frames, 
   const auto n = static_cast<Eigen::Index>(par.offsets.size()) - 1;
   out.resize(n, 3);
   std::vector<DualQuaternion> dq;
-  if (mode == BlendMode::kDualQuaternion) {
+  // [U' V' W' | p' - c] per joint, a zero last row (parametrization.h).
+  std::vector<Eigen::Matrix4f> affine;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  if (mode == BlendMode::kLinear) {
+    for (const JointFrame& f : frames) c += f.origin / static_cast<double>(frames.size());
+    affine.resize(frames.size());
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      affine[k].setZero();
+      affine[k].topLeftCorner<3, 3>() = frames[k].axes.cast<float>();
+      affine[k].topRightCorner<3, 1>() = (frames[k].origin - c).cast<float>();
+    }
+  } else {
     dq.reserve(frames.size());
     for (std::size_t k = 0; k < frames.size(); ++k)
       dq.push_back(motion(par.rest_frames[k], frames[k]));
@@ -77,14 +93,12 @@ void restore(const Parametrization& par, const std::vector<JointFrame>& frames, 
       continue;
     }
     if (mode == BlendMode::kLinear) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double total = 0.0;
+      Eigen::Vector4f sum = Eigen::Vector4f::Zero();
       for (std::size_t e = begin; e < end; ++e) {
-        const JointFrame& f = frames[static_cast<std::size_t>(par.joint[e])];
-        sum += par.weight[e] * (f.origin + f.axes * par.local[e]);  // q'_k, Eqn. 3.4 reversed
-        total += par.weight[e];
+        // w_k (q'_k - c) (Eqn. 3.4 reversed), summed: Eqn. 3.8.
+        sum.noalias() += affine[static_cast<std::size_t>(par.joint[e])] * par.weighted[e];
       }
-      out.row(v) = (sum / total).transpose();  // Eqn. 3.8
+      out.row(v) = (c + sum.head<3>().cast<double>()).transpose();
       continue;
     }
     // Dual-quaternion blend of the joints' rigid motions, antipodality resolved against the
