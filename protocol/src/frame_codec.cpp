@@ -27,6 +27,20 @@ Error frame_error(std::string message) {
   return Error{ErrorCode::kParseError, std::move(message), ""};
 }
 
+// The point count a Draco payload declares, read from its own bytes before Draco allocates for
+// it: "DRACO", u8 major, u8 minor, u8 geometry (0: point cloud), u8 method (0: sequential), u16
+// flags (0: no metadata; what FrameEncoder writes), then the i32 point count.
+// Anything else is not a codec 4 payload.
+Result<std::uint32_t> draco_point_count(std::span<const std::uint8_t> payload) {
+  constexpr std::size_t kCountAt = 11;
+  constexpr std::array<std::uint8_t, 5> kDraco = {'D', 'R', 'A', 'C', 'O'};
+  if (payload.size() < kCountAt + 4 || !std::equal(kDraco.begin(), kDraco.end(), payload.begin()) ||
+      payload[7] != 0 || payload[8] != 0 || le::get16(&payload[9]) != 0) {
+    return frame_error("Draco payload is not a sequential point cloud without metadata");
+  }
+  return le::get32(&payload[kCountAt]);
+}
+
 }  // namespace
 
 void write_frame_header(const FrameHeader& h, std::span<std::uint8_t, kFrameHeaderBytes> out) {
@@ -223,9 +237,15 @@ Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
              skin->origins.size() != header->joint_count) {
     return frame_error("frame joint or vertex count differs from its skin's");
   }
+  const auto payload = frame.subspan(kFrameHeaderBytes + header->joint_bytes);
+  auto points = draco_point_count(payload);
+  if (!points) return points.error();
+  if (points.value() != header->vertex_count) {  // checked before Draco allocates that many
+    return frame_error("Draco payload declares " + std::to_string(points.value()) +
+                       " points, the frame " + std::to_string(header->vertex_count));
+  }
   draco::DecoderBuffer buffer;
-  buffer.Init(reinterpret_cast<const char*>(frame.data() + kFrameHeaderBytes + header->joint_bytes),
-              header->payload_bytes);
+  buffer.Init(reinterpret_cast<const char*>(payload.data()), payload.size());
   draco::Decoder decoder;
   auto cloud = decoder.DecodePointCloudFromBuffer(&buffer);
   if (!cloud.ok()) return frame_error("bad Draco payload: " + cloud.status().error_msg_string());

@@ -125,6 +125,9 @@ Result<SkinBasis> read_skin_basis(std::span<const std::uint8_t> bytes) {
   if (bytes.size() != kSkinHeaderBytes + 24 * std::uint64_t{joints} + vertex_bytes) {
     return skin_error("length does not match its joint and vertex sections");
   }
+  if (vertices > vertex_bytes) {  // every vertex takes at least its count byte
+    return skin_error("more vertices than vertex bytes");
+  }
   if (skin.version != fnv1a(bytes.subspan(kVersionAt + 4))) {
     return skin_error("version is not the hash of its contents");
   }

@@ -5,6 +5,7 @@
 #   fuzz_mesh_{obj,off,ply,stl,drc,glb,gltf}  tp::load_mesh_bytes per mesh format
 #   fuzz_skeleton, fuzz_pose, fuzz_session, fuzz_ws_message, fuzz_requests
 #                                         parse_json + the protocol's *_from_json
+#   fuzz_frame, fuzz_skin                 decode_frame (+ header, joints), read_skin_basis
 # plus make_seeds (the seed-corpus writer). Usage: tests/fuzz/build.sh [-jN] (default -j2).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -36,7 +37,7 @@ for s in "${sources[@]}"; do objs+=("$out/obj/$(echo "$s" | tr / _).o"); done
 libs=(/usr/lib/x86_64-linux-gnu/libOpenMeshCore.so /usr/lib/x86_64-linux-gnu/libdraco.so -lpthread)
 link() {  # name, source, defines...
   local name="$1" src="$2"; shift 2
-  if [ "$out/$name" -nt "$src" ] && [ "$out/$name" -nt "$out/obj" ] && [ "$out/$name" -nt tests/fuzz/build.sh ]; then return 0; fi
+  if [ "$out/$name" -nt "$src" ] && [ "$out/$name" -nt tests/fuzz/frame_scene.h ] && [ "$out/$name" -nt "$out/obj" ] && [ "$out/$name" -nt tests/fuzz/build.sh ]; then return 0; fi
   echo "  LINK $name"
   $CXX "${common[@]}" $san -fsanitize=fuzzer "$@" "$src" "${objs[@]}" "${libs[@]}" -o "$out/$name"
 }
@@ -49,8 +50,12 @@ for d in skeleton pose session ws_message requests; do
   link "fuzz_$d" tests/fuzz/fuzz_protocol.cpp "-DTP_FUZZ_DOC=$d" &
   [ "$(jobs -r | wc -l)" -ge "$jobs" ] && wait -n
 done
+for c in frame skin; do
+  link "fuzz_$c" tests/fuzz/fuzz_frame.cpp "-DTP_FUZZ_CODEC=$c" &
+  [ "$(jobs -r | wc -l)" -ge "$jobs" ] && wait -n
+done
 wait
-if ! [ "$out/make_seeds" -nt tests/fuzz/make_seeds.cpp ] || ! [ "$out/make_seeds" -nt "$out/obj" ]; then
+if ! [ "$out/make_seeds" -nt tests/fuzz/make_seeds.cpp ] || ! [ "$out/make_seeds" -nt tests/fuzz/frame_scene.h ] || ! [ "$out/make_seeds" -nt "$out/obj" ]; then
   echo "  LINK make_seeds"
   $CXX "${common[@]}" $san tests/fuzz/make_seeds.cpp "${objs[@]}" "${libs[@]}" -o "$out/make_seeds"
 fi

@@ -1,6 +1,7 @@
 // Writes the seed corpora of the fuzz targets (tests/fuzz/run.sh calls it): small meshes of each
 // upload format written by our own save_mesh_bytes (a tiny bar and a tetrahedron), and sample
-// documents built with the protocol's own to_json.
+// documents built with the protocol's own to_json, codec 4 frames our FrameEncoder writes of the
+// session of frame_scene.h and skin bases our encode_skin_basis writes.
 //   make_seeds OUT_DIR   -> OUT_DIR/<target>/<name>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_scene.h"
 #include "tensepose/core/mesh_io.h"
 #include "tensepose/core/shapes.h"
 #include "tensepose/protocol/mesh_codec.h"
@@ -96,5 +98,29 @@ int main(int argc, char** argv) {
   doc.pose = {};
   doc.weights = false;
   put(out / "session", "bare", tp::protocol::to_json(doc).dump());
+
+  const auto bin = [](const std::vector<std::uint8_t>& b) {
+    return std::string(b.begin(), b.end());
+  };
+  const tp::fuzz::FrameScene scene = tp::fuzz::make_frame_scene();
+  tp::protocol::FrameEncoder encoder(scene.grid, scene.basis);
+  put(out / "frame", "predicted",
+      bin(encoder.encode(7, 3, scene.posed, scene.joints, &scene.skin)));
+  put(out / "frame", "unpredicted", bin(encoder.encode(8, 3, scene.posed, scene.joints)));
+  put(out / "frame", "rest", bin(encoder.encode(1, 1, scene.xyz)));
+  put(out / "skin", "scene", bin(tp::protocol::encode_skin_basis(scene.skin)));
+  // 300 joints (u16 indices), rows of 0 to 9 influences (cut to kSkinInfluences).
+  std::vector<std::int32_t> offsets{0}, joint;
+  std::vector<double> weight;
+  for (int v = 0; v < 12; ++v) {
+    for (int i = 0; i < v % 10; ++i) {
+      joint.push_back((37 * v + i) % 300);
+      weight.push_back(1.0 / (i + 1));
+    }
+    offsets.push_back(static_cast<std::int32_t>(joint.size()));
+  }
+  put(out / "skin", "wide",
+      bin(tp::protocol::encode_skin_basis(tp::protocol::make_skin_basis(
+          {offsets, joint, weight}, std::vector<tp::protocol::Vec3>(300)))));
   return 0;
 }

@@ -16,7 +16,7 @@ tests/fuzz/build.sh || exit 1
 out=build/fuzz
 rm -rf "$out/seeds" && "$out/make_seeds" "$out/seeds" || exit 1
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(mesh_obj mesh_off mesh_ply mesh_stl mesh_drc mesh_glb mesh_gltf skeleton pose session ws_message requests)
+[ ${#targets[@]} -eq 0 ] && targets=(mesh_obj mesh_off mesh_ply mesh_stl mesh_drc mesh_glb mesh_gltf skeleton pose session ws_message requests frame skin)
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 status=0
@@ -33,7 +33,7 @@ for t in "${targets[@]}"; do
   fi
   mkdir -p "$corpus" "$out/artifacts"
   dict=()
-  case "$t" in mesh_gltf) dict=(-dict=tests/fuzz/json.dict) ;; mesh_*) ;; *) dict=(-dict=tests/fuzz/json.dict) ;; esac
+  case "$t" in mesh_gltf) dict=(-dict=tests/fuzz/json.dict) ;; mesh_* | frame | skin) ;; *) dict=(-dict=tests/fuzz/json.dict) ;; esac
   if compgen -G "$reg/*" >/dev/null; then
     if ! "$bin" -runs=1 -timeout=10 -rss_limit_mb=2048 "$reg"/* >"$out/$t.replay.log" 2>&1; then
       summary+=("FAIL  $t: a regression input crashes again (see $out/$t.replay.log)"); status=1; continue

@@ -190,6 +190,22 @@ TEST(FrameCodec, TruncatedOrCorruptFramesAreRefused) {
   auto garbage = bytes;
   for (std::size_t i = kFrameHeaderBytes; i < garbage.size(); ++i) garbage[i] = 0x5a;
   EXPECT_FALSE(decode_frame(garbage, served.basis).is_ok());
+  // The payload's own point count is checked before Draco allocates for it (the fuzz target
+  // found a count of 2^30 that made Draco reserve gigabytes), and only the sequential point
+  // cloud FrameEncoder writes is read.
+  auto many_points = bytes;
+  many_points[kFrameHeaderBytes + 14] = 0x40;
+  auto many = decode_frame(many_points, served.basis);
+  ASSERT_FALSE(many.is_ok());
+  EXPECT_NE(many.error().message.find("declares 1073742024 points, the frame 200"),
+            std::string::npos)
+      << many.error().message;
+  auto kd_tree = bytes;
+  kd_tree[kFrameHeaderBytes + 8] = 1;
+  auto kd = decode_frame(kd_tree, served.basis);
+  ASSERT_FALSE(kd.is_ok());
+  EXPECT_NE(kd.error().message.find("not a sequential point cloud"), std::string::npos)
+      << kd.error().message;
   FrameBasis other = served.basis;
   other.order.pop_back();
   other.rest.resize(3 * other.order.size());

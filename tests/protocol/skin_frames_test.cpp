@@ -93,6 +93,11 @@ TEST(SkinBasis, CorruptOrTruncatedBytesAreRefused) {
   auto old = bytes;
   old[4] = 4;
   refused(old, "protocol version 4");
+  // A vertex count beyond the vertex bytes is refused before its rows are allocated (the fuzz
+  // target found 620 million vertices in 70 bytes reserving 2.5 GB).
+  auto many = bytes;
+  many[15] = 0x25;
+  refused(many, "more vertices than vertex bytes");
 }
 
 // shuffled_grid's part x > 0.5 turned by `angle` about the y axis through (0.5, 0, 0) and

@@ -117,8 +117,9 @@ struct DecodedFrame {
 Result<std::vector<FrameJoint>> read_frame_joints(std::span<const std::uint8_t> frame,
                                                   const FrameHeader& header);
 
-// Full check: header, joint section, vertex count equal to the basis', Draco point cloud with one
-// 3 x int32 attribute and exactly vertex_count points. A frame naming a skin version needs that
+// Full check: header, joint section, vertex count equal to the basis', a sequential Draco point
+// cloud without metadata whose declared point count (read before Draco allocates for it) is
+// vertex_count, with one 3 x int32 attribute. A frame naming a skin version needs that
 // skin (same version, vertex and joint counts): without it the answer is kConflict, the caller
 // fetches GET /skin and decodes again; nothing is decoded against another skin.
 Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const FrameBasis& basis,
