@@ -7,7 +7,8 @@
 // position and rotation (F'_j F_j^-1 of rig.h: the record's rotation is relative to rest, its
 // position the deformed frame origin), c_j the rest origin of the skin basis. Its displacement
 // from rest in grid steps, rounded, is the prediction; the payload holds what is left (the
-// weights cut to 4 and quantised, the server's float rounding, the grid's rounding of rest).
+// weights cut to the 8 largest and quantised, the server's float rounding, the grid's rounding of
+// rest).
 //
 // Determinism: every value is a float64 computed by one IEEE operation at a time in the order
 // written here and in the README (the library is compiled with -ffp-contract=off, so no fused
