@@ -1,8 +1,13 @@
-// Sessions across a restart of the service on the same data directory: the pose comes back, and
-// the weights come back bit for bit (the store keeps float32 positions).
+// Sessions across a restart of the service on the same data directory: the pose comes back, the
+// weights come back bit for bit (the store keeps float32 positions), and a stored session is
+// found while the background restore loads it.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "service_support.h"
 #include "tensepose/protocol/pose_doc.h"
@@ -76,6 +81,49 @@ TEST_F(ServiceTest, ARestartGivesTheSameWeights) {
   EXPECT_EQ(after.value().offsets, before.offsets);
   EXPECT_EQ(after.value().joint, before.joint);
   EXPECT_EQ(after.value().weight, before.weight);
+  std::filesystem::remove_all(dir);
+}
+
+// A lookup that misses a stored session in memory and then finds it no longer pending (the
+// restorer loaded it in between) must look in memory again, not answer "no such session". Many
+// small sessions are restored while two threads look each one up, in the restorer's order and
+// against it, so lookups meet loads as they finish: without the second look some of these
+// lookups missed (CI saw one as a 404 from the real server right after a restart).
+TEST_F(ServiceTest, ALookupWhileTheRestoreLoadsNeverMissesAStoredSession) {
+  const auto dir = temp_dir("service-restore-race");
+  constexpr std::size_t kSessions = 2000;
+  ServiceOptions o = options(dir.string());
+  o.max_sessions = kSessions;
+  const std::string tetrahedron =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const std::span<const std::uint8_t> bytes(
+      reinterpret_cast<const std::uint8_t*>(tetrahedron.data()), tetrahedron.size());
+  std::vector<std::pair<std::string, std::string>> stored;
+  {
+    Service service(o, metrics);
+    for (std::size_t i = 0; i < kSessions; ++i) {
+      std::string token;
+      auto session = service.create_from_bytes(bytes, MeshFormat::kObj, &token);
+      ASSERT_TRUE(session.is_ok()) << session.error().message;
+      stored.emplace_back(session.value()->id(), token);
+    }
+    service.shutdown();
+  }
+  Service restarted(o, metrics);
+  ASSERT_EQ(restarted.index_stored(), kSessions);
+  std::atomic<std::size_t> missed{0};
+  auto look = [&](bool forward) {
+    for (std::size_t i = 0; i < kSessions; ++i) {
+      const auto& [id, token] = stored[forward ? i : kSessions - 1 - i];
+      if (!restarted.find(id, token)) ++missed;
+    }
+  };
+  restarted.start_restore();
+  std::thread along(look, true), against(look, false);
+  along.join();
+  against.join();
+  EXPECT_EQ(missed.load(), 0u) << "lookups of stored sessions that answered not found";
+  EXPECT_EQ(restarted.session_count(), kSessions);
   std::filesystem::remove_all(dir);
 }
 

@@ -267,11 +267,16 @@ protocol::Result<std::shared_ptr<Session>> Service::replace_with_document(
 
 protocol::Result<std::shared_ptr<Session>> Service::lookup(const std::string& id,
                                                            const std::string& token) {
-  std::shared_ptr<Session> session = in_memory(id);
+  // Memory and the pending index in one look: two looks could miss a stored session that the
+  // restore moved from one to the other in between.
+  Located found = locate(id);
+  std::shared_ptr<Session> session = found.session;
   // Compare even for unknown ids, so both cases take the same time.
   static const std::string kNobody(64, '\0');
-  const bool match =
-      constant_time_equal(session ? session->token_hash() : kNobody, token_hash(token));
+  const std::string expected = session                      ? session->token_hash()
+                               : found.pending_hash.empty() ? kNobody
+                                                            : found.pending_hash;
+  const bool match = constant_time_equal(expected, token_hash(token));
   if (session && match && lease_lapsed(id)) {
     renew_leases();  // drops it when another replica took it over meanwhile
     session = in_memory(id);
@@ -284,7 +289,7 @@ protocol::Result<std::shared_ptr<Session>> Service::lookup(const std::string& id
     auto loaded = load_claimed(id, token);
     if (!loaded) return loaded;
     session = loaded.value();
-  } else if (!session && pending_token_matches(id, token)) {
+  } else if (!session && match) {  // pending: loaded now
     auto loaded = load_pending(id);
     if (!loaded) return loaded;
     session = loaded.value();

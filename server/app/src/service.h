@@ -144,7 +144,12 @@ class Service {
   // A new session object, within the memory budget (its estimate held until it is destroyed).
   protocol::Result<std::shared_ptr<Session>> make_session(std::string id, std::string token_hash,
                                                           LoadedMesh loaded);
-  bool pending_token_matches(const std::string& id, const std::string& token) const;
+  // A session in memory, or else the token hash of a pending one (empty when neither).
+  struct Located {
+    std::shared_ptr<Session> session;
+    std::string pending_hash;
+  };
+  Located locate(const std::string& id) const;
   // Shared store: loads a session that is not in memory once its lease is claimed.
   protocol::Result<std::shared_ptr<Session>> load_claimed(const std::string& id,
                                                           const std::string& token);

@@ -14,7 +14,6 @@
 #include "ids.h"
 #include "log.h"
 #include "service.h"
-#include "token_hash.h"
 
 namespace tp::server {
 namespace {
@@ -107,14 +106,11 @@ std::size_t Service::restore_pending() const {
   return pending_.size();
 }
 
-bool Service::pending_token_matches(const std::string& id, const std::string& token) const {
-  std::string hash;
-  {
-    std::lock_guard lock(mutex_);
-    auto it = pending_.find(id);
-    if (it != pending_.end()) hash = it->second.token_hash;
-  }
-  return !hash.empty() && constant_time_equal(hash, token_hash(token));
+Service::Located Service::locate(const std::string& id) const {
+  std::lock_guard lock(mutex_);
+  if (auto it = sessions_.find(id); it != sessions_.end()) return {it->second, ""};
+  auto it = pending_.find(id);
+  return {nullptr, it != pending_.end() ? it->second.token_hash : ""};
 }
 
 std::size_t Service::expire_pending() {
