@@ -18,7 +18,6 @@ add_library(tensepose_service STATIC
   src/log.cpp
   src/metrics.cpp
   src/origin_check.cpp
-  src/painted_regions.cpp
   src/pose_history.cpp
   src/process_stats.cpp
   src/samples.cpp

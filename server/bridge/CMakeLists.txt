@@ -3,6 +3,7 @@
 add_library(tensepose_bridge STATIC
   src/error_convert.cpp
   src/load_report_json.cpp
+  src/painted_regions.cpp
   src/pose_convert.cpp
   src/skeleton_convert.cpp)
 add_library(tensepose::bridge ALIAS tensepose_bridge)

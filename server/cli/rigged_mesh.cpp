@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "tensepose/bridge/painted_regions.h"
 #include "tensepose/bridge/skeleton_convert.h"
 #include "tensepose/core/mesh_io.h"
 #include "tensepose/core/rig.h"
@@ -16,6 +17,7 @@ struct LoadedSkeleton {
   Skeleton skeleton;
   double stiffness = 1.0;
   double gamma = 1.5;
+  std::vector<protocol::PaintedRegion> regions;  // a skeleton document's painted regions
 };
 
 // A .tgf file, the skin of a skinned .glb (rig.h), or the skeleton JSON document of
@@ -28,7 +30,9 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
       error = s.error().message();
       return std::nullopt;
     }
-    return LoadedSkeleton{std::move(s).value()};
+    LoadedSkeleton out;
+    out.skeleton = std::move(s).value();
+    return out;
   }
   if (ends_with(path, ".tgf")) {
     Result<Skeleton> s = load_tgf_file(path);
@@ -36,7 +40,9 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
       error = path + ": " + s.error().message();
       return std::nullopt;
     }
-    return LoadedSkeleton{std::move(s).value()};
+    LoadedSkeleton out;
+    out.skeleton = std::move(s).value();
+    return out;
   }
   const std::optional<nlohmann::json> json = read_json_file(path, error);
   if (!json) return std::nullopt;
@@ -50,7 +56,8 @@ std::optional<LoadedSkeleton> load_skeleton(const std::string& path, const Mesh&
     error = describe(skeleton.error(), path);
     return std::nullopt;
   }
-  return LoadedSkeleton{std::move(skeleton).value(), doc->stiffness, doc->gamma};
+  return LoadedSkeleton{std::move(skeleton).value(), doc->stiffness, doc->gamma,
+                        std::move(doc->regions)};
 }
 
 }  // namespace
@@ -95,6 +102,14 @@ std::optional<RiggedMesh> open_rigged_mesh(const CommandLine& p, std::string& er
   const auto t1 = Clock::now();
   WeightOptions wo;
   wo.gamma = gamma.value_or(skeleton->gamma);
+  // The document's painted regions, as the server's weights take them (Eqn. 3.3 on them).
+  auto painted = bridge::painted_from_docs(skeleton->regions, deformer->skeleton(),
+                                           s.mesh->num_vertices(), "/regions");
+  if (!painted) {
+    error = describe(painted.error(), sk->second);
+    return std::nullopt;
+  }
+  wo.region_overrides = std::move(painted.value());
   if (auto smoothing = p.options.find("--smoothing"); smoothing != p.options.end()) {
     if (smoothing->second != "per-joint" && smoothing->second != "global") {
       error = "--smoothing expects per-joint or global";

@@ -1,6 +1,7 @@
 // RiggedMesh: what `deform`, `weights` and `rig` start from: the mesh file, its skeleton (a .tgf
 // file, the skin of a skinned .glb or a skeleton document) bound by a tp::Deformer, and the
-// weights computed (Eqns. 3.1-3.3), with the times the binding and the weights took.
+// weights computed (Eqns. 3.1-3.3; on the document's painted regions, as the server does), with
+// the times the binding and the weights took.
 #pragma once
 
 #include <memory>

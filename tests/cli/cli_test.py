@@ -115,6 +115,52 @@ class CliTest(unittest.TestCase):
         self.assertEqual(len(sums), len(self.rest))
         self.assertLess(max(abs(s - 1) for s in sums.values()), 1e-6)  # 9 printed digits
 
+    def read_weights(self, path):
+        """{vertex: {joint: weight}} from a `weights` CSV."""
+        rows = {}
+        with open(path) as f:
+            self.assertEqual(f.readline().strip(), "vertex,joint,weight")
+            for line in f:
+                v, joint, w = line.strip().split(",")
+                rows.setdefault(int(v), {})[joint] = float(w)
+        return rows
+
+    def test_painted_regions_of_a_skeleton_document_shape_the_weights(self):
+        # The last three rings (x >= 4.9) and their cap centre painted into joint "a" at the other
+        # end: the server's region brush stores such paint in the skeleton document's `regions`,
+        # and the CLI must smooth the painted regions as the server does, not drop them. The last
+        # two rings lie deep enough in the paint for "a" to lead after the smoothing.
+        with open(self.skeleton) as f:
+            doc = json.load(f)
+        cap = len(self.rest) - 1
+        painted = self.write("painted.json", dict(doc, regions=[
+            {"joint": "a", "vertices": list(range(90, 120)) + [cap]}]))
+        last_rings = list(range(100, 120)) + [cap]
+        plain_csv, painted_csv = (os.path.join(self.dir.name, n) for n in ("plain.csv", "painted.csv"))
+        for skeleton, out in ((self.skeleton, plain_csv), (painted, painted_csv)):
+            r = self.run_tool("weights", self.mesh, "--skeleton", skeleton, "-o", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+        plain, paint = self.read_weights(plain_csv), self.read_weights(painted_csv)
+        for v in last_rings:
+            self.assertEqual(max(plain[v], key=plain[v].get), "c", v)
+            self.assertEqual(max(paint[v], key=paint[v].get), "a", v)
+            self.assertLess(abs(sum(paint[v].values()) - 1), 1e-6)  # 9 printed digits
+        # Far from the paint (the first rings, next to "a" anyway, and the middle) rows keep
+        # their joints.
+        for v in range(0, 50):
+            self.assertEqual(max(plain[v], key=plain[v].get), max(paint[v], key=paint[v].get), v)
+        bad = {
+            "unknown joint": [{"joint": "zz", "vertices": [0]}],
+            "vertex out of range": [{"joint": "a", "vertices": [len(self.rest)]}],
+            "vertex twice": [{"joint": "a", "vertices": [3]}, {"joint": "b", "vertices": [3]}],
+        }
+        for name, regions in bad.items():
+            path = self.write("bad-" + name.replace(" ", "-") + ".json", dict(doc, regions=regions))
+            r = self.run_tool("weights", self.mesh, "--skeleton", path, "-o", plain_csv)
+            self.assertNotEqual(r.returncode, 0, name)
+            self.assertIn("regions", r.stderr, name)
+            self.assertEqual(r.stdout, "", name)
+
     def test_info_reports_counts(self):
         r = self.run_tool("info", self.mesh)
         self.assertEqual(r.returncode, 0, r.stderr)

@@ -77,7 +77,7 @@ protocol::Result<protocol::SkeletonResponse> PosingModel::set_skeleton(
   const double build_ms = ms_since(start);
   auto deformer = std::make_unique<Deformer>(std::move(created.value()));
   auto bound = std::make_shared<const Skeleton>(deformer->skeleton());
-  auto painted = painted_from_docs(doc.regions, *bound, mesh_->num_vertices(), "/regions");
+  auto painted = bridge::painted_from_docs(doc.regions, *bound, mesh_->num_vertices(), "/regions");
   if (!painted) return painted.error();
   protocol::SkeletonResponse response{{}, branch_names(*bound), build_ms};
   {
@@ -103,13 +103,13 @@ protocol::Result<protocol::SkeletonResponse> PosingModel::set_skeleton(
 
 protocol::SkeletonDoc PosingModel::skeleton_doc_locked() const {
   protocol::SkeletonDoc doc = bridge::to_doc(*skeleton_, stiffness_, gamma_);
-  doc.regions = painted_docs(painted_, *skeleton_);
+  doc.regions = bridge::painted_docs(painted_, *skeleton_);
   return doc;
 }
 
 std::int64_t PosingModel::painted_vertices() const {
   std::lock_guard lock(pose_mutex_);
-  return painted_count(painted_);
+  return bridge::painted_count(painted_);
 }
 
 std::optional<protocol::SkeletonDoc> PosingModel::skeleton_doc() const {
@@ -171,7 +171,8 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
       options.region_overrides = painted_;
     }
     if (paint) {
-      auto next = painted_after(options.region_overrides, *paint, updated, mesh_->num_vertices());
+      auto next =
+          bridge::painted_after(options.region_overrides, *paint, updated, mesh_->num_vertices());
       if (!next) return next.error();
       options.region_overrides = std::move(next.value());
     }
@@ -218,7 +219,7 @@ protocol::Result<protocol::WeightsResponse> PosingModel::run_weights(
   response.smoothing_ms = result->timings.smoothing_ms;
   response.islands_removed = result->islands_removed;
   response.nonzeros = result->weights.nonzeros();
-  response.painted_vertices = painted_count(options.region_overrides);
+  response.painted_vertices = bridge::painted_count(options.region_overrides);
   for (std::int32_t j : result->regionless_joints) {
     response.regionless_joints.push_back(updated.joints[static_cast<std::size_t>(j)].name);
   }

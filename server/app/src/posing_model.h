@@ -8,7 +8,7 @@
 // never waits for a solve. Lock order: state_mutex_ before pose_mutex_. The skeleton is kept
 // once here (immutable, replaced as a whole); its document form is derived from it.
 // Every mutating call validates everything first and changes nothing on error.
-// The painted regions (painted_regions.h) belong to the skeleton: its document carries them,
+// The painted regions (bridge/painted_regions.h) belong to the skeleton: its document carries them,
 // binding a skeleton sets them, and every weights computation smooths the painted regions.
 #pragma once
 
@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "metrics.h"
-#include "painted_regions.h"
 #include "pose_history.h"
+#include "tensepose/bridge/painted_regions.h"
 #include "tensepose/core/deformer.h"
 #include "tensepose/protocol/error.h"
 #include "tensepose/protocol/messages.h"
@@ -127,8 +127,8 @@ class PosingModel {
   mutable std::mutex pose_mutex_;
   std::shared_ptr<const Skeleton> skeleton_;  // bound; alpha/beta of the last weights
   double stiffness_ = 1.0, gamma_ = 1.5;
-  PaintedVertices painted_;   // of skeleton_; the weights (when computed) smooth these
-  bool has_weights_ = false;  // mirrors the deformer, for callers that must not wait for it
+  bridge::PaintedVertices painted_;  // of skeleton_; the weights (when computed) smooth these
+  bool has_weights_ = false;         // mirrors the deformer, for callers that must not wait for it
   std::shared_ptr<const SessionSkin> skin_;  // of the deformer's weights (set under both locks)
   Pose target_;
   std::vector<JointState> current_;  // solved states of the latest frame

@@ -1,8 +1,9 @@
-// Painted regions of a session (the region brush, protocol/README.md sections 3.1 and 4): per
-// vertex, -1 (the automatic region) or the index of the joint the vertex was painted into, as
-// tp::WeightOptions::region_overrides takes them. Converts from and to the skeleton document's
-// `regions` and applies a PUT /regions paint or erase, checking every vertex against the mesh
-// and every joint against the bound skeleton first (an error changes nothing).
+// Painted regions (the region brush, protocol/README.md sections 3.1 and 4) of a session or of
+// the CLI's skeleton document: per vertex, -1 (the automatic region) or the index of the joint
+// the vertex was painted into, as tp::WeightOptions::region_overrides takes them. Converts from and
+// to the skeleton document's `regions` and applies a PUT /regions paint or erase, checking every
+// vertex against the mesh and every joint against the bound skeleton first (an error changes
+// nothing).
 #pragma once
 
 #include <cstdint>
@@ -13,7 +14,7 @@
 #include "tensepose/protocol/messages.h"
 #include "tensepose/protocol/skeleton_doc.h"
 
-namespace tp::server {
+namespace tp::bridge {
 
 // Empty (nothing painted) or one entry per vertex.
 using PaintedVertices = std::vector<std::int32_t>;
@@ -37,4 +38,4 @@ protocol::Result<PaintedVertices> painted_after(const PaintedVertices& painted,
 // Number of painted vertices.
 std::int64_t painted_count(const PaintedVertices& painted);
 
-}  // namespace tp::server
+}  // namespace tp::bridge

@@ -1,10 +1,10 @@
 // Painted regions: document conversion and the PUT /regions edit (painted_regions.h).
-#include "painted_regions.h"
+#include "tensepose/bridge/painted_regions.h"
 
 #include <algorithm>
 #include <string>
 
-namespace tp::server {
+namespace tp::bridge {
 namespace {
 
 using protocol::Error;
@@ -112,4 +112,4 @@ std::int64_t painted_count(const PaintedVertices& painted) {
   return std::count_if(painted.begin(), painted.end(), [](std::int32_t k) { return k >= 0; });
 }
 
-}  // namespace tp::server
+}  // namespace tp::bridge
