@@ -7,7 +7,9 @@
 // (SIGSTOP) past its lease: the other takes the session over and edits it; resumed (SIGCONT),
 // the paused one finds its lease lost (or its late write fenced), does not serve its stale
 // copy, and the successor's pose stays. A replica stopped with SIGTERM releases its leases: the
-// other serves at once. Every response names its replica (X-Tensepose-Replica).
+// other serves at once. A killed replica's session left idle past --idle-timeout is deleted by
+// the replica that lives on, never served again. Every response names its replica
+// (X-Tensepose-Replica).
 #include <signal.h>
 
 #include <chrono>
@@ -36,9 +38,12 @@ class Replicas : public ::testing::Test {
     a = start("a");
     b = start("b");
   }
-  std::unique_ptr<ServerProcess> start(const std::string& id, int lease = kLeaseSeconds) {
-    return std::make_unique<ServerProcess>(std::vector<std::string>{
-        "--store", url, "--replica-id", id, "--lease-seconds", std::to_string(lease)});
+  std::unique_ptr<ServerProcess> start(const std::string& id, int lease = kLeaseSeconds,
+                                       std::vector<std::string> extra = {}) {
+    std::vector<std::string> flags = {
+        "--store", url, "--replica-id", id, "--lease-seconds", std::to_string(lease)};
+    flags.insert(flags.end(), extra.begin(), extra.end());
+    return std::make_unique<ServerProcess>(flags);
   }
   // GET of the session's path at `api` until it answers 200, within the lease and 5 s.
   static bool served_by(Api& api, const Created& s, const std::string& path = "") {
@@ -139,6 +144,21 @@ TEST_F(Replicas, APausedReplicaFindsItsLeaseLostAndDoesNotServeItsStaleCopy) {
                 metric(at_a, "tensepose_store_fenced_writes_total"),
             1.0);
   EXPECT_EQ(pose_of(at_b, s), successor);
+}
+
+// No replica has the session in memory once its holder is dead, so no replica's own expiry sees
+// it: the store's sweep of idle sessions nobody holds deletes it (before, the survivor claimed
+// and served it on the next request, however long idle). The expiry pass runs every 5 s.
+TEST_F(Replicas, AKilledReplicasIdleSessionIsDeletedNotServedAgain) {
+  a = start("idle-a", kLeaseSeconds, {"--idle-timeout", "2"});
+  b = start("idle-b", kLeaseSeconds, {"--idle-timeout", "2"});
+  Api at_a(a->port()), at_b(b->port());
+  const Created s = at_a.create_sample("bar");
+  a->kill9();
+  ASSERT_TRUE(eventually([&] { return metric(at_b, "tensepose_sessions_expired_total") >= 1.0; },
+                         std::chrono::seconds(20)))
+      << "the survivor never expired the dead replica's idle session";
+  expect_error(at_b.call("GET", "/api/v1/sessions/" + s.id, s.token), 404, "not_found");
 }
 
 }  // namespace

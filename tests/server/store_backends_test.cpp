@@ -4,8 +4,9 @@
 // the ownership rules only a shared store has (issue 16): a held lease is not claimable and the
 // claimant is recorded for a handoff; a released or expired lease is claimable with a larger
 // epoch; a write under a stale epoch is refused (fenced) and leaves the successor's row as it
-// was. The PostgreSQL runs start their own throwaway server (postgres_server.h) and skip, saying
-// why, only when PostgreSQL is not installed.
+// was; the idle sessions nobody holds are deleted, and only those. The PostgreSQL runs start their
+// own throwaway server (postgres_server.h) and skip, saying why, only when PostgreSQL is not
+// installed.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -178,6 +179,11 @@ TEST(SoleOwner, OwnsEverySessionForEver) {
   EXPECT_TRUE(owner.claim("s1", "local").has_value());
 }
 
+TEST(SoleOwner, RemovesNothingItself) {
+  SoleOwner owner;
+  EXPECT_TRUE(owner.remove_unheld_idle(std::int64_t{1} << 40).empty());
+}
+
 #ifdef TENSEPOSE_HAVE_POSTGRES
 // Two replicas, "a" and "b", each with its own connection to one database.
 class SharedStore : public ::testing::Test {
@@ -242,6 +248,35 @@ TEST_F(SharedStore, AStaleEpochWriteIsRefusedAndTheSuccessorsRowIsUnchanged) {
   EXPECT_EQ(stored->version, 2u);
   EXPECT_EQ(stored->last_active, 2);
   EXPECT_FALSE(a->claim("s1", "a").has_value()) << "a's release freed b's lease";
+}
+
+// Rows last active at 100 (idle) or 1000 (recent), cut at 500: only idle rows nobody holds go.
+// A held idle row stays until its holder's lease runs out (the holder died): then it goes too.
+TEST_F(SharedStore, OnlyIdleSessionsThatNoReplicaHoldsAreRemoved) {
+  open(1s);
+  const Lease held{"a", 1};
+  for (const char* id : {"idle-held", "idle-released", "recent-released", "unknown-released"}) {
+    const std::string name = id;
+    const std::int64_t active = name.starts_with("idle")     ? 100
+                                : name.starts_with("recent") ? 1000
+                                                             : 0;
+    ASSERT_TRUE(a->write(InsertRow{row(name, 1, active)}, held));
+    if (name.ends_with("released")) a->release(name, held);
+  }
+  EXPECT_EQ(b->remove_unheld_idle(500), std::vector<std::string>{"idle-released"});
+  EXPECT_FALSE(b->load("idle-released").has_value());
+  for (const char* id : {"idle-held", "recent-released", "unknown-released"}) {
+    EXPECT_TRUE(b->load(id).has_value()) << id;
+  }
+  EXPECT_EQ(a->renew("a", {{"idle-held", held}}).size(), 1u) << "the sweep took a held lease";
+  std::vector<std::string> swept;
+  const auto deadline = std::chrono::steady_clock::now() + 6s;
+  while (swept.empty() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(100ms);  // a stops renewing: its 1 s lease runs out
+    swept = b->remove_unheld_idle(500);
+  }
+  EXPECT_EQ(swept, std::vector<std::string>{"idle-held"});
+  EXPECT_FALSE(a->write(SavePose{"idle-held", "late"}, held)) << "a wrote a removed row";
 }
 #endif
 

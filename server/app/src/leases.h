@@ -50,6 +50,11 @@ class Leases {
   virtual void request_handoff(const std::string& id, const std::string& replica) = 0;
   // Gives the lease up (it is claimable at once); nothing when `lease` no longer holds it.
   virtual void release(const std::string& id, const Lease& lease) = 0;
+  // Deletes the sessions that no replica holds (lease free or run out) and that were last
+  // active before `active_before` (Unix seconds; rows of unknown activity, 0, stay); returns
+  // their ids. The idle expiry of sessions no replica has in memory, which no replica's own
+  // expiry sees: those of a replica that died, or that nobody asked for since.
+  virtual std::vector<std::string> remove_unheld_idle(std::int64_t active_before) = 0;
 };
 
 // One replica owns every session at epoch 0: claims succeed, every held lease renews, nobody
@@ -69,6 +74,8 @@ class SoleOwner final : public Leases {
   std::vector<std::string> handoff_requests(const std::string&) override { return {}; }
   void request_handoff(const std::string&, const std::string&) override {}
   void release(const std::string&, const Lease&) override {}
+  // The sole replica expires every stored session itself, loaded or pending.
+  std::vector<std::string> remove_unheld_idle(std::int64_t) override { return {}; }
 };
 
 }  // namespace tp::server

@@ -58,7 +58,10 @@ std::string Metrics::render() const {
       {"tensepose_store_fenced_writes_total",
        "store writes refused because another replica took the session's lease over (fencing)"},
       {"tensepose_leases_lost_total",
-       "sessions dropped because their lease was found taken over at renewal"}};
+       "sessions dropped because their lease was found taken over at renewal"},
+      {"tensepose_sessions_expired_total",
+       "sessions deleted after --idle-timeout without activity (in memory, pending, or in a shared "
+       "store held by no replica)"}};
   static constexpr Named kHistograms[] = {
       {"tensepose_edit_to_frame_seconds", "from receiving an edit to its frame being ready"},
       {"tensepose_solve_seconds", "joint solve per frame"},

@@ -27,6 +27,7 @@ class Metrics {
     kRestoreFailures,
     kFencedWrites,
     kLeasesLost,
+    kSessionsExpired,
     kCount
   };
   enum class Histogram { kEditToFrame, kSolve, kBlend, kEncode, kWeights, kCount };

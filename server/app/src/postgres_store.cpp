@@ -72,6 +72,7 @@ const char* const kSchema[] = {
     " last_active bigint NOT NULL, owner text, lease_epoch bigint NOT NULL DEFAULT 0,"
     " lease_until timestamptz, handoff_to text)",
     "CREATE INDEX IF NOT EXISTS sessions_owner ON sessions (owner)",
+    "CREATE INDEX IF NOT EXISTS sessions_last_active ON sessions (last_active)",
     "SELECT pg_advisory_unlock(16)",
 };
 
@@ -279,6 +280,19 @@ void PostgresStore::release(const std::string& id, const Lease& lease) {
       "UPDATE sessions SET owner = NULL, lease_until = NULL, handoff_to = NULL"
       " WHERE id = $1 AND owner = $2 AND lease_epoch = $3::bigint",
       {{id}, {lease.owner}, {std::to_string(lease.epoch)}});
+}
+
+// A claim of the same row waits for this statement or this one re-checks its lease after the
+// claim committed (row locks), so a session is never deleted under a replica that just took it.
+std::vector<std::string> PostgresStore::remove_unheld_idle(std::int64_t active_before) {
+  std::lock_guard lock(mutex_);
+  Result r =
+      run("DELETE FROM sessions WHERE last_active > 0 AND last_active < $1::bigint"
+          " AND (owner IS NULL OR lease_until IS NULL OR lease_until < now()) RETURNING id",
+          {{std::to_string(active_before)}});
+  std::vector<std::string> out;
+  for (int i = 0; i < r.rows(); ++i) out.push_back(r.text(i, 0));
+  return out;
 }
 
 }  // namespace tp::server

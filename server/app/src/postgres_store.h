@@ -39,6 +39,7 @@ class PostgresStore final : public SessionStore, public Leases {
   std::vector<std::string> handoff_requests(const std::string& replica) override;
   void request_handoff(const std::string& id, const std::string& replica) override;
   void release(const std::string& id, const Lease& lease) override;
+  std::vector<std::string> remove_unheld_idle(std::int64_t active_before) override;
 
  private:
   class Result;

@@ -360,6 +360,8 @@ std::size_t Service::expire_idle(SteadyClock::time_point now) {
     log_event("info", "session_expired", {{"session", session->id()}});
     ++removed;
   }
+  if (shared()) removed += expire_unheld();
+  metrics_.add(Metrics::Counter::kSessionsExpired, removed);
   return removed;
 }
 

@@ -129,7 +129,8 @@ class Service {
   std::size_t worker_queue_depth() { return workers_.queued(); }
   std::size_t worker_failures() { return workers_.failed_jobs(); }
   nlohmann::json samples() { return samples_.list(); }
-  // Deletes sessions idle for longer than the timeout (no clients, no calls); returns how many.
+  // Deletes sessions idle for longer than the timeout (no clients, no calls), and in a shared
+  // store those no replica holds (a dead replica's); returns how many.
   std::size_t expire_idle(std::chrono::steady_clock::time_point now);
   // Saves poses that changed since their last save.
   void save_poses();
@@ -175,6 +176,7 @@ class Service {
   protocol::Result<std::shared_ptr<Session>> load_stored(
       const StoredEntry& entry, const std::optional<Held>& held = std::nullopt);
   std::size_t expire_pending();  // pending sessions idle for longer than the timeout
+  std::size_t expire_unheld();   // a shared store's idle sessions that no replica holds
   void insert(const std::shared_ptr<Session>& session);
   void discard(const std::shared_ptr<Session>& session);
   bool is_current(const Session& session) const;

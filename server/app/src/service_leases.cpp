@@ -1,7 +1,10 @@
 // Service ownership in a shared store (service.h, leases.h): claiming a session on its
 // first request here, asking its holder for a handoff, renewing the leases held, handing over
-// the sessions other replicas asked for, and dropping the ones whose writes were fenced or whose
-// leases were taken over. With SQLite every lease is this replica's and none of this acts.
+// the sessions other replicas asked for, dropping the ones whose writes were fenced or whose
+// leases were taken over, and expiring the idle sessions nobody holds. With SQLite every lease
+// is this replica's and none of this acts.
+#include <ctime>
+
 #include "ids.h"
 #include "log.h"
 #include "service.h"
@@ -232,6 +235,22 @@ void Service::release_all() {
       store_error(id, e);
     }
   }
+}
+
+std::size_t Service::expire_unheld() {
+  const std::int64_t before =
+      static_cast<std::int64_t>(std::time(nullptr)) - options_.idle_timeout.count();
+  std::vector<std::string> ids;
+  try {
+    ids = ownership_->remove_unheld_idle(before);
+  } catch (const std::exception& e) {
+    store_error("", e);
+    return 0;
+  }
+  for (const std::string& id : ids) {
+    log_event("info", "session_expired", {{"session", id}, {"at", "store"}});
+  }
+  return ids.size();
 }
 
 }  // namespace tp::server

@@ -60,6 +60,7 @@ std::size_t Service::index_stored() {
         store_->write(RemoveRow{entry.id},
                       Lease{options_.replica_id, 0});  // mutex_ held: not lease_of
         log_event("info", "session_expired", {{"session", entry.id}, {"at", "restore"}});
+        metrics_.add(Metrics::Counter::kSessionsExpired);
       } catch (const std::exception& e) {
         store_error(entry.id, e);
       }
