@@ -16,6 +16,9 @@
 //     stop       SIGSTOP of an owner past its lease, an edit on another replica, SIGCONT: the
 //                stopped replica is fenced (its writes refused, its stream closed) and the
 //                session keeps the successor's edit
+//     down       a session's home and its backup both stopped: nginx answers 503 server_busy
+//                with Retry-After in the wire's JSON, and the session is served again once
+//                they are back
 //     rolling    tests/load/tensepose-load.mjs (10 sessions) through nginx while replica0..2
 //                are restarted one after the other: 0 errors, 0 sessions lost, every stream
 //                reopened (reconnects >= sessions); prints the run's p99
@@ -222,6 +225,28 @@ async function stopPastLease() {
   }
 }
 
+// ---- home and backup down -------------------------------------------------------------------
+async function homeAndBackupDown() {
+  const s = await createSession(clientAt(102));
+  const home = s.by, backup = nextOf(home);
+  console.log(`-- ${home} and its backup ${backup} stopped`);
+  replica(home, 'stop');
+  replica(backup, 'stop');
+  try {
+    const r = await fetch(`${nginx}/api/v1/sessions/${s.id}`, { headers: { Authorization: `Bearer ${s.token}` } });
+    const text = await r.text();
+    let code = null;
+    try { code = JSON.parse(text).error.code; } catch { /* not the wire's JSON */ }
+    check(r.status === 503 && code === 'server_busy' && Number(r.headers.get('retry-after')) > 0,
+      `nginx answers 503 server_busy with Retry-After (got ${r.status} ${r.headers.get('retry-after')} ${text.slice(0, 120)})`);
+  } finally {
+    replica(home, 'start');
+    replica(backup, 'start');
+  }
+  const again = await s.client.request(nginx, 'GET', `/sessions/${s.id}/skeleton`, { token: s.token });
+  check(again.json && again.json.joints.length > 0, `back up, the session is served again (by ${again.replica})`);
+}
+
 // ---- rolling restart under the load tool ----------------------------------------------------
 async function rollingRestart() {
   const sessions = 10;
@@ -257,7 +282,7 @@ async function rollingRestart() {
     + ` responses per replica ${JSON.stringify(r.replicas)}`);
 }
 
-const tests = { spread, kill: killMidDrag, stop: stopPastLease, rolling: rollingRestart };
+const tests = { spread, kill: killMidDrag, stop: stopPastLease, down: homeAndBackupDown, rolling: rollingRestart };
 const only = args.filter((a, i) => i > 0 && a in tests);
 for (const [name, fn] of Object.entries(tests)) {
   if (only.length && !only.includes(name)) continue;

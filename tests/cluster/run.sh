@@ -4,7 +4,7 @@
 # tests/cluster/cluster_test.mjs against it (spread, kill -9 mid-drag, SIGSTOP past the lease,
 # rolling restart under the load tool), then tests/cluster/down.sh. Skips with a message when
 # PostgreSQL 15, nginx or the server binary is not installed.
-#   tests/cluster/run.sh [TEST...]   spread kill stop rolling (default all)
+#   tests/cluster/run.sh [TEST...]   spread kill stop down rolling (default all)
 #   TENSEPOSE_KEEP=1   keep the cluster's directory (logs) afterwards
 #   TENSEPOSE_SERVER, PG_BIN, NGINX: the programs (tests/cluster/tools.sh)
 set -uo pipefail
