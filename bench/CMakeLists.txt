@@ -12,3 +12,10 @@ foreach(source ${TENSEPOSE_BENCH_SOURCES})
     TENSEPOSE_SHARED_MESHES="${TENSEPOSE_BENCH_MESHES}")
   tensepose_warnings(${name})
 endforeach()
+
+# Not a Google Benchmark: histograms of the Newton work per drag step (newton_histogram.cpp).
+add_executable(newton_histogram newton_histogram.cpp)
+target_link_libraries(newton_histogram PRIVATE tensepose::core)
+target_compile_definitions(newton_histogram PRIVATE
+  TENSEPOSE_SHARED_MESHES="${TENSEPOSE_BENCH_MESHES}")
+tensepose_warnings(newton_histogram)

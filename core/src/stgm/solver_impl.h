@@ -46,6 +46,7 @@ struct StgmSolver::Impl {
   StgmState trial;                // scratch of relax(), kept to avoid allocating it on every solve
   std::vector<char> block_fixed;  // fixed hubs, and the hanging parts (not solved)
   HangingBranches hanging;
+  double warm_damping = 1e-9;  // the last relaxation's first accepted damping (relax())
 
   Impl(std::shared_ptr<const StgmStructure> s, StgmSolverOptions o)
       : st(std::move(s)), opt(o), condensation(*st) {
@@ -100,8 +101,9 @@ struct StgmSolver::Impl {
   // The largest component of `step`: positions in segment lengths, rotations in radians.
   double largest_step(double ls) const;
 
-  // Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
-  int relax(StgmState& s, bool& converged);
+  // Levenberg-Marquardt at fixed boundary conditions. Adds its iterations, condensed solves
+  // and damping raises to `report`; returns whether it converged.
+  bool relax(StgmState& s, StgmSolveReport& report);
 
   // Moves the fixed hubs from their current to their target transforms: the best-fit rigid
   // part of that motion is applied to the whole structure (exact: rigid motions cost no

@@ -26,6 +26,10 @@ constexpr double kStallStep = 1e-6;
 // direction stiffer than 1e-6 of the mean.
 constexpr double kNewtonDamping = 1e-12;
 
+// Relative change of the energy that is round-off (about 50 ulps): E, a sum over hundreds of
+// members, cannot tell a step this small from none.
+constexpr double kRoundOff = 1e-14;
+
 }  // namespace
 
 void StgmSolver::Impl::add_block(int size, int hub) {
@@ -129,14 +133,17 @@ double StgmSolver::Impl::largest_step(double ls) const {
   return largest;
 }
 
-// Levenberg-Marquardt at fixed boundary conditions. Returns iterations used.
-int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
+// Levenberg-Marquardt at fixed boundary conditions.
+bool StgmSolver::Impl::relax(StgmState& s, StgmSolveReport& report) {
   const double ls = st->segment_length > 0 ? st->segment_length : 1.0;
   const double n_active = std::max<double>(1.0, static_cast<double>(active.size()));
   update_world(s);
   auto [e, rel] = energy();
-  double lambda = 1e-9;
-  converged = false;
+  // The last relaxation's first accepted damping, a tenth of it: consecutive drag steps need
+  // about the same (1e-4 to 1e-1 of the mean diagonal), and each factorisation below it is wasted.
+  double lambda = std::max(1e-9, warm_damping / 10.0);
+  bool first = true;
+  bool converged = false;
   int it = 0;
   for (; it < opt.max_iterations; ++it) {
     if (std::sqrt(rel / n_active) / ls < opt.tolerance) {
@@ -152,6 +159,7 @@ int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
     while (!accepted) {
       // Only a positive definite system gives a descent step; otherwise damp more.
       const bool definite = condensation.solve(lambda * mean_diag, hub_step, interior_step);
+      ++report.factorizations;
       double et = e, relt = rel;
       if (definite) {
         gather_step();
@@ -168,14 +176,26 @@ int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
         converged = true;
         break;
       }
+      if (definite && lambda <= kNewtonDamping && max_step < kStallStep &&
+          std::abs(et - e) <= kRoundOff * e) {
+        // A (nearly) undamped Newton step under kStallStep whose energy change is round-off:
+        // E no longer resolves the step (raising the damping until it "decreases" only repeats
+        // the same step 3-4 times). The Newton step is kept.
+        s = trial;
+        converged = true;
+        break;
+      }
       if (definite && et <= e) {
         accepted = true;
         s = trial;
         const double decrease = e - et;
         e = et;
         rel = relt;
-        // Back towards pure Newton fast (a warm drag step starts indefinite, needs ~1e-3 of
-        // the mean diagonal once, then none): dividing by only 10 would keep 3 more steps damped.
+        // Back towards pure Newton fast (a warm drag step starts indefinite, needs 1e-4 to 1e-1
+        // of the mean diagonal once, then none): dividing by only 10 would keep 3 more steps
+        // damped.
+        if (first) warm_damping = lambda;
+        first = false;
         lambda = std::max(lambda / 1000.0, 1e-14);
         // A tiny relative decrease alone is not enough: along a soft direction (a unit's turn
         // spring, a slack cable) a step of 1e-5 l_s lowers a large energy by less than 1e-9.
@@ -184,6 +204,7 @@ int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
           converged = true;
       } else {
         lambda *= 100.0;  // from 1e-9 to the ~1e-3 a warm step needs in 3 retries, not 6
+        ++report.damping_raises;
         if (lambda > 1e12) {
           // Even a vanishing gradient step no longer lowers the energy. That is equilibrium
           // to machine precision only if the step still wanted is negligible; otherwise the
@@ -200,7 +221,8 @@ int StgmSolver::Impl::relax(StgmState& s, bool& converged) {
       break;
     }
   }
-  return it;
+  report.iterations += it;
+  return converged;
 }
 
 // Moves the fixed hubs from their current to their target transforms: the best-fit rigid
@@ -265,8 +287,7 @@ StgmSolveReport StgmSolver::Impl::solve(StgmState& state, const Pose& pose) {
     for (Eigen::Vector3d& x : state.interior) {
       x = rigid.apply(f, rigid.undo((k - 1.0) / substeps, x));
     }
-    bool converged = false;
-    report.iterations += relax(state, converged);
+    const bool converged = relax(state, report);
     report.converged = report.converged && converged;
   }
   report.substeps = substeps;

@@ -87,8 +87,10 @@ struct StgmState {
 
 struct StgmSolveReport {
   int substeps = 0;
-  int iterations = 0;     // total over substeps
-  double residual = 0.0;  // RMS of (length - rest length) / l_s over active members, final
+  int iterations = 0;      // total over substeps
+  int factorizations = 0;  // condensed solves (one factorisation each), total over substeps
+  int damping_raises = 0;  // Levenberg retries after an indefinite system or a rise of E
+  double residual = 0.0;   // RMS of (length - rest length) / l_s over active members, final
   bool converged = true;
   double solve_ms = 0.0;
 };
