@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "stgm/member_terms.h"
+#include "stgm/rigid_motion.h"
 #include "stgm/stgm_condensation.h"
 #include "tensepose/core/stgm_branches.h"
 #include "tensepose/core/stgm_solver.h"
@@ -100,6 +101,21 @@ struct StgmSolver::Impl {
 
   // The largest component of `step`: positions in segment lengths, rotations in radians.
   double largest_step(double ls) const;
+
+  // Substep k of `substeps` from `start` (stgm_solver.cpp): the fixed hubs on their way to the
+  // targets, the free unknowns of `state` following the rigid part.
+  void predict(const detail::RigidMotion& rigid, const StgmState& start, const Pose& pose, int k,
+               int substeps, StgmState& state) const;
+
+  // The secant predictor (stgm_solver.cpp): the last solve's start and result, its fixed hubs
+  // and their motion (fixed_motion()), and this solve's.
+  StgmState last_in, last_out;
+  std::vector<char> last_fixed;
+  std::vector<double> last_motion, motion;
+  void fixed_motion(const StgmState& from, const Pose& pose, double ls,
+                    std::vector<double>& out) const;
+  double secant_fraction(const StgmState& start, const std::vector<char>& hub_fixed) const;
+  void extrapolate(double alpha, StgmState& s) const;
 
   // Levenberg-Marquardt at fixed boundary conditions. Adds its iterations, condensed solves
   // and damping raises to `report`; returns whether it converged.

@@ -225,6 +225,95 @@ bool StgmSolver::Impl::relax(StgmState& s, StgmSolveReport& report) {
   return converged;
 }
 
+// Substep k of `substeps` from `start`: the fixed hubs at that fraction of the way (the rigid
+// part, then the remainder: target relative to the rigidly moved start), the free unknowns of
+// `state` moved by the rigid part from the previous fraction to this one.
+void StgmSolver::Impl::predict(const detail::RigidMotion& rigid, const StgmState& start,
+                               const Pose& pose, int k, int substeps, StgmState& state) const {
+  const double f = static_cast<double>(k) / substeps;
+  const Eigen::Quaterniond turn = rigid.turn(f);
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+    if (pose.targets[h]) {
+      const JointTarget& t = *pose.targets[h];
+      const Eigen::Vector3d rest_offset = t.position - rigid.apply(1.0, start.hub_position[h]);
+      const Eigen::Quaterniond rest_turn =
+          (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
+      state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset;
+      state.hub_rotation[h] =
+          (Eigen::Quaterniond::Identity().slerp(f, rest_turn) * turn * start.hub_rotation[h])
+              .normalized();
+    } else {
+      state.hub_position[h] =
+          rigid.apply(f, rigid.undo((k - 1.0) / substeps, state.hub_position[h]));
+      state.hub_rotation[h] =
+          (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h])
+              .normalized();
+    }
+  }
+  for (Eigen::Vector3d& x : state.interior) {
+    x = rigid.apply(f, rigid.undo((k - 1.0) / substeps, x));
+  }
+}
+
+namespace {
+
+bool same_state(const StgmState& a, const StgmState& b) {
+  if (a.hub_position != b.hub_position || a.interior != b.interior) return false;
+  for (std::size_t h = 0; h < a.hub_rotation.size(); ++h) {
+    if (a.hub_rotation[h].coeffs() != b.hub_rotation[h].coeffs()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+// The fixed hubs' motion from `from` to their targets: per fixed hub the translation and
+// l_s times the rotation vector.
+void StgmSolver::Impl::fixed_motion(const StgmState& from, const Pose& pose, double ls,
+                                    std::vector<double>& out) const {
+  out.clear();
+  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
+    if (!pose.targets[h]) continue;
+    const JointTarget& t = *pose.targets[h];
+    const Eigen::AngleAxisd turn(t.rotation.normalized() * from.hub_rotation[h].conjugate());
+    const Eigen::Vector3d d = t.position - from.hub_position[h];
+    const Eigen::Vector3d w = ls * turn.angle() * turn.axis();
+    out.insert(out.end(), {d.x(), d.y(), d.z(), w.x(), w.y(), w.z()});
+  }
+}
+
+// The secant predictor's fraction alpha of the last solve's motion of the free unknowns to
+// repeat: the projection of the fixed hubs' motion now onto theirs last time, when the state is
+// the last solve's result, the same hubs are fixed and the two motions are nearly parallel
+// (within 25 degrees); 0 otherwise.
+double StgmSolver::Impl::secant_fraction(const StgmState& start,
+                                         const std::vector<char>& hub_fixed) const {
+  if (last_fixed != hub_fixed || last_motion.size() != motion.size() || motion.empty() ||
+      !same_state(start, last_out))
+    return 0.0;
+  double dot = 0.0, now = 0.0, before = 0.0;
+  for (std::size_t i = 0; i < motion.size(); ++i) {
+    dot += motion[i] * last_motion[i];
+    now += motion[i] * motion[i];
+    before += last_motion[i] * last_motion[i];
+  }
+  if (before <= 0.0 || now <= 0.0 || dot < 0.9 * std::sqrt(now * before)) return 0.0;
+  return std::min(2.0, dot / before);
+}
+
+// The free unknowns of `s` moved by alpha times their motion in the last solve.
+void StgmSolver::Impl::extrapolate(double alpha, StgmState& s) const {
+  for (std::size_t h = 0; h < s.hub_position.size(); ++h) {
+    if (last_fixed[h]) continue;
+    s.hub_position[h] += alpha * (last_out.hub_position[h] - last_in.hub_position[h]);
+    const Eigen::Quaterniond turn = last_out.hub_rotation[h] * last_in.hub_rotation[h].conjugate();
+    s.hub_rotation[h] =
+        (Eigen::Quaterniond::Identity().slerp(alpha, turn) * s.hub_rotation[h]).normalized();
+  }
+  for (std::size_t i = 0; i < s.interior.size(); ++i)
+    s.interior[i] += alpha * (last_out.interior[i] - last_in.interior[i]);
+}
+
 // Moves the fixed hubs from their current to their target transforms: the best-fit rigid
 // part of that motion is applied to the whole structure (exact: rigid motions cost no
 // energy), the non-rigid remainder in substeps of bounded rotation and translation, each
@@ -256,42 +345,33 @@ StgmSolveReport StgmSolver::Impl::solve(StgmState& state, const Pose& pose) {
   detail::RigidMotion rigid = detail::fit_rigid_motion(*st, state, pose, ls);
   if (detail::count_substeps(*st, state, pose, rigid, ls, opt) > 1) rigid = detail::RigidMotion{};
   const StgmState start = state;
-  // Remainder per fixed hub: target relative to the rigidly moved current transform.
-  std::vector<Eigen::Vector3d> rest_offset(st->hubs.size(), Eigen::Vector3d::Zero());
-  std::vector<Eigen::Quaterniond> rest_turn(st->hubs.size(), Eigen::Quaterniond::Identity());
   const int substeps = detail::count_substeps(*st, start, pose, rigid, ls, opt);
-  for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-    if (!pose.targets[h]) continue;
-    const JointTarget& t = *pose.targets[h];
-    rest_offset[h] = t.position - rigid.apply(1.0, start.hub_position[h]);
-    rest_turn[h] = (t.rotation * (rigid.rotation * start.hub_rotation[h]).conjugate()).normalized();
-  }
+  // The secant predictor: a drag moves little and smoothly between solves, so the free
+  // unknowns are started where repeating alpha times their last motion puts them, when that
+  // start has a lower energy than the rigid one (a 6-segment bar's sine drag: 5.9 -> 3.2
+  // iterations per step, newton_histogram).
+  fixed_motion(start, pose, ls, motion);
+  const double alpha = substeps == 1 ? secant_fraction(start, hub_fixed) : 0.0;
   for (int k = 1; k <= substeps; ++k) {
-    const double f = static_cast<double>(k) / substeps;
-    // Predictor: the free unknowns follow the rigid part exactly.
-    const Eigen::Quaterniond turn = rigid.turn(f);
-    for (std::size_t h = 0; h < st->hubs.size(); ++h) {
-      if (pose.targets[h]) {
-        state.hub_position[h] = rigid.apply(f, start.hub_position[h]) + f * rest_offset[h];
-        state.hub_rotation[h] =
-            (Eigen::Quaterniond::Identity().slerp(f, rest_turn[h]) * turn * start.hub_rotation[h])
-                .normalized();
-      } else {
-        state.hub_position[h] =
-            rigid.apply(f, rigid.undo((k - 1.0) / substeps, state.hub_position[h]));
-        state.hub_rotation[h] =
-            (turn * rigid.turn((k - 1.0) / substeps).conjugate() * state.hub_rotation[h])
-                .normalized();
-      }
-    }
-    for (Eigen::Vector3d& x : state.interior) {
-      x = rigid.apply(f, rigid.undo((k - 1.0) / substeps, x));
+    predict(rigid, start, pose, k, substeps, state);
+    if (alpha > 0.0) {
+      update_world(state);
+      const double rigid_energy = energy().first;
+      trial = start;
+      predict(detail::RigidMotion{}, start, pose, 1, 1, trial);
+      extrapolate(alpha, trial);
+      update_world(trial);
+      if (energy().first < rigid_energy) std::swap(state, trial);
     }
     const bool converged = relax(state, report);
     report.converged = report.converged && converged;
   }
   report.substeps = substeps;
   place_hanging_branches(*st, hanging, state);
+  last_in = start;
+  last_out = state;
+  last_fixed = hub_fixed;
+  std::swap(last_motion, motion);
   update_world(state);
   const double rel = energy().second;
   report.residual = std::sqrt(rel / std::max<double>(1.0, static_cast<double>(active.size()))) / ls;

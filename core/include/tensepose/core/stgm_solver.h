@@ -20,6 +20,12 @@
 // transforms in substeps of bounded rotation and translation, each warm-started from the
 // previous one, so the structure follows the same branch a slow drag would.
 //
+// A drag step (one substep, the same hubs fixed, the state the last solve returned, the fixed
+// hubs moving nearly as they did last time) may start from the secant prediction instead: the
+// free unknowns moved again by their last motion, scaled to this one, when that start has the
+// lower energy. The equilibrium it relaxes to meets the same tolerances; it only takes fewer
+// iterations (about 3 instead of 6 on a smooth drag).
+//
 // Why a free branch could fold if it were solved, and why it is placed. Members only resist
 // changes of length, and a unit has other realisations with nearly the same member lengths:
 // on the creature, with the head pulled far out and then released, the chest-neck unit
