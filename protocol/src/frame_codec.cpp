@@ -13,7 +13,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "draco_geometry.h"
+#include "draco_int_payload.h"
+#include "frame_residuals.h"
 #include "little_endian.h"
 #include "skin_prediction.h"
 #include "tensepose/common/draco_values.h"
@@ -120,33 +121,31 @@ Result<FrameBasis> read_frame_basis(std::span<const std::uint8_t> mesh_drc) {
 }
 
 struct FrameEncoder::Impl {
+  Impl(const QuantizationGrid& g, const FrameBasis& basis, int speed)
+      : grid(g),
+        vertex_count(static_cast<std::uint32_t>(basis.order.size())),
+        residuals(basis),
+        symbols(3 * std::size_t{vertex_count}),
+        payload(vertex_count, speed) {}
   QuantizationGrid grid;
-  FrameBasis basis;
-  std::uint32_t vertex_count = 0;
-  std::vector<std::int32_t> residuals;  // 3 per point, in frame order
-  draco::PointCloud cloud;
-  draco::PointAttribute* displacements = nullptr;
-  draco::Encoder encoder;
-  draco::EncoderBuffer buffer;
+  std::uint32_t vertex_count;
+  detail::FrameResiduals residuals;
+  std::vector<detail::JointMotion> motions;
+  std::vector<std::uint32_t> symbols;  // 3 per point, in frame order
+  detail::DracoIntPayload payload;
 };
 
-FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int speed)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->grid = grid;
-  impl_->vertex_count = static_cast<std::uint32_t>(basis.order.size());
+namespace {
+const FrameBasis& checked(const FrameBasis& basis) {
   if (basis.rest.size() != 3 * basis.order.size()) {
     throw std::logic_error("frame basis: rest positions and order differ in length");
   }
-  impl_->basis = std::move(basis);
-  impl_->residuals.resize(3 * std::size_t{impl_->vertex_count});
-  int id = detail::add_ints(impl_->cloud, impl_->vertex_count, 3);
-  impl_->displacements = impl_->cloud.attribute(id);
-  impl_->encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
-  // The prediction is made while quantizing (encode), not by a Draco predictor.
-  impl_->encoder.SetAttributePredictionScheme(draco::GeometryAttribute::GENERIC,
-                                              draco::PREDICTION_NONE);
-  impl_->encoder.SetSpeedOptions(speed, speed);
+  return basis;
 }
+}  // namespace
+
+FrameEncoder::FrameEncoder(const QuantizationGrid& grid, FrameBasis basis, int speed)
+    : impl_(std::make_unique<Impl>(grid, checked(basis), speed)) {}
 
 FrameEncoder::~FrameEncoder() = default;
 FrameEncoder::FrameEncoder(FrameEncoder&&) noexcept = default;
@@ -169,37 +168,22 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
   if (skin && (skin->origins.size() != joints.size() || skin->vertex_count() != m.vertex_count)) {
     skin = nullptr;
   }
-  const std::vector<detail::JointMotion> motions =
-      skin ? detail::joint_motions(joints, *skin) : std::vector<detail::JointMotion>{};
-  for (std::size_t k = 0; k < m.vertex_count; ++k) {
-    const std::size_t v = m.basis.order[k];
-    const detail::Steps predicted =
-        skin ? detail::predict_displacement(*skin, motions, &m.basis.rest[3 * v], v, step)
-             : detail::Steps{};
-    for (std::size_t a = 0; a < 3; ++a) {
-      const double p = std::clamp(xyz[3 * v + a], lo[a], hi[a]);
-      const auto d =
-          static_cast<std::int64_t>(std::floor((p - m.basis.rest[3 * v + a]) / step + 0.5));
-      m.residuals[3 * k + a] = static_cast<std::int32_t>(d - predicted[a]);
-    }
-  }
-  detail::set_ints(*m.displacements, std::span<const std::int32_t>(m.residuals));
-  m.buffer.Clear();
-  draco::Status status = m.encoder.EncodePointCloudToBuffer(m.cloud, &m.buffer);
-  if (!status.ok()) {
-    // Only a misconfiguration can fail here (valid geometry, fixed options): a bug.
-    throw std::logic_error("Draco frame encoding failed: " + status.error_msg_string());
-  }
+  if (skin) detail::joint_motions(joints, *skin, m.motions);
+  m.residuals.use_skin(skin);
+  m.residuals.symbols(xyz, m.motions, step, lo, hi, m.symbols);
+  m.payload.encode(m.symbols);
+  const std::span<const std::uint8_t> prefix = m.payload.prefix(), body = m.payload.body();
+  const std::size_t payload_bytes = prefix.size() + body.size();
   FrameHeader header;
   header.frame = frame;
   header.edit_seq = edit_seq;
   header.vertex_count = m.vertex_count;
-  header.payload_bytes = static_cast<std::uint32_t>(m.buffer.size());
+  header.payload_bytes = static_cast<std::uint32_t>(payload_bytes);
   header.step = step;
   header.joint_count = static_cast<std::uint32_t>(joints.size());
   header.joint_bytes = static_cast<std::uint32_t>(kFrameJointBytes * joints.size());
   header.skin_version = skin ? skin->version : 0;
-  std::vector<std::uint8_t> out(kFrameHeaderBytes + header.joint_bytes + m.buffer.size());
+  std::vector<std::uint8_t> out(kFrameHeaderBytes + header.joint_bytes + payload_bytes);
   write_frame_header(header,
                      std::span<std::uint8_t, kFrameHeaderBytes>(out.data(), kFrameHeaderBytes));
   std::uint8_t* p = out.data() + kFrameHeaderBytes;
@@ -213,7 +197,7 @@ std::vector<std::uint8_t> FrameEncoder::encode(std::uint32_t frame, std::uint32_
     le::put32(p + 56, joint.fixed ? kFrameJointFixed : 0);
     p += kFrameJointBytes;
   }
-  std::memcpy(p, m.buffer.data(), m.buffer.size());
+  std::copy(body.begin(), body.end(), std::copy(prefix.begin(), prefix.end(), p));
   return out;
 }
 
@@ -256,8 +240,8 @@ Result<DecodedFrame> decode_frame(std::span<const std::uint8_t> frame, const Fra
   if (!steps) return frame_error("Draco payload has no 3 x int32 displacements");
   DecodedFrame out{header.value(), std::move(joints.value()),
                    std::vector<float>(basis.rest.size())};
-  const std::vector<detail::JointMotion> motions =
-      skin ? detail::joint_motions(out.joints, *skin) : std::vector<detail::JointMotion>{};
+  std::vector<detail::JointMotion> motions;
+  if (skin) detail::joint_motions(out.joints, *skin, motions);
   for (std::size_t k = 0; k < basis.order.size(); ++k) {
     const std::size_t v = basis.order[k];
     const detail::Steps predicted =

@@ -3,8 +3,9 @@
 
 namespace tp::protocol::detail {
 
-std::vector<JointMotion> joint_motions(std::span<const FrameJoint> joints, const SkinBasis& skin) {
-  std::vector<JointMotion> out(joints.size());
+void joint_motions(std::span<const FrameJoint> joints, const SkinBasis& skin,
+                   std::vector<JointMotion>& out) {
+  out.resize(joints.size());
   for (std::size_t j = 0; j < joints.size(); ++j) {
     const auto [x, y, z, w] = joints[j].rotation;
     // The rotation matrix of the unit quaternion, each entry evaluated exactly as written (the
@@ -16,7 +17,6 @@ std::vector<JointMotion> joint_motions(std::span<const FrameJoint> joints, const
     out[j].position = joints[j].position;
     out[j].origin = skin.origins[j];
   }
-  return out;
 }
 
 }  // namespace tp::protocol::detail

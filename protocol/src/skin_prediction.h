@@ -36,15 +36,25 @@ struct JointMotion {
   Vec3 origin{};
 };
 
-// One per joint record, joints.size() == skin.origins.size() (the caller checks).
-std::vector<JointMotion> joint_motions(std::span<const FrameJoint> joints, const SkinBasis& skin);
+// One per joint record into `out` (resized; its storage is reused from frame to frame),
+// joints.size() == skin.origins.size() (the caller checks).
+void joint_motions(std::span<const FrameJoint> joints, const SkinBasis& skin,
+                   std::vector<JointMotion>& out);
+
+// floor(x) as an integer, |x| < 2^62 (callers bound x). Equal to std::floor's for every such x
+// (truncation toward zero, then one less when that went up), without the library call std::floor
+// is on x86-64 without SSE 4.1.
+inline std::int64_t floor_steps(double x) {
+  const auto truncated = static_cast<std::int64_t>(x);
+  return static_cast<double>(truncated) > x ? truncated - 1 : truncated;
+}
 
 // Grid steps x rounded as floor(x + 0.5); 0 when x is NaN or beyond +-2^30 (a corrupt frame's
 // joints: the integers stay bounded, the decoded positions are then wrong but finite; and a
 // displacement on a grid of at most 20 bits minus a prediction fits the payload's int32).
 inline std::int64_t round_steps(double x) {
   if (!(std::fabs(x) < 1073741824.0)) return 0;
-  return static_cast<std::int64_t>(std::floor(x + 0.5));
+  return floor_steps(x + 0.5);
 }
 
 // The predicted displacement of vertex v in grid steps (0 for a vertex without influences).

@@ -3,8 +3,8 @@
 # (server_integration_tests).
 find_package(Boost 1.74 REQUIRED)
 
-add_executable(server_service_tests bridge_test.cpp frame_scheduling_test.cpp origin_check_test.cpp
-  service_restart_test.cpp service_test.cpp skin_frames_test.cpp stgm_history_test.cpp
+add_executable(server_service_tests bridge_test.cpp frame_bytes_test.cpp frame_scheduling_test.cpp
+  origin_check_test.cpp service_restart_test.cpp service_test.cpp skin_frames_test.cpp stgm_history_test.cpp
   thread_priority_test.cpp)
 target_link_libraries(server_service_tests PRIVATE tensepose_service GTest::gtest_main)
 # Persistence and containment (issue 12); SQLite to age and inspect databases.
@@ -22,6 +22,8 @@ endif()
 target_compile_definitions(server_service_tests PRIVATE TENSEPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TENSEPOSE_SHARED_MESHES="${TENSEPOSE_SHARED_MESHES}")
 tensepose_warnings(server_service_tests)
+# The reference frames evaluate README 6.1 as the protocol library does: no fused multiply-add.
+set_source_files_properties(frame_bytes_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
 
 find_package(ZLIB REQUIRED)
