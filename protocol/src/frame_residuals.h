@@ -5,10 +5,11 @@
 //
 // Why a layout of its own: the skin basis is in vertex order and the payload in frame order, so a
 // loop over the payload read rest positions and skin rows at random. Here the rest positions
-// and the skin rows are copied once into frame order
-// (rows once per skin), and the loop reads them sequentially. Every value is the same IEEE
-// operation on the same operands as in predict_displacement (the decoder's and the README's
-// order), so the integers, and the bytes, are the same.
+// and the skin rows are copied once into frame order (rows once per skin), and the loop reads
+// them sequentially. The three axes of a point are computed side by side in the lanes of one
+// float64 vector, each lane doing the IEEE operations of predict_displacement (the decoder's and
+// the README's) on the same operands in the same order, so the integers, and the bytes, are the
+// same; the vector code is compiled for AVX2 too and chosen when the processor has it.
 #pragma once
 
 #include <array>
@@ -22,6 +23,21 @@
 
 namespace tp::protocol::detail {
 
+// Four float64 lanes (GCC and Clang vector extensions): lanes 0-2 the axes x, y, z, lane 3 0.
+using Lanes = double __attribute__((vector_size(32)));
+
+// One joint's motion by lanes: column i of R down the axes (R[a][i] in lane a), p' and c.
+struct MotionLanes {
+  Lanes column[3];
+  Lanes position;
+  Lanes origin;
+};
+
+struct SkinEntry {
+  std::uint16_t joint;
+  std::uint16_t weight;
+};
+
 class FrameResiduals {
  public:
   explicit FrameResiduals(const FrameBasis& basis);
@@ -34,19 +50,16 @@ class FrameResiduals {
   // the grid's cube per axis. Writes 3 * V symbols.
   void symbols(std::span<const double> xyz, std::span<const JointMotion> motions, double step,
                const std::array<double, 3>& lo, const std::array<double, 3>& hi,
-               std::span<std::uint32_t> out) const;
+               std::span<std::uint32_t> out);
 
  private:
-  struct Entry {
-    std::uint16_t joint;
-    std::uint16_t weight;
-  };
   std::vector<std::uint32_t> order_;
-  std::vector<float> rest_;  // 3 per point, in frame order
+  std::vector<float> rest_;  // 4 per point (x, y, z, 0), in frame order
   const SkinBasis* skin_ = nullptr;
   std::uint32_t skin_version_ = 0;
   std::vector<std::uint32_t> offsets_;  // rows of entries_ per point, in frame order (with a skin)
-  std::vector<Entry> entries_;
+  std::vector<SkinEntry> entries_;
+  std::vector<MotionLanes> motions_;  // this frame's, one per joint
 };
 
 }  // namespace tp::protocol::detail
