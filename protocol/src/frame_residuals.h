@@ -9,7 +9,8 @@
 // them sequentially. The three axes of a point are computed side by side in the lanes of one
 // float64 vector, each lane doing the IEEE operations of predict_displacement (the decoder's and
 // the README's) on the same operands in the same order, so the integers, and the bytes, are the
-// same; the vector code is compiled for AVX2 too and chosen when the processor has it.
+// same. With AVX2 (chosen at run time) the rounding to integers and Draco's symbols are computed
+// in lanes too, exactly (frame_residuals.cpp, floor_lanes).
 #pragma once
 
 #include <array>

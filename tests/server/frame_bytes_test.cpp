@@ -41,27 +41,32 @@ Rotation rotation(const protocol::Quat& q) {
            {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}}};
 }
 
-// Section 6.1: the predicted displacement of vertex v with rest (X, Y, Z), per axis.
+// Section 6.1: t of vertex v with rest (X, Y, Z) on axis a, the prediction before rounding.
+double prediction_steps(const SkinBasis& skin, std::uint32_t v, std::span<const FrameJoint> joints,
+                        const double rest[3], double step, std::size_t a) {
+  double s = 0.0;
+  for (std::uint32_t e = skin.offsets[v]; e < skin.offsets[v + 1]; ++e) {
+    const FrameJoint& j = joints[skin.joint[e]];
+    const Rotation R = rotation(j.rotation);
+    const protocol::Vec3& c = skin.origins[skin.joint[e]];
+    const double dx = rest[0] - c[0], dy = rest[1] - c[1], dz = rest[2] - c[2];
+    const double m = j.position[a] + ((R[a][0] * dx + R[a][1] * dy) + R[a][2] * dz);
+    s = s + static_cast<double>(skin.weight[e]) * m;
+  }
+  return (s / 65535 - rest[a]) / step;
+}
+
+// Section 6.1: the predicted displacement of vertex v, per axis (0 without skin entries).
 std::array<std::int64_t, 3> predicted(const SkinBasis& skin, std::uint32_t v,
                                       std::span<const FrameJoint> joints, const double rest[3],
                                       double step) {
   std::array<std::int64_t, 3> pred{0, 0, 0};
   if (skin.offsets[v] == skin.offsets[v + 1]) return pred;
-  for (int a = 0; a < 3; ++a) {
-    double s = 0.0;
-    for (std::uint32_t e = skin.offsets[v]; e < skin.offsets[v + 1]; ++e) {
-      const FrameJoint& j = joints[skin.joint[e]];
-      const Rotation R = rotation(j.rotation);
-      const protocol::Vec3& c = skin.origins[skin.joint[e]];
-      const double dx = rest[0] - c[0], dy = rest[1] - c[1], dz = rest[2] - c[2];
-      const double m =
-          j.position[static_cast<std::size_t>(a)] + ((R[a][0] * dx + R[a][1] * dy) + R[a][2] * dz);
-      s = s + static_cast<double>(skin.weight[e]) * m;
-    }
-    const double t = (s / 65535 - rest[a]) / step;
-    pred[static_cast<std::size_t>(a)] = std::isnan(t) || std::abs(t) >= 1073741824.0
-                                            ? 0
-                                            : static_cast<std::int64_t>(std::floor(t + 0.5));
+  for (std::size_t a = 0; a < 3; ++a) {
+    const double t = prediction_steps(skin, v, joints, rest, step, a);
+    pred[a] = std::isnan(t) || std::abs(t) >= 1073741824.0
+                  ? 0
+                  : static_cast<std::int64_t>(std::floor(t + 0.5));
   }
   return pred;
 }
@@ -159,9 +164,10 @@ Served served_bar(Metrics& metrics, int rings, int sides) {
   return serve(metrics, bytes, MeshFormat::kDrc, bar.skeleton);
 }
 
-// Moves the joint of v's largest weight along axis a so that v's blend lands within a few ulps of
-// a half grid step, where a prediction evaluated in any other order (a reciprocal for a
-// division, another summation order) rounds to the other integer in a good part of the cases.
+// Moves the joint of v's largest weight along axis a so that v's blend lands within an ulp of a
+// half grid step, where a prediction evaluated otherwise rounds to the other integer in a good
+// part of the cases (multiplying by 1 / step instead of dividing fails at the first frame, on
+// both meshes; multiplying by 1 / 65535 gives the same integers on these frames).
 void on_a_half_step(const SkinBasis& skin, std::uint32_t v, std::size_t a,
                     std::vector<FrameJoint>& joints, const FrameBasis& basis, double step) {
   const double rest[3] = {basis.rest[3 * v], basis.rest[3 * v + 1], basis.rest[3 * v + 2]};
@@ -181,12 +187,21 @@ void on_a_half_step(const SkinBasis& skin, std::uint32_t v, std::size_t a,
   }
   const double target = rest[a] + (static_cast<double>(pred[a]) + 0.5) * step;
   lead.position[a] = (target * 65535 - others) / skin.weight[first];
+  // Then one ulp of the position at a time to where the rounding changes (t grows with it): the
+  // blend is then within about an ulp of the half step.
+  auto rounded = [&] { return std::floor(prediction_steps(skin, v, joints, rest, step, a) + 0.5); };
+  const double was = rounded();
+  const double toward = was > static_cast<double>(pred[a]) ? -1e300 : 1e300;
+  for (int i = 0; i < 4096 && rounded() == was; ++i) {
+    lead.position[a] = std::nextafter(lead.position[a], toward);
+  }
 }
 
 // Random poses: joints moved up to 0.3 and turned anywhere; each vertex at its blend under
 // those joints (the rest turned by its largest weight's joint) plus up to 3 grid steps of noise,
-// one in fifty far outside the grid (clamped). Frame f is encoded with the skin, then every
-// fifth without it, every seventh with a changed skin in the same object (another version).
+// one in fifty far outside the grid (clamped), every eleventh frame a joint far away (its
+// vertices predict 0). Frame f is encoded with the skin, then every fifth without it, every seventh
+// with a changed skin in the same object (another version).
 void expect_reference_bytes(Served& s, int frames, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -196,9 +211,16 @@ void expect_reference_bytes(Served& s, int frames, unsigned seed) {
   SkinBasis skin = s.skin;
   std::vector<double> xyz(3 * n);
   std::vector<FrameJoint> joints(skin.origins.size());
-  std::vector<std::vector<std::uint32_t>> led(joints.size());  // vertices by their largest weight
+  // Vertices by the joint of their largest weight, those of that joint alone where there are
+  // any: moving another joint then leaves their blend where on_a_half_step put it.
+  std::vector<std::vector<std::uint32_t>> led(joints.size()), alone(joints.size());
   for (std::uint32_t v = 0; v < n; ++v) {
-    if (skin.offsets[v] != skin.offsets[v + 1]) led[skin.joint[skin.offsets[v]]].push_back(v);
+    const std::uint32_t entries = skin.offsets[v + 1] - skin.offsets[v];
+    if (entries > 0) led[skin.joint[skin.offsets[v]]].push_back(v);
+    if (entries == 1) alone[skin.joint[skin.offsets[v]]].push_back(v);
+  }
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    if (!alone[j].empty()) led[j] = alone[j];
   }
   for (int f = 0; f < frames; ++f) {
     if (f % 7 == 6) {  // swap two weights of a row: a different skin of the same shape
@@ -223,6 +245,7 @@ void expect_reference_bytes(Served& s, int frames, unsigned seed) {
         on_a_half_step(skin, led[j][rng() % led[j].size()], a, joints, s.basis, step);
       }
     }
+    if (f % 11 == 10) joints[0].position = {1e15, -1e15, 1e15};  // predictions beyond 2^30 steps
     for (std::size_t v = 0; v < n; ++v) {
       const double rest[3] = {s.basis.rest[3 * v], s.basis.rest[3 * v + 1],
                               s.basis.rest[3 * v + 2]};
