@@ -16,7 +16,7 @@ using SymbolLanes = std::uint32_t __attribute__((vector_size(16)));
 // constant rounds x to the nearest integer exactly; one less where that went up: floor_steps'
 // integers without leaving the vector. (Where floor_steps(NaN) gives INT64_MIN, the low 32 bits
 // the residual keeps are 0 too.)
-[[gnu::always_inline]] inline IntLanes floor_lanes(Lanes x) {
+[[gnu::always_inline]] inline IntLanes floor_lanes(const Lanes& x) {
   constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52
   constexpr double kInt32 = 2147483648.0;
   Lanes r = (x + kRound) - kRound;
