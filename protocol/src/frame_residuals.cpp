@@ -2,7 +2,9 @@
 #include "frame_residuals.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <string_view>
 
 namespace tp::protocol::detail {
 namespace {
@@ -95,6 +97,14 @@ void residual_symbols_sse2(const Layout& l, const double* xyz, double step, cons
   residual_symbols<false>(l, xyz, step, lo, hi, out);
 }
 
+// AVX2 when the CPU has it, unless TENSEPOSE_FRAME_SIMD=sse2 asks for the portable path (a
+// machine without AVX2 runs it; its byte-for-byte tests force it here, tests/server).
+bool use_avx2() {
+  const char* forced = std::getenv("TENSEPOSE_FRAME_SIMD");
+  if (forced != nullptr && std::string_view(forced) == "sse2") return false;
+  return __builtin_cpu_supports("avx2");
+}
+
 }  // namespace
 
 FrameResiduals::FrameResiduals(const FrameBasis& basis)
@@ -139,7 +149,7 @@ void FrameResiduals::symbols(std::span<const double> xyz, std::span<const JointM
   const Layout layout{order_.size(),   order_.data(),
                       rest_.data(),    skin_ ? offsets_.data() : nullptr,
                       entries_.data(), motions_.data()};
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+  static const bool avx2 = use_avx2();
   (avx2 ? residual_symbols_avx2 : residual_symbols_sse2)(layout, xyz.data(), step, lo.data(),
                                                          hi.data(), out.data());
 }

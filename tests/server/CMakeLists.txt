@@ -25,6 +25,11 @@ tensepose_warnings(server_service_tests)
 # The reference frames evaluate README 6.1 as the protocol library does: no fused multiply-add.
 set_source_files_properties(frame_bytes_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 gtest_discover_tests(server_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS server)
+# The same byte-for-byte frame tests on the encoder's path for CPUs without AVX2.
+add_test(NAME FrameBytesWithoutAvx2
+  COMMAND server_service_tests --gtest_filter=FrameBytes.*:SkinFrames.*)
+set_tests_properties(FrameBytesWithoutAvx2 PROPERTIES LABELS server
+  ENVIRONMENT TENSEPOSE_FRAME_SIMD=sse2)
 
 find_package(ZLIB REQUIRED)
 add_executable(server_integration_tests integration_test.cpp streaming_test.cpp server_process.cpp
