@@ -84,11 +84,12 @@ TEST_F(ServiceTest, ARestartGivesTheSameWeights) {
   std::filesystem::remove_all(dir);
 }
 
-// A lookup that misses a stored session in memory and then finds it no longer pending (the
-// restorer loaded it in between) must look in memory again, not answer "no such session". Many
-// small sessions are restored while two threads look each one up, in the restorer's order and
-// against it, so lookups meet loads as they finish: without the second look some of these
-// lookups missed (CI saw one as a 404 from the real server right after a restart).
+// A stored session is found while the restorer moves it from pending into memory: a lookup
+// reads both under one lock (Service::locate), so it cannot miss it in memory, then find it no
+// longer pending, and answer "no such session". Many small sessions are restored while two
+// threads look each one up, in the restorer's order and against it, so lookups meet loads as
+// they finish: with two separate looks some of these lookups missed (CI saw one as a 404 from
+// the real server right after a restart).
 TEST_F(ServiceTest, ALookupWhileTheRestoreLoadsNeverMissesAStoredSession) {
   const auto dir = temp_dir("service-restore-race");
   constexpr std::size_t kSessions = 2000;
