@@ -22,7 +22,8 @@ std::vector<std::uint8_t> draco_zeros(std::uint32_t points, int speed) {
   set_ints(*cloud.attribute(id), std::vector<std::int32_t>(kComponents * std::size_t{points}, 0));
   draco::Encoder encoder;
   encoder.SetEncodingMethod(draco::POINT_CLOUD_SEQUENTIAL_ENCODING);
-  // The prediction is made while quantizing (encode), not by a Draco predictor.
+  // The values are already residuals of the skin prediction (frame_residuals.h): no Draco
+  // predictor.
   encoder.SetAttributePredictionScheme(draco::GeometryAttribute::GENERIC, draco::PREDICTION_NONE);
   encoder.SetSpeedOptions(speed, speed);
   draco::EncoderBuffer buffer;
