@@ -17,7 +17,10 @@ gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 file(GLOB TENSEPOSE_PROTOCOL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/*.cpp)
 if(TENSEPOSE_PROTOCOL_TESTS)
   add_executable(protocol_tests ${TENSEPOSE_PROTOCOL_TESTS})
-  target_link_libraries(protocol_tests PRIVATE tensepose::protocol tensepose::common GTest::gtest_main)
+  target_link_libraries(protocol_tests PRIVATE tensepose::protocol tensepose::common draco::draco
+                        GTest::gtest_main)
+  # draco_symbols_test checks a part of the frame encoder that is not public.
+  target_include_directories(protocol_tests PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)
   tensepose_warnings(protocol_tests)
   gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS protocol)
 endif()

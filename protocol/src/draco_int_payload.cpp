@@ -2,7 +2,6 @@
 #include "draco_int_payload.h"
 
 #include <draco/compression/encode.h>
-#include <draco/compression/entropy/symbol_encoding.h>
 
 #include <algorithm>
 #include <stdexcept>
@@ -39,10 +38,9 @@ std::vector<std::uint8_t> draco_zeros(std::uint32_t points, int speed) {
 }  // namespace
 
 DracoIntPayload::DracoIntPayload(std::uint32_t points, int speed)
-    : points_(points), prefix_(draco_zeros(points, speed)) {
+    // The sequential integer attribute encoder gives EncodeSymbols the level 10 - speed.
+    : points_(points), prefix_(draco_zeros(points, speed)), symbols_(10 - speed) {
   if (points == 0) return;  // Draco writes no values (nor their coding) for an empty attribute
-  // The sequential integer attribute encoder's options for EncodeSymbols.
-  draco::SetSymbolEncodingCompressionLevel(&symbol_options_, 10 - speed);
   encode(std::vector<std::uint32_t>(kComponents * std::size_t{points}, 0));
   const std::span<const std::uint8_t> zeros = body();
   if (zeros.size() > prefix_.size() ||
@@ -55,10 +53,7 @@ DracoIntPayload::DracoIntPayload(std::uint32_t points, int speed)
 void DracoIntPayload::encode(std::span<const std::uint32_t> symbols) {
   body_.Clear();
   if (points_ == 0) return;
-  if (!draco::EncodeSymbols(symbols.data(), static_cast<int>(symbols.size()), kComponents,
-                            &symbol_options_, &body_)) {
-    throw std::logic_error("Draco symbol encoding failed");  // fixed options: a bug
-  }
+  symbols_.encode(symbols, body_);
 }
 
 std::span<const std::uint8_t> DracoIntPayload::body() const {

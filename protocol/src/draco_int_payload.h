@@ -5,17 +5,19 @@
 // Why: per frame that encoder builds an encoder object, parses its options, copies the attribute
 // into a portable one, converts it to symbols and writes a header that depends only on the point
 // count. Of all that only the entropy coding of the symbols (draco::EncodeSymbols, with the
-// compression level 10 - speed the sequential integer encoder gives it) depends on the frame:
+// compression level 10 - speed the sequential integer encoder gives it; draco_symbols.h writes
+// its bytes) depends on the frame:
 // the bytes before it are taken once, at construction, from Draco's own encoding of a frame of
 // zeros, so the header is Draco's and not a copy of its format.
 #pragma once
 
 #include <draco/core/encoder_buffer.h>
-#include <draco/core/options.h>
 
 #include <cstdint>
 #include <span>
 #include <vector>
+
+#include "draco_symbols.h"
 
 namespace tp::protocol::detail {
 
@@ -33,7 +35,7 @@ class DracoIntPayload {
  private:
   std::uint32_t points_;
   std::vector<std::uint8_t> prefix_;
-  draco::Options symbol_options_;
+  DracoSymbols symbols_;
   draco::EncoderBuffer body_;
 };
 
