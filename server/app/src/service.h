@@ -119,9 +119,10 @@ class Service {
   std::size_t session_count() const;
   // The memory budget: a session's estimated bytes from its mesh, with weights of up to 8
   // joints per vertex (WeightOptions::max_influences), and the sum over sessions in memory.
-  // The constants are measured: RSS grows by ~10.6 MB per creature sample session (16396
-  // vertices, 32788 faces, 15 joints, weights computed, its skin basis built and served by GET
-  // /skin), which they estimate as 11.5 MB.
+  // The constants are measured: RSS grows by 10.0-10.6 MB per creature sample session (16396
+  // vertices, 32788 faces, 15 joints, weights computed, its skin basis built, served by GET
+  // /skin and laid out in the frame encoder; tests/load/README.md), which they estimate as
+  // 11.5 MB.
   static constexpr std::size_t kBytesPerVertex = 500;
   static constexpr std::size_t kBytesPerFace = 100;
   static std::size_t estimated_bytes(const Mesh& mesh);
