@@ -1,11 +1,14 @@
 // The real tensepose-server over real sockets: a session's whole life, limits, restart and
-// kill -9, bad input on every endpoint, the creature released after a pull (streams in
-// streaming_test.cpp, uploads in upload_test.cpp).
+// kill -9, bad input on every endpoint, the creature released after a pull, a joint dragged far
+// out of the grid (streams in streaming_test.cpp, uploads in upload_test.cpp).
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "http_api.h"
@@ -383,6 +386,58 @@ TEST(ServerIntegration, BadInputGetsAnErrorWithPathAndChangesNothing) {
   EXPECT_EQ(api.call("GET", base + "/pose", s.token)->body, pose_before);
   EXPECT_EQ(api.call("GET", base + "/skeleton", s.token)->body, skeleton_before);
   EXPECT_EQ(api.call("GET", "/api/v1/health")->status, 200);
+}
+
+// The peak resident memory of process `pid` in MiB (VmHWM of /proc/PID/status), -1 unknown.
+double peak_rss_mib(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1.0;
+}
+
+// A joint dragged 390,000 mesh units away (the 6-unit bar's grid step is about 0.0011, so its
+// vertices' predictions are some 3.5e8 steps out): the frame holds every vertex on the grid's
+// face toward the drag, and coding it takes no memory in proportion to those residuals.
+// draco::EncodeSymbols counts symbols in a table as long as the largest symbol: 2.7 GB for this
+// frame, and 9 s. The server holds a few tens of MiB; 512 MiB leaves room for allocator slack.
+TEST(ServerIntegration, AJointDraggedFarOutOfTheGridGivesItsFrameWithoutAHugeTable) {
+  ServerProcess server;
+  Api api(server.port());
+  const Created s = api.create_sample("bar");
+  const std::string base = "/api/v1/sessions/" + s.id;
+  auto mesh = api.call("GET", base + "/mesh", s.token);
+  auto basis =
+      protocol::read_frame_basis(std::vector<std::uint8_t>(mesh->body.begin(), mesh->body.end()));
+  ASSERT_TRUE(basis.is_ok());
+  auto skin_bytes = api.call("GET", base + "/skin", s.token);
+  auto skin = protocol::read_skin_basis(
+      std::vector<std::uint8_t>(skin_bytes->body.begin(), skin_bytes->body.end()));
+  ASSERT_TRUE(skin.is_ok()) << skin.error().message;
+  const json far = {
+      {"joints",
+       {{{"id", joint_ids(api, s).back()}, {"fixed", true}, {"position", {3.9e5, 1, 0}}}}}};
+  auto put = api.call("PUT", base + "/pose", s.token, far.dump(), "application/json",
+                      {{"Accept", "application/octet-stream"}});
+  ASSERT_EQ(put->status, 200) << put->body;
+  auto frame = protocol::decode_frame(std::vector<std::uint8_t>(put->body.begin(), put->body.end()),
+                                      basis.value(), &skin.value());
+  ASSERT_TRUE(frame.is_ok()) << frame.error().message;
+  // One fixed joint: the skeleton moves rigidly with it, so every vertex is past the grid's +x
+  // face and is held on it (each within half a step, the grid's max_error, plus float rounding),
+  // far beyond the rest bar (x <= 6).
+  const std::vector<float>& p = frame->positions;
+  float lowest = p[0], highest = p[0];
+  for (std::size_t v = 0; v < p.size(); v += 3) {
+    lowest = std::min(lowest, p[v]);
+    highest = std::max(highest, p[v]);
+  }
+  EXPECT_LE(highest - lowest, frame->header.step);
+  EXPECT_GT(lowest, 6.0f);
+  const double peak = peak_rss_mib(server.pid());
+  ASSERT_GT(peak, 0.0) << "no /proc/PID/status";
+  EXPECT_LT(peak, 512.0);
 }
 
 TEST(ServerIntegration, CreatureHeadReleasedAfterALargePullHangsAtRest) {
