@@ -12,6 +12,9 @@ foreach(source ${TENSEPOSE_BENCH_SOURCES})
     TENSEPOSE_SHARED_MESHES="${TENSEPOSE_BENCH_MESHES}")
   tensepose_warnings(${name})
 endforeach()
+# frame_symbols_bench times a part of the frame encoder that is not public.
+target_link_libraries(frame_symbols_bench PRIVATE tensepose::protocol draco::draco)
+target_include_directories(frame_symbols_bench PRIVATE ${PROJECT_SOURCE_DIR}/protocol/src)
 
 # Not a Google Benchmark: histograms of the Newton work per drag step (newton_histogram.cpp).
 add_executable(newton_histogram newton_histogram.cpp)
