@@ -243,10 +243,12 @@ void DracoSymbols::encode_raw(std::span<const std::uint32_t> symbols, int unique
   }
 
   // RAnsEncoder: the symbols in reverse, each renormalising the state (a byte out while it is
-  // at or above the symbol's bound; at most two) before the step
+  // at or above the symbol's bound) before the step
   //   state = (state / p) * 2^precision_bits + state % p + cumulative
   //         = state + (state / p) (2^precision_bits - p) + cumulative.
-  bytes_.resize(2 * symbols.size() + 4);
+  // The state stays below 1024 * 2^precision_bits and a bound is at least 1024, so one symbol
+  // puts out at most ceil(precision_bits / 8) bytes; the final state takes up to 4.
+  bytes_.resize(static_cast<std::size_t>((precision_bits + 7) / 8) * symbols.size() + 4);
   std::uint8_t* bytes = bytes_.data();
   std::size_t written = 0;
   std::uint32_t state = 4u << precision_bits;  // l_rans_base

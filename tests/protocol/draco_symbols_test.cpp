@@ -116,6 +116,26 @@ TEST(DracoSymbols, WideAlphabetsAndTheTaggedSchemeAreDracosBytes) {
   EXPECT_TRUE(saw_tagged);
 }
 
+// The rANS coder can write more than 2 bytes a symbol: at precision 2^20 a state is renormalised
+// by up to 3 bytes before one step. Symbols of high entropy for which Draco still picks the raw
+// scheme (a million points of values uniform in [2^15 + 2^14, 2^17): 16.1 bits each, under the
+// tagged scheme's 17) reach that; the coder's byte scratch must hold them (under the address
+// sanitizer a scratch of 2 bytes a symbol overflows here; without it, the heap corruption
+// aborts the test).
+TEST(DracoSymbols, RawStreamsOfMoreThanTwoBytesASymbolAreDracosBytes) {
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<std::uint32_t> value((1u << 15) + (1u << 14), (1u << 17) - 1);
+  std::vector<std::uint32_t> symbols(3'000'000);
+  for (auto& s : symbols) s = value(rng);
+  const std::string expected = draco_bytes(symbols, 5);
+  ASSERT_EQ(scheme(expected), draco::SYMBOL_CODING_RAW);
+  // The rANS bytes alone (the whole less its table: 2 bytes at most per distinct symbol, and 8
+  // bytes of scheme, width and lengths) exceed 2 per symbol.
+  const std::size_t table = 2 * ((1u << 17) - (1u << 15) - (1u << 14)) + 8;
+  ASSERT_GT(expected.size() - table, 2 * symbols.size());
+  EXPECT_TRUE(our_bytes(symbols, 5) == expected);
+}
+
 TEST(DracoSymbols, SymbolsUpTo31BitsDecodeWithDracosDecoderAnd32AreRefused) {
   std::mt19937 rng(13);
   for (const std::uint32_t width : {25u, 31u}) {
