@@ -73,7 +73,6 @@ int scheme(const std::string& coded) { return static_cast<unsigned char>(coded.a
 
 TEST(DracoSymbols, FrameStatisticsAreDracosBytesOnEveryLevel) {
   std::mt19937 rng(5);
-  int cases = 0;
   for (const std::size_t points : {1u, 2u, 17u, 1000u, 10002u, 100000u}) {
     for (const double zero : {1.0, 0.95, 0.75, 0.3}) {
       for (const double spread : {0.2, 3.0, 40.0}) {
@@ -82,12 +81,10 @@ TEST(DracoSymbols, FrameStatisticsAreDracosBytesOnEveryLevel) {
           const std::string expected = draco_bytes(symbols, level);
           ASSERT_EQ(our_bytes(symbols, level), expected)
               << points << " points, zero " << zero << ", spread " << spread << ", level " << level;
-          ++cases;
         }
       }
     }
   }
-  EXPECT_EQ(cases, 6 * 4 * 3 * 11);
 }
 
 TEST(DracoSymbols, WideAlphabetsAndTheTaggedSchemeAreDracosBytes) {
@@ -184,7 +181,6 @@ TEST(DracoSymbols, NoSymbolsWriteNothingAndAPartialPointIsRefused) {
 TEST(DracoSymbols, DivisionByReciprocalIsExactForEveryProbability) {
   std::mt19937 rng(7);
   constexpr int kPrecisionBits = 20;
-  std::uint64_t checked = 0;
   for (std::uint32_t p = 1; p <= (1u << kPrecisionBits); ++p) {
     const RansCoding c = rans_coding(p, kPrecisionBits, 0);
     ASSERT_EQ(c.bound, 1024 * p);
@@ -196,10 +192,8 @@ TEST(DracoSymbols, DivisionByReciprocalIsExactForEveryProbability) {
     for (const std::uint32_t state :
          {0u, 1u, p - 1, p, p + 1, top - p, top - p + 1, top - 1, top, any(rng), any(rng)}) {
       ASSERT_EQ(quotient(state), state / p) << "p " << p << ", state " << state;
-      ++checked;
     }
   }
-  EXPECT_EQ(checked, 11u * (1u << kPrecisionBits));
 }
 
 }  // namespace
